@@ -1,0 +1,3 @@
+from roughnav.cli import main
+
+main()
