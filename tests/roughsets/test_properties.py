@@ -32,12 +32,12 @@ def tables(draw, max_rows=24, max_attrs=5, consistent=False):
     nv = draw(st.integers(1, 3))
     nd = draw(st.integers(1, 3))
     rows = [
-        tuple(draw(st.integers(0, nv)) for _ in range(m)) + (draw(st.integers(0, nd)),)
+        (*(draw(st.integers(0, nv)) for _ in range(m)), draw(st.integers(0, nd)))
         for _ in range(n)
     ]
     if consistent:
         seen = {}
-        rows = [r[:-1] + (seen.setdefault(r[:-1], r[-1]),) for r in rows]
+        rows = [(*r[:-1], seen.setdefault(r[:-1], r[-1])) for r in rows]
     cols = [f"a{j}" for j in range(m)] + ["d"]
     return DecisionTable.from_rows(rows, cols, decision="d")
 
@@ -50,7 +50,9 @@ def _rows(t):
 def _gd(t, cols):
     rows, d = _rows(t), t.dcodes
     return [
-        frozenset(int(d[j]) for j in range(len(rows)) if all(rows[j][c] == rows[i][c] for c in cols))
+        frozenset(
+            int(d[j]) for j in range(len(rows)) if all(rows[j][c] == rows[i][c] for c in cols)
+        )
         for i in range(len(rows))
     ]
 
@@ -119,18 +121,25 @@ def test_methods_agree_on_consistent_tables(t):
 @given(tables())
 def test_consistency_and_approximations(t):
     rows, d = _rows(t), list(t.dcodes)
-    brute = all(d[i] == d[j] for i in range(len(rows)) for j in range(len(rows)) if rows[i] == rows[j])
+    brute = all(
+        d[i] == d[j] for i in range(len(rows)) for j in range(len(rows)) if rows[i] == rows[j]
+    )
     assert is_consistent(t) == brute
     union = set()
     for k, lab in enumerate(t.dlabels):
         x = {i for i in range(len(d)) if d[i] == k}
-        lo, up = set(lower_approximation(t, lab).tolist()), set(upper_approximation(t, lab).tolist())
+        lo, up = (
+            set(lower_approximation(t, lab).tolist()),
+            set(upper_approximation(t, lab).tolist()),
+        )
         assert lo <= x <= up
         assert set(boundary(t, lab).tolist()) == up - lo
         union |= lo
     assert set(positive_region(t).tolist()) == union == _pos(t, list(range(len(t.conditions))))
     gd = generalized_decision(t)
-    assert [frozenset(t.dlabels.index(v) for v in g) for g in gd] == _gd(t, list(range(len(t.conditions))))
+    assert [frozenset(t.dlabels.index(v) for v in g) for g in gd] == _gd(
+        t, list(range(len(t.conditions)))
+    )
 
 
 @given(tables(), st.sampled_from(["possible", "certain", "generalized"]), st.sampled_from(METHODS))
@@ -156,8 +165,14 @@ def test_rules_are_minimal(t, kind):
     for r in rules:
         for k in range(len(r.conditions)):
             weaker = type(r)(r.conditions[:k] + r.conditions[k + 1 :], r.decisions, 0)
-            alone = type(rules)([weaker], rules.attributes, rules.decision, rules.kind, rules.domain,
-                                rules.domain_attributes)
+            alone = type(rules)(
+                [weaker],
+                rules.attributes,
+                rules.decision,
+                rules.kind,
+                rules.domain,
+                rules.domain_attributes,
+            )
             assert not check_rules(alone, t).sound
 
 
@@ -191,11 +206,31 @@ def test_explosive_search_stops_cleanly():
 
     rng = np.random.default_rng(0)
     x = rng.integers(0, 3, size=(60, 30))
-    t = DecisionTable.from_rows(np.column_stack([x, rng.integers(0, 2, 60)]).tolist(),
-                                [f"a{j}" for j in range(30)] + ["d"])
+    t = DecisionTable.from_rows(
+        np.column_stack([x, rng.integers(0, 2, 60)]).tolist(), [f"a{j}" for j in range(30)] + ["d"]
+    )
     try:
         all_reducts(t, "pos", max_reducts=50, time_limit=2)
     except SearchLimitError as err:
         assert "greedy" in str(err)
     else:  # pragma: no cover - would mean the search finished within the guard
         pass
+
+
+def test_parallel_paths_give_the_serial_result(monkeypatch):
+    from roughnav.roughsets import _kernels
+
+    rng = np.random.default_rng(7)
+    tables_ = []
+    for _ in range(5):
+        n, m = int(rng.integers(50, 400)), int(rng.integers(3, 9))
+        x = rng.integers(0, 3, size=(n, m))
+        d = (x[:, 0] + rng.integers(0, 2, size=n)) % 3
+        tables_.append(DecisionTable.from_arrays(x, d))
+    serial = [[greedy_reduct(t, meth) for meth in METHODS] for t in tables_]
+    monkeypatch.setattr(_kernels, "PARALLEL_MIN_OBJECTS", 0)
+    parallel = [[greedy_reduct(t, meth) for meth in METHODS] for t in tables_]
+    assert serial == parallel
+    for t, reds in zip(tables_, parallel, strict=True):
+        for meth, red in zip(METHODS, reds, strict=True):
+            assert is_reduct(t, red, meth)

@@ -1,6 +1,5 @@
 """Hand-checked textbook cases."""
 
-import numpy as np
 import pytest
 
 from roughnav.roughsets import (

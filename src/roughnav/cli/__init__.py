@@ -17,6 +17,9 @@ from roughnav.errors import RoughnavError
 # module name in roughnav.cli -> attribute holding the click command
 _SUBCOMMANDS: dict[str, str] = {
     "reduce": "reduce_cmd",
+    "train": "train_cmd",
+    "reproduce": "reproduce_cmd",
+    "world": "world_cmd",
 }
 
 

@@ -29,7 +29,10 @@ from roughnav.roughsets.rules import KINDS, _label_key
 def _fmt_table(header: list[str], rows: list[list[Any]], indent: str = "  ") -> str:
     cells = [[str(c) for c in header]] + [[str(c) for c in r] for r in rows]
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = [indent + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in cells]
+    lines = [
+        indent + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+        for r in cells
+    ]
     lines.insert(1, indent + "  ".join("-" * w for w in widths))
     return "\n".join(lines)
 
@@ -44,7 +47,9 @@ def _rule_rows(rules: RuleSet) -> tuple[list[str], list[list[Any]]]:
     for k, r in enumerate(rules.rules, start=1):
         cond = r.condition_dict
         ds = sorted(r.decisions, key=_label_key)
-        rows.append([k, *(cond.get(a, "_") for a in rules.attributes), ", ".join(map(str, ds)), r.support])
+        rows.append(
+            [k, *(cond.get(a, "_") for a in rules.attributes), ", ".join(map(str, ds)), r.support]
+        )
     return header, rows
 
 
@@ -54,30 +59,51 @@ def _rule_json(rules: RuleSet) -> list[dict[str, Any]]:
 
 @click.command("reduce")
 @click.argument("table", required=False, type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--paper", is_flag=True, help="Run the paper's Table 1 → 2 → 3 pipeline on the packaged table.")
-@click.option("--decision", "-d", metavar="COL", help="Decision column (default: the last column).")
-@click.option("--conditions", "-c", metavar="A,B,...", help="Condition columns (default: all others).")
 @click.option(
-    "--method", type=click.Choice(list(METHODS)), default="pos", show_default=True,
+    "--paper", is_flag=True, help="Run the paper's Table 1 → 2 → 3 pipeline on the packaged table."
+)
+@click.option("--decision", "-d", metavar="COL", help="Decision column (default: the last column).")
+@click.option(
+    "--conditions", "-c", metavar="A,B,...", help="Condition columns (default: all others)."
+)
+@click.option(
+    "--method",
+    type=click.Choice(list(METHODS)),
+    default="pos",
+    show_default=True,
     help="Discernibility matrix: pos (positive region, the default), gd (generalized decision), "
     "skowron (classical).",
 )
 @click.option(
-    "--search", type=click.Choice(["exact", "greedy"]), default="exact", show_default=True,
+    "--search",
+    type=click.Choice(["exact", "greedy"]),
+    default="exact",
+    show_default=True,
     help="All reducts (exact) or one short reduct (greedy, for large tables).",
 )
 @click.option(
-    "--rules", "kind", type=click.Choice(list(KINDS)), default="possible", show_default=True,
+    "--rules",
+    "kind",
+    type=click.Choice(list(KINDS)),
+    default="possible",
+    show_default=True,
     help="possible: set-valued 'in every matching state, D=a occurs' (the forbidden-action "
     "reading); certain: Pawlak's rules for the positive region; generalized: 'D ∈ ∂'.",
 )
 @click.option(
-    "--cover", type=click.Choice(["minimal", "all"]), default="minimal", show_default=True,
+    "--cover",
+    type=click.Choice(["minimal", "all"]),
+    default="minimal",
+    show_default=True,
     help="Keep a small covering subset of the minimal rules, or all of them.",
 )
-@click.option("--json", "as_json", is_flag=True, help="Print exactly one JSON object instead of text.")
 @click.option(
-    "--out", "out", type=click.Path(dir_okay=False, path_type=Path),
+    "--json", "as_json", is_flag=True, help="Print exactly one JSON object instead of text."
+)
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False, path_type=Path),
     help="Also save the rules as a JSON rule file (usable by `roughnav train --rules FILE`).",
 )
 def reduce_cmd(
@@ -124,10 +150,7 @@ def reduce_cmd(
     cons = is_consistent(dt)
     pos = positive_region(dt)
     gamma = dependency(dt)
-    if search == "exact":
-        reds = all_reducts(dt, method)
-    else:
-        reds = [greedy_reduct(dt, method)]
+    reds = all_reducts(dt, method) if search == "exact" else [greedy_reduct(dt, method)]
     the_core = core(dt, method)
     chosen = reds[0]
     rules = induce_rules(dt, kind, chosen, cover=cover)
@@ -160,7 +183,9 @@ def reduce_cmd(
             "search": search,
             "core": sorted(the_core),
             "reducts": sorted(sorted(r) for r in reds),
-            "discernibility_function": str(discernibility_function(dt, method)) if search == "exact" else None,
+            "discernibility_function": str(discernibility_function(dt, method))
+            if search == "exact"
+            else None,
             "reduced_table": [dict(r, count=c) for r, c in merged],
             "rule_kind": kind,
             "rule_attributes": list(rules.attributes),
@@ -193,13 +218,29 @@ def reduce_cmd(
         echo(f"  discernibility function: {discernibility_function(dt, method)}")
     echo(f"  core: {_names(the_core)}")
     label = "reducts" if search == "exact" else "greedy reduct"
-    echo(f"  {label} ({len(reds)}): " + "; ".join(_names(r) for r in reds[:20]) + (" …" if len(reds) > 20 else ""))
+    echo(
+        f"  {label} ({len(reds)}): "
+        + "; ".join(_names(r) for r in reds[:20])
+        + (" …" if len(reds) > 20 else "")
+    )
     removed = [a for a in dt.conditions if a not in chosen]
     echo(f"  removed attributes: {_names(removed)}")
     echo("")
-    echo(click.style(f"Reduced table on {_names(chosen)}: {len(merged)} objects after merging duplicates", bold=True))
-    echo(_fmt_table(["U", *chosen, dt.decision, "count"],
-                    [[k, *(r[a] for a in chosen), r[dt.decision], c] for k, (r, c) in enumerate(merged, start=1)]))
+    echo(
+        click.style(
+            f"Reduced table on {_names(chosen)}: {len(merged)} objects after merging duplicates",
+            bold=True,
+        )
+    )
+    echo(
+        _fmt_table(
+            ["U", *chosen, dt.decision, "count"],
+            [
+                [k, *(r[a] for a in chosen), r[dt.decision], c]
+                for k, (r, c) in enumerate(merged, start=1)
+            ],
+        )
+    )
     echo("")
     meaning = {
         "possible": "each listed decision occurs in every matching state (for the paper: is forbidden)",
@@ -209,27 +250,46 @@ def reduce_cmd(
     echo(click.style(f"Minimal rules ({kind}: {meaning}); '_' = omitted", bold=True))
     header, rows = _rule_rows(rules)
     echo(_fmt_table(header, rows))
-    echo(f"  sound: {'yes' if check.sound else 'NO'}; covers every fact of the table: "
-         f"{'yes' if check.complete else 'NO'}")
+    echo(
+        f"  sound: {'yes' if check.sound else 'NO'}; covers every fact of the table: "
+        f"{'yes' if check.complete else 'NO'}"
+    )
     if rules.domain is not None:
         dom = sorted(rules.domain, key=lambda t: [_label_key(v) for v in t])
-        echo(f"  applies only where ({', '.join(rules.domain_attributes)}) ∈ {{"
-             + ", ".join("(" + ", ".join(map(str, t)) + ")" for t in dom) + "}")
+        echo(
+            f"  applies only where ({', '.join(rules.domain_attributes)}) ∈ {{"
+            + ", ".join("(" + ", ".join(map(str, t)) + ")" for t in dom)
+            + "}"
+        )
     if paper:
         echo("")
         echo(click.style("The paper's Table 3 beside our rules", bold=True))
-        echo(f"  Table 3 sound: {'yes' if t3check.sound else 'NO'}; covers every fact: "
-             f"{'yes' if t3check.complete else 'NO'}; {len(t3.rules)} rules vs our {len(rules.rules)}")
+        echo(
+            f"  Table 3 sound: {'yes' if t3check.sound else 'NO'}; covers every fact: "
+            f"{'yes' if t3check.complete else 'NO'}; {len(t3.rules)} rules vs our {len(rules.rules)}"
+        )
         if comparison is not None:
             rows3 = []
             for c in comparison:
                 r = c["rule"]
                 cond = r.condition_dict
-                rows3.append([c["row"], *(cond.get(a, "_") for a in t3.attributes), next(iter(r.decisions)),
-                              "yes" if c["sound"] else "NO", ", ".join(f"#{j}" for j in c["ours"]) or "-", c["why"]])
+                rows3.append(
+                    [
+                        c["row"],
+                        *(cond.get(a, "_") for a in t3.attributes),
+                        next(iter(r.decisions)),
+                        "yes" if c["sound"] else "NO",
+                        ", ".join(f"#{j}" for j in c["ours"]) or "-",
+                        c["why"],
+                    ]
+                )
             echo(_fmt_table(["row", *t3.attributes, "D", "sound", "ours", "difference"], rows3))
-            echo("  Table 3 is sound and complete but neither minimal nor symmetric: it merges the left-20°")
-            echo("  rules into Disleft=1 and the right-20° rules into Disright=1, yet keeps the 45° ones split,")
-            echo("  and splits 'forward is forbidden' over three rules that one empty condition states.")
+            for line in (
+                "Table 3 is sound and complete but neither minimal nor symmetric: it merges the",
+                "left-20° rules into Disleft=1 and the right-20° rules into Disright=1, yet keeps the",
+                "45° ones split, and splits 'forward is forbidden' over three rules that one empty",
+                "condition states.",
+            ):
+                echo("  " + line)
     if out is not None:
         echo(f"\nrules written to {out}")

@@ -49,91 +49,159 @@ def pair_set(x: np.ndarray, lab: np.ndarray, m: int) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
-def refine(cls: np.ndarray, k: int, col: np.ndarray, v: int) -> tuple[np.ndarray, int]:
-    """Refine a partition (dense class ids 0..k-1) by one attribute column with values 0..v-1."""
-    n = cls.shape[0]
-    remap = np.full(k * v, -1, dtype=np.int64)
-    out = np.empty(n, dtype=np.int64)
-    nk = 0
-    for i in range(n):
-        key = cls[i] * v + col[i]
+@numba.njit(cache=True, nogil=True)
+def split(cls, k, obj, alab, col, v, nlab, mode, update):
+    """Refine the active classes by one attribute, then retire the label-pure classes.
+
+    The state is the *active* objects — those in classes that still mix labels; a pure class stays
+    pure under refinement, so it is never looked at again: ``cls`` (class id 0..k-1), ``obj``
+    (object number, ascending) and ``alab`` (label) of each. ``col`` is the attribute's whole
+    column with values 0..v-1. Returns (objects retired, conflicting pairs left, and the new
+    cls, obj, alab, k — built only when ``update``). Mode 1 also counts conflicting pairs.
+    """
+    na = obj.shape[0]
+    remap = np.full(k * v, -1, dtype=np.int32)
+    cap = min(na, k * v)
+    first = np.empty(cap, dtype=alab.dtype)
+    mixed = np.zeros(cap, dtype=np.bool_)
+    size = np.zeros(cap, dtype=np.int64)
+    need_t = update or mode == 1
+    t = np.empty(na if need_t else 0, dtype=np.int32)
+    nt = 0
+    for i in range(na):
+        key = cls[i] * v + col[obj[i]]
         r = remap[key]
         if r < 0:
-            r = nk
-            remap[key] = nk
+            r = nt
+            remap[key] = nt
+            first[nt] = alab[i]
+            nt += 1
+        elif first[r] != alab[i]:
+            mixed[r] = True
+        size[r] += 1
+        if need_t:
+            t[i] = r
+    retired = 0
+    kept = 0
+    for c in range(nt):
+        if mixed[c]:
+            kept += size[c]
+        else:
+            retired += size[c]
+    pairs = 0
+    if mode == 1:
+        per = np.zeros(nt * nlab, dtype=np.int64)
+        for i in range(na):
+            per[t[i] * nlab + alab[i]] += 1
+        for c in range(nt):
+            if mixed[c]:
+                pairs += size[c] * size[c]
+                for lb in range(nlab):
+                    x = per[c * nlab + lb]
+                    pairs -= x * x
+        pairs //= 2
+    if not update:
+        return retired, pairs, cls, obj, alab, k
+    newid = np.full(nt, -1, dtype=np.int32)
+    nk = 0
+    for c in range(nt):
+        if mixed[c]:
+            newid[c] = nk
             nk += 1
-        out[i] = r
-    return out, nk
+    ncls = np.empty(kept, dtype=np.int32)
+    nobj = np.empty(kept, dtype=obj.dtype)
+    nlab_ = np.empty(kept, dtype=alab.dtype)
+    j = 0
+    for i in range(na):
+        c = t[i]
+        if mixed[c]:
+            ncls[j] = newid[c]
+            nobj[j] = obj[i]
+            nlab_[j] = alab[i]
+            j += 1
+    return retired, pairs, ncls, nobj, nlab_, nk
 
 
 @numba.njit(cache=True)
-def _consistent_objects(cls, k, col, v, lab):
-    # objects lying in label-consistent classes of the partition refined by ``col``
-    size = k * v
-    first = np.zeros(size, dtype=np.int64)  # label + 1, 0 = class not seen yet
-    mixed = np.zeros(size, dtype=np.bool_)
-    count = np.zeros(size, dtype=np.int64)
-    for i in range(cls.shape[0]):
-        key = cls[i] * v + col[i]
-        f = first[key]
-        if f == 0:
-            first[key] = lab[i] + 1
-        elif f != lab[i] + 1:
-            mixed[key] = True
-        count[key] += 1
-    total = 0
-    for key in range(size):
-        if not mixed[key]:
-            total += count[key]
-    return total
+def start_state(lab, nlab, mode):
+    """The state for B = ∅: one class of all objects (retired at once if label-pure)."""
+    n = lab.shape[0]
+    cls = np.zeros(n, dtype=np.int32)
+    obj = np.arange(n).astype(np.int32)
+    zero = np.zeros(n, dtype=np.int8)
+    return split(cls, 1, obj, lab, zero, 1, nlab, mode, True)
 
 
 @numba.njit(cache=True)
-def _conflicting_pairs(cls, k, col, v, lab, nlab):
-    # pairs of objects in one class of the refined partition that carry different labels
-    size = k * v
-    count = np.zeros(size, dtype=np.int64)
-    count_lab = np.zeros(size * nlab, dtype=np.int64)
-    for i in range(cls.shape[0]):
-        key = cls[i] * v + col[i]
-        count[key] += 1
-        count_lab[key * nlab + lab[i]] += 1
-    s = 0
-    for key in range(size):
-        s += count[key] * count[key]
-    for key in range(size * nlab):
-        s -= count_lab[key] * count_lab[key]
-    return s // 2
+def final_state(codes_t, cards, cols, lab, nlab, mode):
+    """The state after refining by all of ``cols`` from scratch: (retired, pairs, cls, obj,
+    alab, k). ``obj`` then lists the objects outside the positive region of ``lab``."""
+    retired, pairs, cls, obj, alab, k = start_state(lab, nlab, mode)
+    for t in range(cols.shape[0]):
+        if obj.shape[0] == 0:
+            break
+        a = cols[t]
+        r, pairs, cls, obj, alab, k = split(
+            cls, k, obj, alab, codes_t[a], cards[a], nlab, mode, True
+        )
+        retired += r
+    if obj.shape[0] == 0:
+        pairs = 0
+    return retired, pairs, cls, obj, alab, k
+
+
+@numba.njit(cache=True, nogil=True)
+def refine_from(cls, k, obj, alab, codes_t, cards, cols, nlab, mode):
+    """(objects retired, conflicting pairs left) when a state is refined by all of ``cols``."""
+    retired = 0
+    pairs = 0
+    for t in range(cols.shape[0]):
+        if obj.shape[0] == 0:
+            break
+        a = cols[t]
+        r, pairs, cls, obj, alab, k = split(
+            cls, k, obj, alab, codes_t[a], cards[a], nlab, mode, True
+        )
+        retired += r
+    if obj.shape[0] == 0:
+        pairs = 0
+    return retired, pairs
 
 
 @numba.njit(cache=True)
-def score(cls, k, col, v, lab, nlab, mode):
-    """The criterion of the partition ``cls`` refined by ``col`` (pass v=1 and a zero column to
-    score ``cls`` itself). mode 0: objects in consistent classes (higher is better);
-    mode 1: conflicting pairs (lower is better)."""
-    if mode == 0:
-        return _consistent_objects(cls, k, col, v, lab)
-    return _conflicting_pairs(cls, k, col, v, lab, nlab)
+def evaluate(codes_t, cards, cols, lab, nlab, mode):
+    """(objects in label-pure classes, conflicting pairs) of U/IND(cols), from scratch."""
+    st = final_state(codes_t, cards, cols, lab, nlab, mode)
+    return st[0], st[1]
 
 
 @numba.njit(cache=True)
-def score_candidates(cls, k, codes, cards, lab, nlab, mode, candidates):
-    """``score`` of every candidate attribute added to the current partition."""
-    out = np.empty(candidates.shape[0], dtype=np.int64)
-    for t in range(candidates.shape[0]):
-        a = candidates[t]
-        out[t] = score(cls, k, codes[:, a], cards[a], lab, nlab, mode)
+def decision_masks(codes_t, cards, dcodes, nd):
+    """Per object the bitset of ∂_C (decisions met in its C-class); needs nd <= 62."""
+    cols = np.arange(codes_t.shape[0])
+    _, _, cls, obj, alab, k = final_state(codes_t, cards, cols, dcodes, nd, 0)
+    out = np.empty(dcodes.shape[0], dtype=np.int64)
+    for i in range(dcodes.shape[0]):
+        out[i] = np.int64(1) << dcodes[i]
+    per = np.zeros(k, dtype=np.int64)
+    for i in range(obj.shape[0]):
+        per[cls[i]] |= np.int64(1) << alab[i]
+    for i in range(obj.shape[0]):
+        out[obj[i]] = per[cls[i]]
     return out
 
 
-@numba.njit(cache=True)
-def partition_of(codes, cards, cols):
-    """Dense class ids of U/IND(cols)."""
-    n = codes.shape[0]
-    cls = np.zeros(n, dtype=np.int64)
-    k = 1
-    for t in range(cols.shape[0]):
-        a = cols[t]
-        cls, k = refine(cls, k, codes[:, a], cards[a])
-    return cls, k
+def _score_candidates(cls, k, obj, alab, codes_t, cards, nlab, mode, candidates):
+    """Score of the state refined by each candidate attribute (retired count, or pairs left)."""
+    out = np.empty(candidates.shape[0], dtype=np.int64)
+    for t in numba.prange(candidates.shape[0]):
+        a = candidates[t]
+        r, p, _, _, _, _ = split(cls, k, obj, alab, codes_t[a], cards[a], nlab, mode, False)
+        out[t] = r if mode == 0 else p
+    return out
+
+
+score_candidates = numba.njit(cache=True)(_score_candidates)
+# Candidates are independent: on large active sets score them in parallel threads (same result).
+score_candidates_parallel = numba.njit(cache=True, parallel=True)(_score_candidates)
+PARALLEL_MIN_OBJECTS = 200_000

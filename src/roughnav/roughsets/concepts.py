@@ -89,19 +89,27 @@ def boundary(
     )
 
 
-def positive_region_mask(codes: np.ndarray, dcodes: np.ndarray, cols: Sequence[int]) -> np.ndarray:
+def positive_region_mask(table: DecisionTable, cols: Sequence[int]) -> np.ndarray:
     """Boolean mask of POS_B(D): objects whose B-class carries a single decision."""
-    ids, k = class_ids(codes, cols)
-    highest = np.full(k, -1, dtype=np.int64)
-    np.maximum.at(highest, ids, dcodes)
-    lowest = np.full(k, np.iinfo(np.int64).max, dtype=np.int64)
-    np.minimum.at(lowest, ids, dcodes)
-    return (highest == lowest)[ids]
+    from roughnav.roughsets import _kernels
+
+    d = np.ascontiguousarray(table.dcodes, dtype=np.int32)
+    st = _kernels.final_state(
+        table.columns_t,
+        table.cards,
+        np.asarray(list(cols), dtype=np.int64),
+        d,
+        len(table.dlabels),
+        0,
+    )
+    mask = np.ones(d.shape[0], dtype=bool)
+    mask[st[3]] = False
+    return mask
 
 
 def positive_region(table: DecisionTable, attributes: Sequence[str] | None = None) -> np.ndarray:
     """POS_B(D) = ∪ of the B-lower approximations of all decision classes."""
-    return np.flatnonzero(positive_region_mask(table.codes, table.dcodes, _cols(table, attributes)))
+    return np.flatnonzero(positive_region_mask(table, _cols(table, attributes)))
 
 
 def dependency(table: DecisionTable, attributes: Sequence[str] | None = None) -> float:
@@ -111,7 +119,7 @@ def dependency(table: DecisionTable, attributes: Sequence[str] | None = None) ->
 
 def is_consistent(table: DecisionTable) -> bool:
     """Definition 2: objects with equal condition values have equal decisions (γ_C(D) = 1)."""
-    return bool(positive_region_mask(table.codes, table.dcodes, _cols(table, None)).all())
+    return bool(positive_region_mask(table, _cols(table, None)).all())
 
 
 def generalized_decision_ids(
@@ -123,7 +131,9 @@ def generalized_decision_ids(
     present[ids, dcodes] = True
     sets_of_class = [frozenset(np.flatnonzero(present[c]).tolist()) for c in range(k)]
     numbering: dict[frozenset[int], int] = {}
-    class_gd = np.array([numbering.setdefault(s, len(numbering)) for s in sets_of_class], dtype=np.int64)
+    class_gd = np.array(
+        [numbering.setdefault(s, len(numbering)) for s in sets_of_class], dtype=np.int64
+    )
     sets = [None] * len(numbering)
     for s, i in numbering.items():
         sets[i] = s

@@ -50,7 +50,9 @@ MAX_ATTRIBUTES = 63
 
 def check_method(method: str) -> str:
     if method not in METHODS:
-        raise ConfigError(f"unknown discernibility method {method!r} (choose from: {', '.join(METHODS)})")
+        raise ConfigError(
+            f"unknown discernibility method {method!r} (choose from: {', '.join(METHODS)})"
+        )
     return method
 
 
@@ -66,8 +68,16 @@ def method_labels(table: DecisionTable, method: str) -> np.ndarray:
     if method == "skowron":
         return np.asarray(table.dcodes, dtype=np.int64)
     if method == "pos":
-        pos = positive_region_mask(table.codes, table.dcodes, all_cols)
+        pos = positive_region_mask(table, all_cols)
         return np.where(pos, table.dcodes, len(table.dlabels)).astype(np.int64)
+    if len(table.dlabels) <= 62:
+        masks = _kernels.decision_masks(
+            table.columns_t,
+            table.cards,
+            np.asarray(table.dcodes, dtype=np.int32),
+            len(table.dlabels),
+        )
+        return np.unique(masks, return_inverse=True)[1].reshape(-1).astype(np.int64)
     gid, _ = generalized_decision_ids(table.codes, table.dcodes, len(table.dlabels), all_cols)
     return gid
 
@@ -210,7 +220,9 @@ def absorbed_clauses(table: DecisionTable, method: str = DEFAULT_METHOD) -> list
     return absorb_masks(masks)  # type: ignore[arg-type]
 
 
-def discernibility_function(table: DecisionTable, method: str = DEFAULT_METHOD) -> DiscernibilityFunction:
+def discernibility_function(
+    table: DecisionTable, method: str = DEFAULT_METHOD
+) -> DiscernibilityFunction:
     names = table.conditions
     clauses = sorted(absorbed_clauses(table, method), key=lambda v: (v.bit_count(), v))
     return DiscernibilityFunction(tuple(mask_names(c, names) for c in clauses), tuple(names))
@@ -234,7 +246,7 @@ def discernibility_matrix(
     names = table.conditions
     cols = list(range(len(names)))
     d = table.dcodes
-    pos = positive_region_mask(table.codes, d, cols)
+    pos = positive_region_mask(table, cols)
     gid, _ = generalized_decision_ids(table.codes, d, len(table.dlabels), cols)
     out: list[list[frozenset[str] | None]] = [[None] * n for _ in range(n)]
     for i in range(n):

@@ -91,7 +91,9 @@ def table3_comparison(ours: RuleSet | None = None) -> list[dict[str, object]]:
     t3 = paper_table3()
     out = []
     for k, rule in enumerate(t3.rules, start=1):
-        alone = RuleSet([rule], t3.attributes, t3.decision, t3.kind, t3.domain, t3.domain_attributes)
+        alone = RuleSet(
+            [rule], t3.attributes, t3.decision, t3.kind, t3.domain, t3.domain_attributes
+        )
         sound = check_rules(alone, table).sound
         (action,) = rule.decisions
         by = [j for j, o in enumerate(ours.rules, start=1) if subsumes(o, rule)]

@@ -15,8 +15,10 @@ that C discerns.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -37,32 +39,43 @@ from roughnav.roughsets.table import DecisionTable
 
 
 class _Scorer:
-    """Scores attribute subsets by the method's invariant on the compiled kernels."""
+    """Scores attribute subsets by the method's invariant on the compiled kernels.
+
+    The score of B is (objects in label-pure classes of U/IND(B), conflicting pairs left); B keeps
+    the invariant iff its score equals that of all of C.
+    """
 
     def __init__(self, table: DecisionTable, method: str) -> None:
-        self.codes = np.ascontiguousarray(table.codes, dtype=np.int64)
-        self.cards = np.asarray([len(v) for v in table.labels], dtype=np.int64)
-        self.lab = np.ascontiguousarray(method_labels(table, method), dtype=np.int64)
+        self.cards = table.cards
+        self.codes_t = table.columns_t
+        self.lab = np.ascontiguousarray(method_labels(table, method), dtype=np.int32)
         self.nlab = int(self.lab.max()) + 1
-        self.mode = 1 if method == "skowron" else 0  # 0: consistent objects, 1: conflicting pairs
-        self.zero = np.zeros(self.codes.shape[0], dtype=np.int64)
-        self.m = self.codes.shape[1]
-        self.target = self.of(range(self.m))
+        self.mode = 1 if method == "skowron" else 0  # 1: also count conflicting pairs
+        self.m = self.codes_t.shape[0]
+        # pos and gd labels are pure on every C-class by construction
+        self.target = self.of(range(self.m)) if self.mode == 1 else (int(self.lab.shape[0]), 0)
 
-    def of(self, cols: Sequence[int]) -> int:
-        cls, k = _kernels.partition_of(self.codes, self.cards, np.asarray(list(cols), dtype=np.int64))
-        return int(_kernels.score(cls, k, self.zero, 1, self.lab, self.nlab, self.mode))
+    def of(self, cols: Sequence[int]) -> tuple[int, int]:
+        cols_ = np.asarray(list(cols), dtype=np.int64)
+        retired, pairs = _kernels.evaluate(
+            self.codes_t, self.cards, cols_, self.lab, self.nlab, self.mode
+        )
+        return int(retired), int(pairs)
 
     def preserves(self, cols: Sequence[int]) -> bool:
         return self.of(cols) == self.target
 
 
-def preserves(table: DecisionTable, attributes: Sequence[str], method: str = DEFAULT_METHOD) -> bool:
+def preserves(
+    table: DecisionTable, attributes: Sequence[str], method: str = DEFAULT_METHOD
+) -> bool:
     """Does the attribute set keep the method's invariant of the full condition set?"""
     return _Scorer(table, check_method(method)).preserves(table.index_of(attributes))
 
 
-def is_reduct(table: DecisionTable, attributes: Sequence[str], method: str = DEFAULT_METHOD) -> bool:
+def is_reduct(
+    table: DecisionTable, attributes: Sequence[str], method: str = DEFAULT_METHOD
+) -> bool:
     """Preserves the invariant, and no attribute can be dropped."""
     scorer = _Scorer(table, check_method(method))
     cols = table.index_of(attributes)
@@ -96,7 +109,9 @@ def all_reducts(
     else:
         deadline = None if time_limit is None else time.monotonic() + time_limit
         found = minimal_hitting_sets_berge(
-            absorb_masks(masks), max_sets=max_reducts, deadline=deadline  # type: ignore[arg-type]
+            absorb_masks(masks),
+            max_sets=max_reducts,
+            deadline=deadline,  # type: ignore[arg-type]
         )
     if len(found) > max_reducts:
         raise SearchLimitError(
@@ -111,37 +126,71 @@ def core(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
     """The core (intersection of all reducts), sorted by name."""
     scorer = _Scorer(table, check_method(method))
     cols = list(range(scorer.m))
-    return _sorted_names(table, [a for a in cols if not scorer.preserves([c for c in cols if c != a])])
+    return _sorted_names(
+        table, [a for a in cols if not scorer.preserves([c for c in cols if c != a])]
+    )
 
 
 def greedy_reduct(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
     """One reduct by forward selection on the invariant's score, then backward elimination.
 
-    Forward: start from the core, repeatedly add the attribute that best improves the score
-    (most objects in consistent classes; for ``skowron`` fewest conflicting pairs), ties to the
-    earlier column, until the invariant holds. Backward: drop, latest-added first, every attribute
-    whose removal keeps the invariant. The invariant is monotone, so the result is minimal.
+    Forward: from the empty set, repeatedly add the attribute that retires most objects into
+    label-pure classes (for ``skowron``: leaves fewest conflicting pairs), ties to the earlier
+    column, until the invariant holds. Backward: drop, latest-added first, every attribute whose
+    removal keeps the invariant. The invariant is monotone, so the result is minimal: a reduct.
+    Only objects in classes that still mix labels are ever revisited, which makes each step cheap
+    once the partition is fine.
     """
-    scorer = _Scorer(table, check_method(method))
-    m = scorer.m
-    cols = list(range(m))
-    chosen = [a for a in cols if not scorer.preserves([c for c in cols if c != a])]  # the core
-    cls, k = _kernels.partition_of(scorer.codes, scorer.cards, np.asarray(chosen, dtype=np.int64))
-    current = int(_kernels.score(cls, k, scorer.zero, 1, scorer.lab, scorer.nlab, scorer.mode))
-    while current != scorer.target:
-        candidates = np.asarray([a for a in cols if a not in chosen], dtype=np.int64)
-        scores = _kernels.score_candidates(
-            cls, k, scorer.codes, scorer.cards, scorer.lab, scorer.nlab, scorer.mode, candidates
+    sc = _Scorer(table, check_method(method))
+    state = _kernels.start_state(sc.lab, sc.nlab, sc.mode)
+    retired, pairs = int(state[0]), int(state[1])
+    chosen: list[int] = []
+    # states[i]: (retired so far, pairs, active cls, obj, alab, k) after the first i chosen attributes
+    states = [(retired, pairs, *state[2:])]
+    while (retired, pairs) != sc.target:
+        _, _, cls, obj, alab, k = states[-1]
+        candidates = np.asarray([a for a in range(sc.m) if a not in chosen], dtype=np.int64)
+        scorer = (
+            _kernels.score_candidates_parallel
+            if obj.shape[0] >= _kernels.PARALLEL_MIN_OBJECTS
+            else _kernels.score_candidates
         )
-        best = int(np.argmin(scores) if scorer.mode == 1 else np.argmax(scores))
-        a = int(candidates[best])
+        scores = scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, sc.mode, candidates)
+        a = int(candidates[int(np.argmin(scores) if sc.mode == 1 else np.argmax(scores))])
+        r, p, *rest = _kernels.split(
+            cls, k, obj, alab, sc.codes_t[a], int(sc.cards[a]), sc.nlab, sc.mode, True
+        )
+        retired += int(r)
+        pairs = int(p) if rest[1].shape[0] else 0
         chosen.append(a)
-        current = int(scores[best])
-        cls, k = _kernels.refine(cls, k, scorer.codes[:, a], int(scorer.cards[a]))
-    for a in reversed(list(chosen)):
-        rest = [c for c in chosen if c != a]
-        if scorer.preserves(rest):
-            chosen = rest
+        states.append((retired, pairs, *rest))
+
+    # Backward: the prefix before position i is untouched by removals after it, so each removal
+    # is tested from the stored prefix state. On large tables all positions are tested at once in
+    # threads (the kernels release the GIL), latest first; after a removal the earlier ones are
+    # tested again, so the result is that of the sequential procedure.
+    def removable(i: int) -> bool:
+        retired, _, cls, obj, alab, k = states[i]
+        rest = np.asarray(chosen[i + 1 :], dtype=np.int64)
+        r, p = _kernels.refine_from(cls, k, obj, alab, sc.codes_t, sc.cards, rest, sc.nlab, sc.mode)
+        return (retired + int(r), int(p)) == sc.target
+
+    top = len(chosen) - 1
+    if len(sc.lab) >= _kernels.PARALLEL_MIN_OBJECTS and top > 0:
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            while top >= 0:
+                order = list(range(top, -1, -1))
+                hit = next(
+                    (i for i, ok in zip(order, pool.map(removable, order), strict=True) if ok), None
+                )
+                if hit is None:
+                    break
+                del chosen[hit]
+                top = hit - 1
+    else:
+        for i in range(top, -1, -1):
+            if removable(i):
+                del chosen[i]
     return _sorted_names(table, chosen)
 
 

@@ -153,7 +153,9 @@ class RuleSet:
             if self.domain is None
             else {
                 "attributes": list(self.domain_attributes),
-                "values": [list(t) for t in sorted(self.domain, key=lambda t: [_label_key(v) for v in t])],
+                "values": [
+                    list(t) for t in sorted(self.domain, key=lambda t: [_label_key(v) for v in t])
+                ],
             },
             "rules": [
                 {
@@ -186,7 +188,9 @@ class RuleSet:
         try:
             data = json.loads(text)
         except json.JSONDecodeError as err:
-            raise InputError(f"{name}: invalid JSON at line {err.lineno}, column {err.colno}: {err.msg}") from None
+            raise InputError(
+                f"{name}: invalid JSON at line {err.lineno}, column {err.colno}: {err.msg}"
+            ) from None
         except RecursionError:
             raise InputError(f"{name}: JSON nested too deeply") from None
         return _parse_ruleset(data, name)
@@ -260,14 +264,20 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
         if not isinstance(dom, dict) or set(dom) - {"attributes", "values"}:
             raise bad("'domain' must be null or an object with 'attributes' and 'values'")
         dattrs_raw = dom.get("attributes", attrs)
-        if not isinstance(dattrs_raw, list) or not all(isinstance(a, str) and a for a in dattrs_raw):
+        if not isinstance(dattrs_raw, list) or not all(
+            isinstance(a, str) and a for a in dattrs_raw
+        ):
             raise bad("domain.attributes must be a list of attribute names")
         vals = dom.get("values")
         if not isinstance(vals, list):
             raise bad("domain.values must be a list of value lists")
         tuples = set()
         for j, t in enumerate(vals):
-            if not isinstance(t, list) or len(t) != len(dattrs_raw) or not all(_is_label(v) for v in t):
+            if (
+                not isinstance(t, list)
+                or len(t) != len(dattrs_raw)
+                or not all(_is_label(v) for v in t)
+            ):
                 raise bad(f"domain.values[{j}] must list one value per domain attribute")
             tuples.add(tuple(t))
         domain = frozenset(tuples)
@@ -319,7 +329,7 @@ def induce_rules(
     codes = np.asarray(table.codes, dtype=np.int64)
     d = np.asarray(table.dcodes, dtype=np.int64)
     gid, gsets = generalized_decision_ids(codes, d, len(table.dlabels), all_cols)
-    pos = positive_region_mask(codes, d, all_cols)
+    pos = positive_region_mask(table, all_cols)
 
     # Patterns: distinct condition rows (over all C); each carries its ∂_C and object count.
     uniq, first, counts = np.unique(codes, axis=0, return_index=True, return_counts=True)
@@ -386,7 +396,11 @@ def induce_rules(
             left -= covered_by[best]
         # drop rules the others make redundant (latest first keeps the big early picks)
         for opt in reversed(list(chosen)):
-            others = set().union(*(covered_by[o] for o in chosen if o != opt)) if len(chosen) > 1 else set()
+            others = (
+                set().union(*(covered_by[o] for o in chosen if o != opt))
+                if len(chosen) > 1
+                else set()
+            )
             if covered_by[opt] <= others:
                 chosen.remove(opt)
 
@@ -402,7 +416,13 @@ def induce_rules(
         for c, v in phi:
             match &= codes[:, c] == v
         if kind == "generalized":
-            p = next(iter(np.flatnonzero(np.all(uniq[:, [c for c, _ in phi]] == [v for _, v in phi], axis=1))))
+            p = next(
+                iter(
+                    np.flatnonzero(
+                        np.all(uniq[:, [c for c, _ in phi]] == [v for _, v in phi], axis=1)
+                    )
+                )
+            )
             decisions = frozenset(table.dlabels[x] for x in pat_gd[p])
         else:
             decisions = frozenset(table.dlabels[x] for x in acts)
@@ -419,7 +439,10 @@ def induce_rules(
     attrs = tuple(names[c] for c in used_cols)
     dom = None
     if domain == "table":
-        dom = frozenset(tuple(table.labels[c][int(codes[i, c])] for c in used_cols) for i in range(codes.shape[0]))
+        dom = frozenset(
+            tuple(table.labels[c][int(codes[i, c])] for c in used_cols)
+            for i in range(codes.shape[0])
+        )
     return RuleSet(rules, attrs, table.decision, kind, dom, attrs if dom is not None else ())
 
 
@@ -442,11 +465,12 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
     """
     all_cols = list(range(len(table.conditions)))
     gid, gsets = generalized_decision_ids(table.codes, table.dcodes, len(table.dlabels), all_cols)
-    pos = positive_region_mask(table.codes, table.dcodes, all_cols)
+    pos = positive_region_mask(table, all_cols)
     violations = []
     uncovered = []
     rows = [
-        {a: table.value(i, j) for j, a in enumerate(table.conditions)} for i in range(table.n_objects)
+        {a: table.value(i, j) for j, a in enumerate(table.conditions)}
+        for i in range(table.n_objects)
     ]
     for i, state in enumerate(rows):
         gd = frozenset(table.dlabels[x] for x in gsets[gid[i]])
@@ -495,4 +519,7 @@ def rules_from_rows(
 def subsumes(general: Rule, specific: Rule) -> bool:
     """``general`` states at least what ``specific`` does, wherever ``specific`` fires:
     its conditions are a subset and its decisions a superset (the set-valued reading)."""
-    return set(general.conditions) <= set(specific.conditions) and general.decisions >= specific.decisions
+    return (
+        set(general.conditions) <= set(specific.conditions)
+        and general.decisions >= specific.decisions
+    )

@@ -8,6 +8,7 @@ reported with the original names and labels.
 from __future__ import annotations
 
 import csv
+import functools
 import math
 import os
 from collections.abc import Hashable, Iterable, Mapping, Sequence
@@ -73,6 +74,20 @@ def _clean_cell(value: Any, column: str, row: int, where: str) -> Label:
     raise InputError(f"unsupported value type {type(value).__name__} at {place}")
 
 
+def _clean_column(col: list[Any], column: str, where: str) -> list[Label]:
+    """Clean a whole column; a vectorised path for plain integer columns, else cell by cell."""
+    try:
+        arr = np.asarray(col)
+        if arr.dtype.kind in "iu":
+            return arr.astype(np.int64).tolist()
+        if arr.dtype.kind == "U" and arr.size:
+            ints = arr.astype(np.int64)  # raises on anything but integer text
+            return ints.tolist()
+    except (ValueError, TypeError, OverflowError):
+        pass
+    return [_clean_cell(v, column, r, where) for r, v in enumerate(col, start=1)]
+
+
 @dataclass(frozen=True, eq=False)
 class DecisionTable:
     """A decision table with named condition attributes and one decision attribute.
@@ -133,7 +148,9 @@ class DecisionTable:
         if decision is None:
             decision = columns[-1]
         if decision not in seen:
-            raise InputError(f"{where}decision column {decision!r} not found (columns: {', '.join(columns)})")
+            raise InputError(
+                f"{where}decision column {decision!r} not found (columns: {', '.join(columns)})"
+            )
         if conditions is None:
             conditions = [c for c in columns if c != decision]
         else:
@@ -157,19 +174,56 @@ class DecisionTable:
 
         index = {c: i for i, c in enumerate(columns)}
         wanted = [*conditions, decision]
-        cells: list[list[Label]] = [[] for _ in wanted]
+        raw: list[list[Any]] = [[] for _ in wanted]
         for r, row in enumerate(rows, start=1):
             if isinstance(row, Mapping):
                 for j, c in enumerate(wanted):
-                    cells[j].append(_clean_cell(row.get(c), c, r, where))
+                    raw[j].append(row.get(c))
             else:
                 if len(row) != len(columns):
                     raise InputError(
                         f"{where}row {r} has {len(row)} values, expected {len(columns)}"
                     )
                 for j, c in enumerate(wanted):
-                    cells[j].append(_clean_cell(row[index[c]], c, r, where))
+                    raw[j].append(row[index[c]])
+        cells = [_clean_column(col, c, where) for col, c in zip(raw, wanted, strict=True)]
         return cls._from_columns(conditions, decision, cells, source)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        codes: np.ndarray,
+        decisions: np.ndarray,
+        conditions: Sequence[str] | None = None,
+        decision: str = "d",
+    ) -> DecisionTable:
+        """From an integer matrix (objects × attributes) and an integer decision vector."""
+        x = np.asarray(codes)
+        y = np.asarray(decisions)
+        if x.ndim != 2 or y.ndim != 1 or x.shape[0] != y.shape[0]:
+            raise InputError("from_arrays needs an (n, m) matrix and an (n,) decision vector")
+        if not (np.issubdtype(x.dtype, np.integer) and np.issubdtype(y.dtype, np.integer)):
+            raise InputError(
+                "from_arrays needs integer arrays (discretise continuous values first)"
+            )
+        if x.shape[0] == 0:
+            raise InputError("the table is empty (no objects)")
+        names = list(conditions) if conditions is not None else [f"a{j}" for j in range(x.shape[1])]
+        if len(names) != x.shape[1] or len(set(names)) != len(names) or decision in names:
+            raise InputError(
+                "from_arrays: condition names must be distinct, one per column, "
+                "and differ from the decision's"
+            )
+        cols = [x[:, j] for j in range(x.shape[1])] + [y]
+        coded, labels = [], []
+        for col in cols:
+            uniq, inv = np.unique(col, return_inverse=True)
+            coded.append(inv.astype(np.int64).reshape(-1))
+            labels.append(tuple(int(v) for v in uniq))
+        codes_ = np.ascontiguousarray(np.stack(coded[:-1], axis=1))
+        codes_.setflags(write=False)
+        coded[-1].setflags(write=False)
+        return cls(tuple(names), decision, codes_, coded[-1], tuple(labels[:-1]), labels[-1])
 
     @classmethod
     def _from_columns(
@@ -243,7 +297,9 @@ class DecisionTable:
                 raise InputError(
                     f"{name}: line {r} has {len(rec)} fields, the header has {len(header)}"
                 )
-        return cls.from_rows(body, columns=header, decision=decision, conditions=conditions, source=name)
+        return cls.from_rows(
+            body, columns=header, decision=decision, conditions=conditions, source=name
+        )
 
     @classmethod
     def from_dataframe(
@@ -262,6 +318,18 @@ class DecisionTable:
         return cls.from_rows(rows, columns=columns, decision=decision, conditions=conditions)
 
     # ---------------------------------------------------------------- views
+    @functools.cached_property
+    def cards(self) -> np.ndarray:
+        """Number of distinct values of each condition attribute."""
+        return np.asarray([len(v) for v in self.labels], dtype=np.int64)
+
+    @functools.cached_property
+    def columns_t(self) -> np.ndarray:
+        """The codes transposed (one contiguous row per attribute) in the narrowest integer
+        type: what the compiled passes read, made once per table."""
+        small = np.int8 if self.cards.max(initial=0) <= 127 else np.int32
+        return np.ascontiguousarray(self.codes.T, dtype=small)
+
     @property
     def n_objects(self) -> int:
         return int(self.codes.shape[0])
@@ -275,7 +343,9 @@ class DecisionTable:
         out = []
         for a in names:
             if a not in pos:
-                raise InputError(f"unknown condition attribute {a!r} (have: {', '.join(self.conditions)})")
+                raise InputError(
+                    f"unknown condition attribute {a!r} (have: {', '.join(self.conditions)})"
+                )
             out.append(pos[a])
         return out
 
@@ -315,10 +385,16 @@ class DecisionTable:
             source=self.source,
         )
 
-    def merged_rows(self, attributes: Sequence[str] | None = None) -> list[tuple[dict[str, Label], int]]:
+    def merged_rows(
+        self, attributes: Sequence[str] | None = None
+    ) -> list[tuple[dict[str, Label], int]]:
         """Distinct rows over ``attributes`` + decision, in first-appearance order, with counts
         (how the paper turns Table 1 into Table 2)."""
-        cols = self.index_of(attributes) if attributes is not None else list(range(len(self.conditions)))
+        cols = (
+            self.index_of(attributes)
+            if attributes is not None
+            else list(range(len(self.conditions)))
+        )
         names = [self.conditions[c] for c in cols]
         order: dict[tuple[int, ...], int] = {}
         for i in range(self.n_objects):
@@ -326,7 +402,9 @@ class DecisionTable:
             order[key] = order.get(key, 0) + 1
         out = []
         for key, count in order.items():
-            row = {a: self.labels[c][key[k]] for k, (a, c) in enumerate(zip(names, cols, strict=True))}
+            row = {
+                a: self.labels[c][key[k]] for k, (a, c) in enumerate(zip(names, cols, strict=True))
+            }
             row[self.decision] = self.dlabels[key[-1]]
             out.append((row, count))
         return out
