@@ -29,6 +29,7 @@ lets rules fire wherever their conditions match.
 
 from __future__ import annotations
 
+import heapq
 import json
 import os
 from collections.abc import Hashable, Iterable, Mapping, Sequence
@@ -327,39 +328,38 @@ def induce_rules(
     all_cols = list(range(len(table.conditions)))
     rule_cols = all_cols if attributes is None else table.index_of(attributes)
     codes = np.asarray(table.codes, dtype=np.int64)
-    d = np.asarray(table.dcodes, dtype=np.int64)
-    gid, gsets = generalized_decision_ids(codes, d, len(table.dlabels), all_cols)
-    pos = positive_region_mask(table, all_cols)
+    gid, gsets = generalized_decision_ids(codes, table.dcodes, len(table.dlabels), all_cols)
 
-    # Patterns: distinct condition rows (over all C); each carries its ∂_C and object count.
-    uniq, first, counts = np.unique(codes, axis=0, return_index=True, return_counts=True)
-    pat_gd = [gsets[gid[i]] for i in first]
-    pat_pos = pos[first]
-    pat_d = d[first]
+    # Patterns: distinct condition rows (over all C), each with its ∂_C (as an id into gsets)
+    # and its object count. Facts are what the rules must state: (pattern, decision code).
+    uniq, first = np.unique(codes, axis=0, return_index=True)
+    pat_g = gid[first]
+    n_pat = uniq.shape[0]
+    has = np.zeros((len(gsets), len(table.dlabels)), dtype=bool)  # has[g, a]: a ∈ gsets[g]
+    for g, members in enumerate(gsets):
+        has[g, list(members)] = True
+    singleton = has.sum(axis=1) == 1
+    if kind == "possible":
+        fact_p, fact_a = np.nonzero(has[pat_g])
+    elif kind == "certain":
+        fact_p = np.flatnonzero(singleton[pat_g])
+        fact_a = np.argmax(has[pat_g[fact_p]], axis=1)
+    else:
+        fact_p = np.arange(n_pat)
+        fact_a = np.full(n_pat, -1)
 
-    # Facts to cover: (pattern, decision code); and who violates a rule made for each.
-    facts: list[tuple[int, int]] = []
-    for p in range(uniq.shape[0]):
+    def violators(p: int, a: int) -> np.ndarray:
         if kind == "possible":
-            facts.extend((p, a) for a in sorted(pat_gd[p]))
+            bad = ~has[pat_g, a]
         elif kind == "certain":
-            if pat_pos[p]:
-                facts.append((p, int(pat_d[p])))
+            bad = ~(singleton[pat_g] & has[pat_g, a])
         else:
-            facts.append((p, -1))
-
-    def violating(p: int, a: int) -> np.ndarray:
-        if kind == "possible":
-            bad = [q for q in range(uniq.shape[0]) if a not in pat_gd[q]]
-        elif kind == "certain":
-            bad = [q for q in range(uniq.shape[0]) if pat_gd[q] != frozenset({a})]
-        else:
-            bad = [q for q in range(uniq.shape[0]) if pat_gd[q] != pat_gd[p]]
+            bad = pat_g != pat_g[p]
         return uniq[bad]
 
     candidates: dict[tuple[tuple[int, int], ...], set[int]] = {}  # φ (col, code) -> decisions
-    for p, a in facts:
-        viol = violating(p, a)
+    for p, a in zip(fact_p.tolist(), fact_a.tolist(), strict=True):
+        viol = violators(p, a)
         cols = rule_cols
         found = _local_reducts(uniq[p], viol, cols)
         if found is None:  # the reduct cannot separate this object: use all attributes
@@ -370,64 +370,52 @@ def induce_rules(
             phi = tuple((c, int(uniq[p, c])) for k, c in enumerate(cols) if mask >> k & 1)
             candidates.setdefault(phi, set()).add(a)
 
-    def covers(phi: tuple[tuple[int, int], ...], a: int) -> set[tuple[int, int]]:
-        match = np.ones(uniq.shape[0], dtype=bool)
+    def matches(phi: tuple[tuple[int, int], ...], rows: np.ndarray) -> np.ndarray:
+        m = np.ones(rows.shape[0], dtype=bool)
         for c, v in phi:
-            match &= uniq[:, c] == v
-        if kind == "generalized":
-            return {(q, -1) for q in np.flatnonzero(match)}
-        return {(int(q), a) for q in np.flatnonzero(match) if (int(q), a) in fact_set}
+            m &= rows[:, c] == v
+        return m
 
-    fact_set = set(facts)
-    weight = {f: int(counts[f[0]]) for f in facts}
-    options = [(phi, a) for phi, acts in candidates.items() for a in sorted(acts)]
-    covered_by = {opt: covers(*opt) for opt in options}
-    if cover == "all":
-        chosen = options
+    # Coverage as Python-int bitsets over patterns: one per (attribute, value), AND-ed per rule.
+    def bitset(mask: np.ndarray) -> int:
+        return int.from_bytes(np.packbits(mask, bitorder="little").tobytes(), "little")
+
+    value_bits = {
+        (c, v): bitset(uniq[:, c] == v) for c in all_cols for v in np.unique(uniq[:, c]).tolist()
+    }
+    everything = (1 << n_pat) - 1
+    if kind == "generalized":
+        universe = {-1: everything}
     else:
-        chosen = []
-        left = set(fact_set)
-        while left:
-            best = max(
-                options,
-                key=lambda o: (sum(weight[f] for f in covered_by[o] & left), -len(o[0])),
-            )
-            chosen.append(best)
-            left -= covered_by[best]
-        # drop rules the others make redundant (latest first keeps the big early picks)
-        for opt in reversed(list(chosen)):
-            others = (
-                set().union(*(covered_by[o] for o in chosen if o != opt))
-                if len(chosen) > 1
-                else set()
-            )
-            if covered_by[opt] <= others:
-                chosen.remove(opt)
+        universe = {int(a): bitset(fact_a == a) for a in np.unique(fact_a).tolist()}
+        # facts of action a as a bitset over patterns
+        universe = {a: bitset(np.isin(np.arange(n_pat), fact_p[fact_a == a])) for a in universe}
+
+    options = [(phi, a) for phi, acts in candidates.items() for a in sorted(acts)]
+    covers = []
+    for phi, a in options:
+        b = everything
+        for cv in phi:
+            b &= value_bits[cv]
+        covers.append(b & universe[a])
+    chosen = list(range(len(options))) if cover == "all" else _greedy_cover(options, covers, universe)
 
     merged: dict[tuple[tuple[int, int], ...], set[int]] = {}
-    for phi, a in chosen:
+    for k in chosen:
+        phi, a = options[k]
         merged.setdefault(phi, set()).add(a)
 
     used_cols = sorted(set(rule_cols) | {c for phi in merged for c, _ in phi})
     names = table.conditions
     rules = []
     for phi, acts in merged.items():
-        match = np.ones(codes.shape[0], dtype=bool)
-        for c, v in phi:
-            match &= codes[:, c] == v
         if kind == "generalized":
-            p = next(
-                iter(
-                    np.flatnonzero(
-                        np.all(uniq[:, [c for c, _ in phi]] == [v for _, v in phi], axis=1)
-                    )
-                )
-            )
-            decisions = frozenset(table.dlabels[x] for x in pat_gd[p])
+            p = int(np.flatnonzero(matches(phi, uniq))[0])
+            decisions = frozenset(table.dlabels[x] for x in gsets[pat_g[p]])
         else:
             decisions = frozenset(table.dlabels[x] for x in acts)
         conditions = tuple((names[c], table.labels[c][v]) for c, v in sorted(phi))
-        rules.append(Rule(conditions, decisions, int(match.sum())))
+        rules.append(Rule(conditions, decisions, int(matches(phi, codes).sum())))
     order = {a: i for i, a in enumerate(names)}
     rules.sort(
         key=lambda r: (
@@ -439,11 +427,45 @@ def induce_rules(
     attrs = tuple(names[c] for c in used_cols)
     dom = None
     if domain == "table":
+        proj = np.unique(codes[:, used_cols], axis=0)
         dom = frozenset(
-            tuple(table.labels[c][int(codes[i, c])] for c in used_cols)
-            for i in range(codes.shape[0])
+            tuple(table.labels[c][int(v)] for c, v in zip(used_cols, row, strict=True)) for row in proj
         )
     return RuleSet(rules, attrs, table.decision, kind, dom, attrs if dom is not None else ())
+
+
+def _greedy_cover(
+    options: list[tuple[tuple[tuple[int, int], ...], int]],
+    covers: list[int],
+    universe: dict[int, int],
+) -> list[int]:
+    """Greedy set cover of the facts (lazy evaluation on bitsets), then removal of rules the
+    others make redundant, latest pick first. Ties prefer fewer conditions, then the earlier
+    option."""
+    left = dict(universe)
+    heap = [(-c.bit_count(), len(options[k][0]), k) for k, c in enumerate(covers)]
+    heapq.heapify(heap)
+    chosen: list[int] = []
+    while any(left.values()) and heap:
+        _, ln, k = heapq.heappop(heap)
+        a = options[k][1]
+        gain = (covers[k] & left[a]).bit_count()
+        if gain == 0:
+            continue
+        if heap and gain < -heap[0][0]:  # stale: re-queue with its true gain
+            heapq.heappush(heap, (-gain, ln, k))
+            continue
+        chosen.append(k)
+        left[a] &= ~covers[k]
+    for k in reversed(list(chosen)):
+        a = options[k][1]
+        others = 0
+        for j in chosen:
+            if j != k and options[j][1] == a:
+                others |= covers[j]
+        if covers[k] & ~others == 0:
+            chosen.remove(k)
+    return chosen
 
 
 # ---------------------------------------------------------------------- checks
@@ -464,37 +486,61 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
     ``generalized``: x with its ∂_C(x).
     """
     all_cols = list(range(len(table.conditions)))
-    gid, gsets = generalized_decision_ids(table.codes, table.dcodes, len(table.dlabels), all_cols)
+    n, nd = table.n_objects, len(table.dlabels)
+    gid, gsets = generalized_decision_ids(table.codes, table.dcodes, nd, all_cols)
+    gd = np.zeros((n, nd), dtype=bool)
+    for g, members in enumerate(gsets):
+        gd[np.ix_(gid == g, list(members))] = True
     pos = positive_region_mask(table, all_cols)
+    col = {a: j for j, a in enumerate(table.conditions)}
+
+    def where(conditions: Iterable[tuple[str, Any]]) -> np.ndarray:
+        m = np.ones(n, dtype=bool)
+        for a, v in conditions:
+            if a not in col:
+                raise InputError(f"rules use attribute {a!r}, which the table does not have")
+            code = table.code_of(col[a], v)
+            m &= False if code is None else table.codes[:, col[a]] == code
+        return m
+
+    inside = np.ones(n, dtype=bool)
+    if rules.domain is not None:
+        keys = [tuple(table.value(i, col[a]) for a in rules.domain_attributes) for i in range(n)]
+        inside = np.fromiter((k in rules.domain for k in keys), dtype=bool, count=n)
+    stated = np.zeros((n, nd), dtype=bool)
+    exact = np.zeros(n, dtype=bool)  # generalized: some rule states exactly ∂_C(x)
     violations = []
-    uncovered = []
-    rows = [
-        {a: table.value(i, j) for j, a in enumerate(table.conditions)}
-        for i in range(table.n_objects)
-    ]
-    for i, state in enumerate(rows):
-        gd = frozenset(table.dlabels[x] for x in gsets[gid[i]])
-        matched = [(k, r) for k, r in enumerate(rules.rules) if r in rules.matching(state)]
-        for k, r in matched:
-            if rules.kind == "possible":
-                ok = r.decisions <= gd
-            elif rules.kind == "certain":
-                ok = r.decisions == {table.dlabels[table.dcodes[i]]}
+    for k, r in enumerate(rules.rules):
+        hit = where(r.conditions) & inside
+        dec = np.zeros(nd, dtype=bool)
+        unknown = False
+        for v in r.decisions:
+            if v in table.dlabels:
+                dec[table.dlabels.index(v)] = True
             else:
-                ok = r.decisions == gd
-            if not ok:
-                violations.append((k, i))
-        stated: set[Label] = set()
-        for _, r in matched:
-            stated |= r.decisions
-        if rules.kind == "possible":
-            uncovered.extend((i, a) for a in sorted(gd - stated, key=_label_key))
+                unknown = True
+        if unknown:  # a decision the table never shows: asserted nowhere truthfully
+            ok = np.zeros(n, dtype=bool)
+        elif rules.kind == "possible":
+            ok = ~np.any(dec & ~gd, axis=1)
         elif rules.kind == "certain":
-            dv = table.dlabels[table.dcodes[i]]
-            if pos[i] and dv not in stated:
-                uncovered.append((i, dv))
-        elif not any(r.decisions == gd for _, r in matched):
-            uncovered.append((i, tuple(sorted(gd, key=_label_key))))
+            ok = dec[table.dcodes] & (dec.sum() == 1)
+        else:
+            ok = np.all(gd == dec, axis=1)
+        violations.extend((k, int(i)) for i in np.flatnonzero(hit & ~ok))
+        stated[hit] |= dec
+        if rules.kind == "generalized":
+            exact |= hit & ok
+    uncovered: list[tuple[int, Label]] = []
+    if rules.kind == "possible":
+        for i, a in zip(*np.nonzero(gd & ~stated), strict=True):
+            uncovered.append((int(i), table.dlabels[a]))
+    elif rules.kind == "certain":
+        for i in np.flatnonzero(pos & ~stated[np.arange(n), table.dcodes]):
+            uncovered.append((int(i), table.dlabels[table.dcodes[i]]))
+    else:
+        for i in np.flatnonzero(~exact):
+            uncovered.append((int(i), tuple(table.dlabels[a] for a in np.flatnonzero(gd[i]))))
     return RuleCheck(not violations, not uncovered, tuple(violations), tuple(uncovered))
 
 
