@@ -1,0 +1,170 @@
+"""Simulator parameters (:class:`SimConfig`) and their packing into the kernels' ``params`` array.
+
+Lengths are metres, angles degrees in the dataclass (radians inside the kernels). The defaults
+are chosen so that the paper's state boxes (section 4.1) mean something for a robot of this
+size; see docs/sim.md for the reasoning behind each value.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any, Literal
+
+import numpy as np
+
+from roughnav.errors import ConfigError
+
+ActionFrame = Literal["goal", "heading"]
+
+#: The provisional default frame for the five turn angles. One constant, so the lead can flip it
+#: after the learning measurement (issue 3, must-have 2) without touching anything else.
+DEFAULT_ACTION_FRAME: ActionFrame = "goal"
+
+#: Turn angles of actions 0..4 in degrees, left positive (paper section 4.2, same numbering as
+#: the decision table's D). Action 5 (kernel only) is the back move.
+TURN_ANGLES_DEG: tuple[float, ...] = (0.0, 20.0, 45.0, -20.0, -45.0)
+N_ACTIONS = 5
+ACTION_BACK = 5
+
+#: Sonar axes in degrees relative to the heading, three per zone, in the order F, F, F, L, L, L,
+#: R, R, R. With the default 20 degree beams the nine cones tile the front half-plane -90..+90
+#: without gaps or overlaps.
+DEFAULT_SONAR_ANGLES_DEG: tuple[float, ...] = (
+    -20.0,
+    0.0,
+    20.0,  # forward
+    40.0,
+    60.0,
+    80.0,  # left
+    -40.0,
+    -60.0,
+    -80.0,  # right
+)
+
+# ---- layout of the float64 ``params`` array read by every kernel (append only; never reorder) ----
+P_RADIUS = 0  # robot body radius
+P_STEP = 1  # forward (and back) move length per decision
+P_DS = 2  # d_s, minimal safe distance
+P_DR = 3  # d_r, sonar maximum range (from the body surface)
+P_GOAL_TOL = 4  # goal reached when distance(centre, goal square) < this
+P_NOISE = 5  # Gaussian range-noise standard deviation (0 = off)
+P_DROPOUT = 6  # probability that a sonar misses its echo and reads d_r (0 = off)
+P_FRAME = 7  # 0 = turn relative to the goal bearing, 1 = relative to the heading
+P_COS_HALF = 8  # cos(beam_width / 2)
+P_SIN_HALF = 9  # sin(beam_width / 2)
+P_SONAR = 10  # 10..18: sonar axis angles in radians, order F F F L L L R R R
+N_SONARS = 9
+N_PARAMS = P_SONAR + N_SONARS
+
+FRAME_GOAL = 0
+FRAME_HEADING = 1
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Physical and sensing parameters of the simulated robot.
+
+    Attributes:
+        robot_radius: radius of the circular body (m).
+        step_length: length of the forward move after each turn, and of the back move (m).
+        d_s: the paper's minimal safe distance (m), measured from the body surface. A bit more
+            than one step, so an obstacle the next move could hit is always "danger" (da).
+        d_r: the paper's maximum sonar range (m), measured from the body surface; several steps.
+        beam_width_deg: full opening angle of each sonar cone (degrees, 0 < w < 180).
+        sonar_angles_deg: nine cone axes relative to the heading, order F F F L L L R R R.
+        noise_std: standard deviation of the Gaussian range noise (m); 0 turns it off.
+        dropout: probability per sonar and decision of a lost echo (reads d_r); 0 turns it off.
+        action_frame: ``"goal"``: the turn is relative to the bearing of the goal; ``"heading"``:
+            relative to the current heading.
+        max_steps: decisions per learning cycle before truncation.
+        goal_tol: the goal is reached when the distance from the robot's centre to the goal
+            square is below this; ``None`` means ``d_s`` (the paper's eq. (6), typo resolved).
+    """
+
+    robot_radius: float = 0.2
+    step_length: float = 0.25
+    d_s: float = 0.35
+    d_r: float = 2.0
+    beam_width_deg: float = 20.0
+    sonar_angles_deg: tuple[float, ...] = field(default=DEFAULT_SONAR_ANGLES_DEG)
+    noise_std: float = 0.0
+    dropout: float = 0.0
+    action_frame: ActionFrame = DEFAULT_ACTION_FRAME
+    max_steps: int = 500
+    goal_tol: float | None = None
+
+    def __post_init__(self) -> None:
+        def bad(name: str, why: str) -> ConfigError:
+            return ConfigError(f"{why} (got {getattr(self, name)!r})", where=f"SimConfig.{name}")
+
+        for name in ("robot_radius", "step_length", "d_s", "d_r"):
+            v = getattr(self, name)
+            if not _is_real(v) or not v > 0 or not math.isfinite(v):
+                raise bad(name, "must be a positive finite number")
+        if not _is_real(self.beam_width_deg) or not 0 < self.beam_width_deg < 180:
+            raise bad("beam_width_deg", "must be in (0, 180) degrees")
+        if len(self.sonar_angles_deg) != N_SONARS or not all(
+            _is_real(a) and math.isfinite(a) for a in self.sonar_angles_deg
+        ):
+            raise bad("sonar_angles_deg", f"must be {N_SONARS} finite angles (3 per zone F, L, R)")
+        if not _is_real(self.noise_std) or not 0 <= self.noise_std < math.inf:
+            raise bad("noise_std", "must be a finite number >= 0")
+        if not _is_real(self.dropout) or not 0 <= self.dropout <= 1:
+            raise bad("dropout", "must be a probability in [0, 1]")
+        if self.action_frame not in ("goal", "heading"):
+            raise bad("action_frame", "must be 'goal' or 'heading'")
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int | np.integer):
+            raise bad("max_steps", "must be an integer")
+        if self.max_steps < 1:
+            raise bad("max_steps", "must be >= 1")
+        if self.goal_tol is not None and (
+            not _is_real(self.goal_tol) or not self.goal_tol > 0 or not math.isfinite(self.goal_tol)
+        ):
+            raise bad("goal_tol", "must be a positive finite number or None")
+        object.__setattr__(self, "sonar_angles_deg", tuple(float(a) for a in self.sonar_angles_deg))
+
+    @property
+    def goal_tolerance(self) -> float:
+        """The effective goal tolerance (``goal_tol`` or, by default, ``d_s``)."""
+        return self.d_s if self.goal_tol is None else float(self.goal_tol)
+
+    def replace(self, **changes: Any) -> SimConfig:
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["sonar_angles_deg"] = list(self.sonar_angles_deg)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, where: str = "SimConfig") -> SimConfig:
+        known = {f.name for f in fields(cls)}
+        for key in data:
+            if key not in known:
+                raise ConfigError(f"unknown key {key!r}", where=where)
+        d = dict(data)
+        if "sonar_angles_deg" in d and d["sonar_angles_deg"] is not None:
+            d["sonar_angles_deg"] = tuple(d["sonar_angles_deg"])
+        return cls(**d)
+
+    def pack(self) -> np.ndarray:
+        """The float64 ``params`` array the kernels read (layout: the ``P_*`` constants)."""
+        p = np.zeros(N_PARAMS, dtype=np.float64)
+        p[P_RADIUS] = self.robot_radius
+        p[P_STEP] = self.step_length
+        p[P_DS] = self.d_s
+        p[P_DR] = self.d_r
+        p[P_GOAL_TOL] = self.goal_tolerance
+        p[P_NOISE] = self.noise_std
+        p[P_DROPOUT] = self.dropout
+        p[P_FRAME] = FRAME_GOAL if self.action_frame == "goal" else FRAME_HEADING
+        half = math.radians(self.beam_width_deg) / 2.0
+        p[P_COS_HALF] = math.cos(half)
+        p[P_SIN_HALF] = math.sin(half)
+        p[P_SONAR : P_SONAR + N_SONARS] = np.radians(np.asarray(self.sonar_angles_deg))
+        return p
+
+
+def _is_real(v: object) -> bool:
+    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
