@@ -1,4 +1,4 @@
-"""Gymnasium environment of the paper's sonar robot (Wang et al., "A new navigation method based on
+"""Gymnasium environment of the paper's sonar robot ("A new navigation method based on
 reinforcement learning and rough sets", sections 4.1-4.5 and 5).
 
 ### Description
