@@ -18,7 +18,30 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from tests.fuzz.targets import TARGETS, check_one  # noqa: E402
+from tests.fuzz.targets import TARGETS, check_one
+
+
+def survive(strategy, loader, filename: str, examples: int) -> tuple[Counter[str], str | None]:  # type: ignore[no-untyped-def]
+    counts: Counter[str] = Counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / filename
+
+        @settings(
+            max_examples=examples, suppress_health_check=list(HealthCheck), database=None, deadline=None
+        )
+        @given(strategy())
+        def run(data: bytes) -> None:
+            try:
+                counts[check_one(loader, path, data)] += 1
+            except Exception:
+                counts["crashed"] += 1
+                raise
+
+        try:
+            run()
+        except Exception as err:  # report, keep going
+            return counts, f"{type(err).__name__}: {err}"
+    return counts, None
 
 
 def main() -> None:
@@ -28,29 +51,10 @@ def main() -> None:
     print(f"{'target':<26}{'inputs':>8}{'loaded':>8}{'refused':>9}{'crashed':>9}")
     failed = False
     for name, (strategy, loader, filename) in TARGETS.items():
-        counts: Counter[str] = Counter()
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / filename
-
-            @settings(
-                max_examples=args.examples,
-                suppress_health_check=list(HealthCheck),
-                database=None,
-                deadline=None,
-            )
-            @given(strategy())
-            def run(data: bytes) -> None:
-                try:
-                    counts[check_one(loader, path, data)] += 1
-                except Exception:
-                    counts["crashed"] += 1
-                    raise
-
-            try:
-                run()
-            except Exception as err:  # report, keep going
-                failed = True
-                print(f"  {name}: {type(err).__name__}: {err}")
+        counts, error = survive(strategy, loader, filename, args.examples)
+        if error:
+            failed = True
+            print(f"  {name}: {error}")
         total = sum(counts.values())
         print(f"{name:<26}{total:>8}{counts['ok']:>8}{counts['refused']:>9}{counts['crashed']:>9}")
     sys.exit(1 if failed else 0)

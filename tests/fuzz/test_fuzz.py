@@ -29,7 +29,7 @@ CLI = {
 def test_cli_exits_2_with_one_line_and_writes_nothing(name, tmp_path_factory, capsys):
     from roughnav.cli import main
 
-    strategy, loader, filename = TARGETS[name]
+    strategy, _, filename = TARGETS[name]
     folder = tmp_path_factory.mktemp("cli")
 
     @settings(max_examples=40, suppress_health_check=list(HealthCheck))
