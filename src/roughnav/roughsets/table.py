@@ -32,9 +32,13 @@ def _sort_key(label: Label) -> tuple[int, Any]:
 
 def _clean_cell(value: Any, column: str, row: int, where: str) -> Label:
     """Turn one raw cell into a discrete label, or raise naming the place."""
-    place = f"{where}row {row}, column {column!r}"
+
+    def bad(problem: str) -> InputError:
+        return InputError(f"{where}row {row}, column {column!r}: {problem}")
+
+    discretise = "attribute values must be discrete labels; discretise the column first"
     if value is None:
-        raise InputError(f"missing value at {place}")
+        raise bad("missing value")
     if isinstance(value, bool | np.bool_):
         return int(value)
     if isinstance(value, int | np.integer):
@@ -42,19 +46,14 @@ def _clean_cell(value: Any, column: str, row: int, where: str) -> Label:
     if isinstance(value, float | np.floating):
         f = float(value)
         if math.isnan(f):
-            raise InputError(f"missing value (NaN) at {place}")
-        if math.isinf(f):
-            raise InputError(f"infinite value at {place}")
-        if not f.is_integer():
-            raise InputError(
-                f"continuous value {f!r} at {place}: attribute values must be discrete labels; "
-                "discretise the column first"
-            )
+            raise bad("missing value (NaN)")
+        if math.isinf(f) or not f.is_integer():
+            raise bad(f"continuous value {f!r}: {discretise}")
         return int(f)
     if isinstance(value, str):
         text = value.strip()
         if text.lower() in _MISSING_STRINGS:
-            raise InputError(f"missing value ({value!r}) at {place}")
+            raise bad(f"missing value ({value!r})")
         try:
             return int(text)
         except ValueError:
@@ -64,14 +63,11 @@ def _clean_cell(value: Any, column: str, row: int, where: str) -> Label:
         except ValueError:
             return text
         if math.isnan(f):
-            raise InputError(f"missing value ({value!r}) at {place}")
+            raise bad(f"missing value ({value!r})")
         if math.isinf(f) or not f.is_integer():
-            raise InputError(
-                f"continuous value {text!r} at {place}: attribute values must be discrete labels; "
-                "discretise the column first"
-            )
+            raise bad(f"continuous value {text!r}: {discretise}")
         return int(f)
-    raise InputError(f"unsupported value type {type(value).__name__} at {place}")
+    raise bad(f"unsupported value type {type(value).__name__}")
 
 
 def _clean_column(col: list[Any], column: str, where: str) -> list[Label]:
