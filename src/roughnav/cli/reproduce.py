@@ -1,0 +1,80 @@
+"""``roughnav reproduce``: the paper's experiments over many seeds, with figures, a report and
+statistics; local worker processes or Ray."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import click
+
+from roughnav.errors import ConfigError
+
+
+def experiment_config(config_file: str | None, **options: Any) -> Any:
+    """ExperimentConfig from the YAML file's overrides, then the command-line options that were
+    given (None = not given)."""
+    from roughnav.experiments.config import ExperimentConfig, load_config_file
+
+    data = load_config_file(config_file) if config_file else {}
+    data.update({k: v for k, v in options.items() if v is not None})
+    return ExperimentConfig.from_dict(data, where=config_file or "options")
+
+
+@click.command("reproduce")
+@click.option("--seeds", type=click.IntRange(1, 10_000), default=None,
+              help="Number of seeds (0 .. N-1).  [default: 20]")
+@click.option("--out", type=click.Path(file_okay=False), default="results/reproduce",
+              show_default=True, help="Output folder; rerun the same command to resume.")
+@click.option("--workers", type=click.IntRange(1, 4096), default=None,
+              help="Parallel workers (processes or Ray CPUs).  [default: all cores]")
+@click.option("--backend", type=click.Choice(["local", "ray"]), default="local",
+              show_default=True, help="Local worker processes, or Ray tasks.")
+@click.option("--address", default=None,
+              help="Ray cluster address (e.g. auto or ray://host:10001); implies --backend ray.")
+@click.option("--methods", default=None,
+              help="Comma-separated methods.  [default: qlearning,hybrid,oracle]")
+@click.option("--rules", default=None, help="The hybrid's rules: paper, table3 or a file.")
+@click.option("--domain", type=click.Choice(["rules", "values", "rows"]), default=None,
+              help="Where the rules apply.  [default: rules]")
+@click.option("--simple-cycles", type=click.IntRange(1, 1_000_000), default=None,
+              help="Cycles in the simple world.  [default: 150]")
+@click.option("--complex-cycles", type=click.IntRange(1, 1_000_000), default=None,
+              help="Cycles in the complex world.  [default: 300]")
+@click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
+              help="YAML overrides of the configuration (docs/experiments.md).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str,
+                  address: str | None, methods: str | None, rules: str | None,
+                  domain: str | None, simple_cycles: int | None, complex_cycles: int | None,
+                  config_file: str | None, quiet: bool) -> None:
+    """Run the paper's protocol (simple world 150 cycles; complex world 300 cycles from scratch
+    and continued from the simple-world Q-table; every method; every seed) and write figures,
+    summary.json and report.md to OUT."""
+    from roughnav.experiments.reproduce import reproduce
+
+    if address is not None:
+        backend = "ray"
+    method_list = None
+    if methods is not None:
+        method_list = [m.strip() for m in methods.split(",") if m.strip()]
+        if not method_list:
+            raise ConfigError("--methods: give at least one method")
+    cfg = experiment_config(config_file, seeds=seeds, methods=method_list, rules=rules,
+                            shield_domain=domain, simple_cycles=simple_cycles,
+                            complex_cycles=complex_cycles)
+    try:
+        summary = reproduce(cfg, out, backend=backend, workers=workers, address=address,
+                            progress=not quiet)
+    except KeyboardInterrupt:
+        click.echo(f"roughnav: interrupted; finished runs are kept in {out}: run the same "
+                   "command again to resume", err=True)
+        sys.exit(130)
+    for name, c in summary["claims"].items():
+        verdict = "holds" if c["holds"] else "does not hold"
+        detail = "" if c.get("p_value") is None else \
+            f" (effect {c['effect']:+.2f}, p = {c['p_value']:.3g})"
+        click.echo(f"claim {name}: {verdict}{detail}")
+    for name, g in summary["goals"].items():
+        click.echo(f"goal {name}: {'holds' if g['holds'] else 'does not hold'}")
+    click.echo(f"wrote {out}/summary.json, report.md and figures/")

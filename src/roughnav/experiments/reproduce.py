@@ -1,0 +1,186 @@
+"""``roughnav reproduce``: the paper's protocol over many seeds, in parallel, resumable.
+
+Plan: for every seed and method, the simple world from scratch, the complex world from scratch,
+and the complex world continued from that seed's simple-world Q-table ("transfer"). Each
+finished run is written atomically to ``runs/<world>/<start>/<method>/seedNNN.npz`` the moment it
+arrives; that file is the record that the run is done, so the same command run again (after a
+crash or Ctrl-C) only runs what is missing, and the analysis always reads the files back, making
+a resumed folder's summary identical to an uninterrupted one's.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from roughnav.agents.shield import Shield
+from roughnav.experiments.analysis import summarize
+from roughnav.experiments.backends import Task, make_backend, run_all
+from roughnav.experiments.config import ExperimentConfig
+from roughnav.experiments.figures import curve_figure, trajectory_figure
+from roughnav.experiments.report import render_report
+from roughnav.experiments.runs import (
+    RunContext,
+    RunResult,
+    RunSpec,
+    execute_run,
+    load_result,
+    save_result,
+)
+from roughnav.experiments.store import check_folder, prepare_folder
+from roughnav.fileio import atomic_write_json, atomic_write_text
+
+RECORDED_CYCLES = 5  # paths kept per run for the trajectory figures
+
+
+def shield_info(shield: Shield | None) -> dict[str, Any] | None:
+    if shield is None:
+        return None
+    return {"restricted_states": shield.restricted_states,
+            "blocked_states": shield.blocked_states,
+            "forbidden_sha256": hashlib.sha256(shield.forbidden.tobytes()).hexdigest()}
+
+
+def build_context(cfg: ExperimentConfig) -> tuple[RunContext, dict[str, Any]]:
+    """Resolve worlds and the shield in the driver; return the context and the complete
+    configuration record (with the worlds' contents and the shield's fingerprint, so a changed
+    world file or rule file is a different configuration)."""
+    from roughnav.sim.world import load_world
+
+    sim = cfg.sim_config()
+    worlds = {"simple": load_world(cfg.simple_world, robot_radius=sim.robot_radius),
+              "complex": load_world(cfg.complex_world, robot_radius=sim.robot_radius)}
+    shield = (Shield.from_source(cfg.rules, cfg.shield_domain)
+              if "hybrid" in cfg.methods else None)
+    ctx = RunContext(worlds, cfg.learner, sim, shield, RECORDED_CYCLES)
+    record = cfg.to_dict()
+    record["worlds"] = {k: w.to_dict() for k, w in worlds.items()}
+    record["shield"] = shield_info(shield)
+    return ctx, record
+
+
+def plan(cfg: ExperimentConfig) -> list[Task]:
+    """Every run of the protocol; simple-world runs first so that transfer runs can start early."""
+    offset = cfg.simple_cycles if cfg.transfer_schedule == "continue" else 0
+    simple, scratch, transfer = [], [], []
+    for seed in range(cfg.seeds):
+        for m in cfg.methods:
+            first = RunSpec("simple", "scratch", m, seed, cfg.simple_cycles)
+            simple.append(Task(first))
+            scratch.append(Task(RunSpec("complex", "scratch", m, seed, cfg.complex_cycles)))
+            transfer.append(Task(RunSpec("complex", "transfer", m, seed, cfg.complex_cycles,
+                                         offset), after=first.key))
+    return simple + scratch + transfer
+
+
+def warm_up(ctx: RunContext) -> None:
+    """Compile (or load from numba's cache) the learning loop once in the driver, so that
+    worker processes find it in the on-disk cache instead of each compiling it."""
+    execute_run(RunSpec("simple", "scratch", "qlearning", 0, 1), ctx)
+
+
+class _Bar:
+    """click's progress bar on stderr, or nothing."""
+
+    def __init__(self, total: int, done: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            import click
+
+            self.bar = click.progressbar(length=total, label="runs", file=sys.stderr,
+                                         show_pos=True, show_eta=True)
+            self.bar.__enter__()
+            self.bar.update(done)
+
+    def update(self) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+
+
+def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
+              workers: int | None = None, address: str | None = None, progress: bool = True,
+              on_run: Callable[[RunResult], None] | None = None) -> dict[str, Any]:
+    """Run (or finish) the protocol into ``out`` and write summary.json, report.md, figures.
+    Returns the summary."""
+    out = Path(out)
+    ctx, record = build_context(cfg)
+    tasks = plan(cfg)
+    results: dict[str, RunResult] = {}
+    if check_folder(out, "reproduce", record):
+        for t in tasks:
+            path = out / t.spec.relpath()
+            if path.is_file():
+                results[t.spec.key] = load_result(path, t.spec)
+    todo = [t for t in tasks if t.spec.key not in results]
+    # connect before writing anything: an unreachable cluster leaves no folder behind
+    runner = make_backend(backend, ctx, workers, address) if todo else None
+    try:
+        prepare_folder(out, "reproduce", record, list(range(cfg.seeds)))
+        if runner is not None:
+            warm_up(ctx)
+            bar = _Bar(len(tasks), len(results), progress)
+
+            def store(result: RunResult) -> None:
+                save_result(out / result.spec.relpath(), result)
+                results[result.spec.key] = result
+                bar.update()
+                if on_run is not None:
+                    on_run(result)
+
+            try:
+                run_all(runner, todo, {k: r.q_table for k, r in results.items()}, store)
+            finally:
+                bar.close()
+    finally:
+        if runner is not None:
+            runner.close()
+    # analyse what is on disk, read back the same way whether or not it was resumed
+    by_condition: dict[str, list[RunResult]] = {}
+    for t in tasks:
+        by_condition.setdefault(t.spec.condition, []).append(
+            load_result(out / t.spec.relpath(), t.spec))
+    summary = summarize(by_condition, cfg.seeds, cfg.last,
+                        None if ctx.shield is None else ctx.shield.forbidden)
+    figures = write_figures(out, ctx, by_condition, cfg)
+    atomic_write_json(out / "summary.json", summary)
+    atomic_write_text(out / "report.md",
+                      render_report(summary, record, figures, record["shield"]))
+    return summary
+
+
+def write_figures(out: Path, ctx: RunContext, runs: dict[str, list[RunResult]],
+                  cfg: ExperimentConfig) -> list[str]:
+    names: list[str] = []
+    groups: dict[str, dict[str, list[RunResult]]] = {}
+    for cond, rs in runs.items():
+        world, start, method = cond.split("/")
+        groups.setdefault(f"{world}/{start}", {})[method] = rs
+    for ws, by_method in groups.items():
+        world, start = ws.split("/")
+        tag = f"{world}_{start}"
+        for method, rs in by_method.items():
+            name = f"figures/trajectories_{tag}_{method}.png"
+            first = rs[0]
+            trajectory_figure(ctx.worlds[world], first,
+                              f"{method}, {world} world ({start}), seed {first.spec.seed}: "
+                              f"cycles {', '.join(str(c + 1) for c in sorted(first.trajectories))}",
+                              ctx.sim.robot_radius, out / name)
+            names.append(name)
+        name = f"figures/learning_{tag}.png"
+        curve_figure(by_method, "steps", "steps per cycle",
+                     f"Learning curves, {world} world ({start}): mean and 95% band", out / name)
+        names.append(name)
+        name = f"figures/collisions_{tag}.png"
+        curve_figure(by_method, "accumulated_collisions", "accumulated collisions",
+                     f"Accumulated collisions, {world} world ({start}) (cf. Figure 6)",
+                     out / name)
+        names.append(name)
+    return names
+

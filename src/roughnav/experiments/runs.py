@@ -1,0 +1,176 @@
+"""One run = one (world, start, method, seed): its spec, the pure function that executes it, and its
+result file.
+
+:func:`execute_run` is a pure function of its arguments (the random generator is derived from
+the seed and the run's name), so it gives identical numbers in this process, in a worker process
+or in a Ray task. Workers get everything they need in the arguments (worlds, shield table,
+configs): nothing is read from files on the worker, so a Ray cluster needs no shared disk.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from roughnav.agents.qlearning import (
+    METRIC_NAMES,
+    N_COLUMNS,
+    N_STATES,
+    CycleMetrics,
+    QLearner,
+    QLearningConfig,
+    check_q_table,
+)
+from roughnav.agents.shield import Shield
+from roughnav.errors import InputError, RoughnavError
+from roughnav.fileio import atomic_path
+
+RESULT_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to run. ``world`` is a key of :attr:`RunContext.worlds` (``simple``/``complex``)."""
+
+    world: str
+    start: str  # "scratch" or "transfer"
+    method: str
+    seed: int
+    cycles: int
+    schedule_offset: int = 0
+
+    @property
+    def condition(self) -> str:
+        """``<world>/<start>/<method>``, the key of summary.json's ``conditions``."""
+        return f"{self.world}/{self.start}/{self.method}"
+
+    @property
+    def key(self) -> str:
+        return f"{self.condition}/seed{self.seed:03d}"
+
+    def rng(self) -> np.random.Generator:
+        """The run's own generator: seed and run name together, so no two runs share a stream
+        and the stream does not depend on which runs are scheduled or in what order."""
+        return np.random.default_rng([self.seed, zlib.crc32(self.condition.encode())])
+
+    def relpath(self) -> Path:
+        return Path("runs") / self.world / self.start / self.method / f"seed{self.seed:03d}.npz"
+
+
+@dataclass(frozen=True, eq=False)
+class RunContext:
+    """What every run shares: the worlds (``World`` objects), the configs and the shield table."""
+
+    worlds: dict[str, Any]
+    learner: QLearningConfig
+    sim: Any  # SimConfig
+    shield: Shield | None
+    record: int = 0  # how many cycles' paths to keep, evenly spaced, first and last included
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    spec: RunSpec
+    q_table: np.ndarray
+    metrics: CycleMetrics
+    trajectories: dict[int, np.ndarray]
+    collision_table: np.ndarray  # (256, 6) collisions per state and action taken
+
+
+def record_cycles(n: int, k: int) -> tuple[int, ...]:
+    """``k`` cycle indices spread evenly over ``0 .. n-1``, the last cycle always among them."""
+    if k <= 0:
+        return ()
+    return tuple(sorted({round(x) for x in np.linspace(n - 1, 0, k)}))
+
+
+def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None) -> RunResult:
+    """Run one learning run (pure: the same arguments give the same numbers anywhere)."""
+    learner = QLearner(ctx.learner, spec.method, ctx.shield, ctx.sim)  # type: ignore[arg-type]
+    learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
+                record=record_cycles(spec.cycles, ctx.record),
+                schedule_offset=spec.schedule_offset)
+    return RunResult(spec, learner.q_table_, learner.metrics_, learner.trajectories_,
+                     learner.collision_table_)
+
+
+# ------------------------------------------------------------------------------------------------
+# result files: npz without object arrays, written atomically
+# ------------------------------------------------------------------------------------------------
+def save_result(path: Path, result: RunResult) -> None:
+    cycles = sorted(result.trajectories)
+    paths = [result.trajectories[c] for c in cycles]
+    lengths = np.array([len(p) for p in paths], dtype=np.int64)
+    arrays: dict[str, np.ndarray] = {
+        "format": np.array(RESULT_FORMAT),
+        "q_table": result.q_table,
+        "collision_table": result.collision_table,
+        "traj_cycles": np.array(cycles, dtype=np.int64),
+        "traj_lengths": lengths,
+        "traj_xy": np.concatenate(paths) if paths else np.zeros((0, 2)),
+    }
+    for name, col in result.metrics.as_dict().items():
+        arrays[f"m_{name}"] = col
+    with atomic_path(path) as tmp:
+        np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
+
+
+def load_result(path: Path, spec: RunSpec) -> RunResult:
+    """Read a result file back; InputError naming the file if it is not a valid one for spec."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except Exception as err:  # zip/npy errors have many types; all mean "not a result file"
+        raise InputError(f"not a readable result file ({err.__class__.__name__}); delete it to "
+                         "run it again", where=str(path)) from None
+    try:
+        if int(data["format"]) != RESULT_FORMAT:
+            raise ValueError("format")
+        q = data["q_table"]
+        if q.shape != (N_STATES, N_COLUMNS) or not np.isfinite(q).all():
+            raise ValueError("q_table")
+        collision_table = data["collision_table"]
+        if collision_table.shape != (N_STATES, N_COLUMNS) or collision_table.dtype.kind != "i":
+            raise ValueError("collision_table")
+        metrics = CycleMetrics.from_dict({k: data[f"m_{k}"] for k in METRIC_NAMES})
+        if any(len(v) != spec.cycles for v in metrics.as_dict().values()):
+            raise ValueError("cycles")
+        lengths = data["traj_lengths"]
+        xy = data["traj_xy"]
+        if xy.ndim != 2 or xy.shape[1] != 2 or int(lengths.sum()) != xy.shape[0]:
+            raise ValueError("trajectories")
+        bounds = np.concatenate(([0], np.cumsum(lengths)))
+        traj = {int(c): xy[bounds[i]: bounds[i + 1]]
+                for i, c in enumerate(data["traj_cycles"])}
+    except (KeyError, ValueError, TypeError) as err:
+        raise InputError(f"malformed result file ({err}); delete it to run it again",
+                         where=str(path)) from None
+    return RunResult(spec, q, metrics, traj, collision_table)
+
+
+def load_q_file(path: str | Path) -> np.ndarray:
+    """A Q-table from ``roughnav train``'s q_table.npz or a reproduce run file (key
+    ``q_table``). A (256, 5) table (five actions only) gets a zero back-move column."""
+    where = str(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if "q_table" not in z.files:
+                raise InputError("no 'q_table' array in the file", where=where)
+            q = z["q_table"]
+    except InputError:
+        raise
+    except FileNotFoundError:
+        raise InputError("file not found", where=where) from None
+    except Exception as err:  # bad zip, bad npy header, object arrays (pickle refused), ...
+        raise InputError(f"not a readable .npz Q-table ({err.__class__.__name__})",
+                         where=where) from None
+    if q.ndim == 2 and q.shape == (N_STATES, N_COLUMNS - 1) and q.dtype.kind in "fiu":
+        q = np.concatenate([q.astype(np.float64), np.zeros((N_STATES, 1))], axis=1)
+    try:
+        return check_q_table(q, where=where)
+    except RoughnavError as err:
+        raise InputError(err.message, where=where) from None

@@ -1,0 +1,81 @@
+"""``roughnav train``: one learning run, saved as q_table.npz, metrics.csv, config.json,
+provenance.json and trajectories.png.
+
+A run of world ``simple``/``complex`` from scratch draws the same random numbers as the
+corresponding run of ``roughnav reproduce`` (same seed, same run name), so with the same
+configuration its numbers are identical to that run's.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from roughnav.agents.qlearning import CycleMetrics
+from roughnav.agents.shield import Shield
+from roughnav.experiments.config import ExperimentConfig
+from roughnav.experiments.reproduce import RECORDED_CYCLES, shield_info
+from roughnav.experiments.runs import RunContext, RunSpec, execute_run, load_q_file
+from roughnav.experiments.store import prepare_folder
+from roughnav.fileio import atomic_path, atomic_write_text
+
+ACTION_COLUMNS = ("0", "+20", "+45", "-20", "-45", "back")
+
+
+@dataclass(frozen=True)
+class TrainOutcome:
+    out: Path
+    metrics: CycleMetrics
+    resumed: bool  # the folder already held this finished run
+
+
+def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
+          cfg: ExperimentConfig | None = None, q_init: str | None = None) -> TrainOutcome:
+    """Resolve every input first (nothing is written if one is bad), then run and save."""
+    from roughnav.sim.world import BUILTIN_WORLDS, load_world
+
+    cfg = cfg or ExperimentConfig()
+    out = Path(out)
+    sim = cfg.sim_config()
+    w = load_world(world, robot_radius=sim.robot_radius)
+    shield = Shield.from_source(cfg.rules, cfg.shield_domain) if method == "hybrid" else None
+    q0 = load_q_file(q_init) if q_init is not None else None
+    key = world if world in BUILTIN_WORLDS and not Path(world).exists() else w.name
+    spec = RunSpec(key, "scratch" if q0 is None else "transfer", method, seed, cycles)
+    record = {
+        "world": w.to_dict(), "method": method, "cycles": cycles, "seed": seed,
+        "rules": cfg.rules if shield else None,
+        "shield_domain": cfg.shield_domain if shield else None,
+        "shield": shield_info(shield), "learner": cfg.learner.to_dict(), "sim": sim.to_dict(),
+        "q_init_sha256": None if q0 is None else hashlib.sha256(q0.tobytes()).hexdigest(),
+        "run": spec.key,
+    }
+    resumed = prepare_folder(out, "train", record, [seed])
+    if resumed and (out / "metrics.csv").is_file() and (out / "q_table.npz").is_file():
+        return TrainOutcome(out, _read_metrics(out / "metrics.csv"), True)
+    ctx = RunContext({key: w}, cfg.learner, sim, shield, RECORDED_CYCLES)
+    result = execute_run(spec, ctx, q0)
+    from roughnav.experiments.figures import trajectory_figure
+
+    # q_table.npz last: its presence marks the run as finished
+    trajectory_figure(w, result, f"{method}, {w.name}, seed {seed}: cycles "
+                      + ", ".join(str(c + 1) for c in sorted(result.trajectories)),
+                      sim.robot_radius, out / "trajectories.png")
+    atomic_write_text(out / "metrics.csv", result.metrics.to_csv())
+    with atomic_path(out / "q_table.npz") as tmp:
+        np.savez_compressed(tmp, q_table=result.q_table, columns=np.array(ACTION_COLUMNS))
+    return TrainOutcome(out, result.metrics, False)
+
+
+def _read_metrics(path: Path) -> CycleMetrics:
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    cols: dict[str, Any] = {
+        "steps": data[:, 1].astype(np.int64), "collisions": data[:, 2].astype(np.int64),
+        "return": data[:, 3], "reached": data[:, 4].astype(bool), "path_length": data[:, 5],
+        "interventions": data[:, 6].astype(np.int64), "back_moves": data[:, 7].astype(np.int64),
+    }
+    return CycleMetrics.from_dict(cols)

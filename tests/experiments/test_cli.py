@@ -1,0 +1,96 @@
+"""``roughnav train`` and ``roughnav reproduce`` from the command line: outputs, and user errors as
+one line with exit status 2 and nothing written."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from roughnav.cli import main
+
+
+def run(argv: list[str], capsys) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    out, err = capsys.readouterr()
+    return int(exc.value.code or 0), out, err
+
+
+def test_train_writes_its_outputs(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "t"
+    code, stdout, _ = run(["train", "--world", "simple", "--method", "hybrid", "--cycles", "6",
+                           "--seed", "1", "--out", str(out)], capsys)
+    assert code == 0
+    assert "hybrid in simple, 6 cycles" in stdout
+    for name in ("q_table.npz", "metrics.csv", "config.json", "provenance.json",
+                 "trajectories.png"):
+        assert (out / name).is_file()
+    with np.load(out / "q_table.npz", allow_pickle=False) as z:
+        assert z["q_table"].shape == (256, 6)
+    assert len((out / "metrics.csv").read_text().splitlines()) == 7
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["kind"] == "train" and cfg["config"]["rules"] == "paper"
+    # the same command again: nothing to do; another configuration: refused
+    code, stdout, _ = run(["train", "--world", "simple", "--method", "hybrid", "--cycles", "6",
+                           "--seed", "1", "--out", str(out)], capsys)
+    assert code == 0 and "already finished" in stdout
+    code, _, err = run(["train", "--world", "simple", "--cycles", "7", "--seed", "1",
+                        "--out", str(out)], capsys)
+    assert code == 2 and "different configuration" in err
+    # continue in the complex world from the saved table
+    code, _, _ = run(["train", "--world", "complex", "--method", "qlearning", "--cycles", "3",
+                      "--q-init", str(out / "q_table.npz"), "--out", str(tmp_path / "t2")],
+                     capsys)
+    assert code == 0
+
+
+def test_train_equals_the_reproduce_run(tmp_path: Path, capsys) -> None:
+    from roughnav.experiments.config import ExperimentConfig
+    from roughnav.experiments.reproduce import reproduce
+
+    reproduce(ExperimentConfig(seeds=1, simple_cycles=5, complex_cycles=1, methods=("oracle",)),
+              tmp_path / "r", workers=1, progress=False)
+    run(["train", "--method", "oracle", "--cycles", "5", "--seed", "0", "--out",
+         str(tmp_path / "t")], capsys)
+    with np.load(tmp_path / "t/q_table.npz") as a, \
+            np.load(tmp_path / "r/runs/simple/scratch/oracle/seed000.npz") as b:
+        np.testing.assert_array_equal(a["q_table"], b["q_table"])
+
+
+def _bad_inputs(tmp: Path) -> list[list[str]]:
+    (tmp / "bad_world.yaml").write_text("arena: {width: -1, height: 3}\n")
+    (tmp / "bad_rules.json").write_text("{\"rules\": 3}")
+    (tmp / "bad_table.csv").write_text("Disleft,D\n1,9\n")
+    (tmp / "bad_q.npz").write_bytes(b"PK\x03\x04garbage")
+    np.savez(tmp / "wrong_q.npz", q_table=np.zeros((10, 6)))
+    (tmp / "bad.yaml").write_text("learner: {alpha: 7}\n")
+    return [
+        ["train", "--method", "dqn"],
+        ["train", "--cycles", "-3"],
+        ["train", "--world", str(tmp / "missing.yaml")],
+        ["train", "--world", str(tmp / "bad_world.yaml")],
+        ["train", "--rules", str(tmp / "bad_rules.json")],
+        ["train", "--rules", str(tmp / "bad_table.csv")],
+        ["train", "--q-init", str(tmp / "bad_q.npz")],
+        ["train", "--q-init", str(tmp / "wrong_q.npz")],
+        ["train", "--config", str(tmp / "bad.yaml")],
+        ["reproduce", "--backend", "spark"],
+        ["reproduce", "--methods", "qlearning,sarsa"],
+        ["reproduce", "--config", str(tmp / "bad.yaml")],
+        ["reproduce", "--rules", str(tmp / "bad_rules.json")],
+    ]
+
+
+def test_user_errors_are_one_line_exit_2_nothing_written(tmp_path: Path, capsys) -> None:
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
+    for argv in _bad_inputs(inputs):
+        out = tmp_path / "out"
+        code, _, err = run([*argv, "--out", str(out)], capsys)
+        assert code == 2, argv
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("roughnav: error: "), (argv, err)
+        assert not out.exists(), argv
