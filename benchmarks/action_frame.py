@@ -17,7 +17,6 @@ collisions. Three variants:
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 
 import numpy as np
@@ -28,7 +27,7 @@ from roughnav.experiments.config import ExperimentConfig
 from roughnav.experiments.runs import RunSpec
 from roughnav.sim.world import load_world
 
-VARIANTS = (("goal", "goal"), ("goal", "heading"), ("heading", "heading"))
+VARIANTS = (("goal", "action"), ("goal", "heading"), ("heading", "action"))
 PROTOCOL = (("simple", 150), ("complex", 300))
 
 
@@ -46,8 +45,8 @@ def main() -> int:
           f"{'steps/cycle':>22} {'collisions':>11}")
     best: dict[str, tuple[float, str]] = {}
     for frame, zones in VARIANTS:
-        sim = base.sim_config().replace(action_frame=frame)
-        learner = dataclasses.replace(base.learner, zone_frame=zones)
+        sim = base.sim_config().replace(action_frame=frame, zone_frame=zones)
+        learner = base.learner
         for method in args.methods.split(","):
             for world, cycles in PROTOCOL:
                 succ, steps, coll = [], [], []

@@ -40,7 +40,7 @@ import numpy as np
 
 from roughnav.errors import ConfigError
 from roughnav.sim import kernels as K
-from roughnav.sim.config import ACTION_BACK, FRAME_GOAL, P_DS, P_FRAME, P_RADIUS, P_STEP
+from roughnav.sim.config import ACTION_BACK, FRAME_GOAL, P_FRAME, P_RADIUS, P_STEP
 
 N_STATES = 256
 N_ACTIONS = 5  # the decision table's actions 0..4
@@ -81,11 +81,6 @@ class QLearningConfig:
             "moving is forward or back"). In the goal frame every turn points within 45° of the
             goal, so a robot touching an obstacle that lies towards the goal can push into it
             for the rest of the cycle; backing off is what gets it free.
-        zone_frame: ``"heading"``: the sonar zones F, L, R are the simulator's, relative to the
-            heading (the direction of the last move); ``"goal"``: they are read relative to the
-            bearing of the goal, the frame in which the simulator's ``action_frame="goal"``
-            turns are taken, so that "left zone" and "turn left" mean the same side (the
-            decision table's rules presuppose it). Only meaningful with ``action_frame="goal"``.
     """
 
     alpha: float = 0.5
@@ -100,7 +95,6 @@ class QLearningConfig:
     q_init: float = 0.0
     bootstrap: Literal["all", "allowed"] = "allowed"
     on_collision: Literal["continue", "back"] = "back"
-    zone_frame: Literal["heading", "goal"] = "goal"
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -118,7 +112,7 @@ class QLearningConfig:
         if not _is_real(self.q_init) or not math.isfinite(self.q_init):
             raise bad("q_init", "must be a finite number")
         choices = {"exploration": ("boltzmann", "epsilon"), "bootstrap": ("all", "allowed"),
-                   "on_collision": ("continue", "back"), "zone_frame": ("heading", "goal")}
+                   "on_collision": ("continue", "back")}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise bad(name, "must be one of " + ", ".join(repr(a) for a in allowed))
@@ -235,7 +229,7 @@ def oracle_allowed(W, P, S, allowed) -> int:
     base = math.atan2(goal[1] - y, goal[0] - x) if P[P_FRAME] == FRAME_GOAL else S[K.S_THETA]
     n = 0
     for a in range(N_ACTIONS):
-        th = base + K._TURNS[a]
+        th = base + K.TURNS[a]
         allowed[a] = K.sweep_time(W, P[P_RADIUS], x, y, P[P_STEP] * math.cos(th),
                                   P[P_STEP] * math.sin(th)) > 1.0
         if allowed[a]:
@@ -256,25 +250,12 @@ def shield_allowed(mode, forbidden, s, W, P, S, allowed) -> int:
     return n
 
 
-@nb.njit(cache=True)
-def sense_goal_frame(W, P, S, noise, sense, obs) -> float:
-    """Adapter (``zone_frame="goal"``): re-read the sonars with the zones facing the goal bearing
-    instead of the heading, using this decision's already drawn noise. Returns the new min zone
-    distance (``mid`` of eq. (6))."""
-    goal = W[3]
-    bearing = math.atan2(goal[1] - S[K.S_Y], goal[0] - S[K.S_X])
-    K.sense_core(W, P, S[K.S_X], S[K.S_Y], bearing, noise, sense)
-    K.discretise(sense, P, obs)
-    z = K.SENSE_ZONES
-    return min(sense[z], min(sense[z + 1], sense[z + 2]))
-
-
 # ------------------------------------------------------------------------------------------------
 # the learning loop (paper section 4.5, step 2), all cycles of a run in one compiled call
 # ------------------------------------------------------------------------------------------------
 @nb.njit(cache=True)
 def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma, use_allowed,
-          back_on_collision, goal_zones, max_steps, rng, record, traj, traj_len,
+          back_on_collision, max_steps, rng, record, traj, traj_len,
           steps, collisions, returns, reached, path_length, interventions, back_moves,
           collision_table):
     """Run ``len(explore)`` learning cycles from ``start``; a cycle ends at the goal or after
@@ -292,8 +273,6 @@ def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma,
     for c in range(explore.shape[0]):
         # step 1 / 2(1): the robot at the start; sense and discretise
         K.reset(W, P, S, start, rng, noise, sense, obs)
-        if goal_zones:
-            sense_goal_frame(W, P, S, noise, sense, obs)
         s = K.flat_index(obs)
         n_allowed = shield_allowed(shield_mode, forbidden, s, W, P, S, allowed)
         slot = record[c]
@@ -321,11 +300,7 @@ def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma,
             # 2(4): move, sense the new state, reward of eq. (6)
             x0 = S[K.S_X]
             y0 = S[K.S_Y]
-            d0 = S[K.S_GOAL]
             r, col, got = K.step(W, P, S, a, rng, noise, sense, obs)
-            if goal_zones:
-                mid = sense_goal_frame(W, P, S, noise, sense, obs)
-                r = K.reward(mid, d0, S[K.S_GOAL], col, got, P[P_DS])
             s_next = K.flat_index(obs)
             t += 1
             dist += math.hypot(S[K.S_X] - x0, S[K.S_Y] - y0)
@@ -477,8 +452,7 @@ class QLearner:
         table = np.zeros((N_STATES, N_COLUMNS), dtype=np.int64)
         learn(world.pack(), self.sim.pack(), world.start_array(), Q, forbidden, mode, policy,
               cfg.schedule(cycles, schedule_offset), cfg.alpha, cfg.gamma,
-              cfg.bootstrap == "allowed", cfg.on_collision == "back", cfg.zone_frame == "goal",
-              max_steps, rng, slots, traj, traj_len,
+              cfg.bootstrap == "allowed", cfg.on_collision == "back", max_steps, rng, slots, traj, traj_len,
               m.steps, m.collisions, m.returns, m.reached, m.path_length, m.interventions,
               m.back_moves, table)
         self.q_table_ = Q

@@ -21,17 +21,10 @@ from roughnav.errors import ConfigError, InputError
 
 STARTS: tuple[str, ...] = ("scratch", "transfer")
 
-#: Simulator settings the experiments use where they differ from the simulator's own defaults
-#: (docs/experiments.md, "Why these defaults"): d_s = 0.3 instead of 0.35. With 0.35 every route
-#: through the built-in complex world passes a gap whose two sides both read "danger", a state
-#: where the paper's rules forbid all five actions, and the hybrid stalls there.
-SIM_OVERRIDES: dict[str, Any] = {"d_s": 0.3}
-
-
 def default_sim() -> dict[str, Any]:
     from roughnav.sim.config import SimConfig
 
-    return SimConfig(**SIM_OVERRIDES).to_dict()
+    return SimConfig().to_dict()
 
 
 @dataclass(frozen=True)

@@ -125,10 +125,11 @@ def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list
     w(f"- Learner: α = {lc['alpha']}, γ = {lc['gamma']}, {lc['exploration']} exploration, "
       f"T = {lc['temperature']} × {lc['temperature_decay']}^cycle, floor {lc['temperature_min']};"
       f" Q init {lc['q_init']}; bootstrap over `{lc['bootstrap']}` actions; on collision "
-      f"`{lc['on_collision']}`; zones in the `{lc['zone_frame']}` frame; transfer schedule "
+      f"`{lc['on_collision']}`; transfer schedule "
       f"`{config['transfer_schedule']}`.")
     sim = config["sim"]
-    w(f"- Simulator: action frame `{sim['action_frame']}`, d_s = {sim['d_s']}, d_r = "
+    w(f"- Simulator: action frame `{sim['action_frame']}`, zones facing the "
+      f"`{sim.get('zone_frame', 'heading')}` frame, d_s = {sim['d_s']}, d_r = "
       f"{sim['d_r']}, step {sim['step_length']}, robot radius {sim['robot_radius']}, "
       f"max {sim['max_steps']} steps per cycle, noise {sim['noise_std']}.")
     w("- Why these settings, and what the paper's rules as published achieve: "

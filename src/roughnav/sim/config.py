@@ -16,9 +16,11 @@ import numpy as np
 from roughnav.errors import ConfigError
 
 ActionFrame = Literal["goal", "heading"]
+ZoneFrame = Literal["action", "heading"]
 
-#: The provisional default frame for the five turn angles. One constant, so the lead can flip it
-#: after the learning measurement (issue 3, must-have 2) without touching anything else.
+#: The default frame for the five turn angles, chosen by measurement (benchmarks/action_frame.py,
+#: docs/experiments.md): in the heading frame the 256 states hold no goal bearing and neither
+#: learner reaches the goal in the complex world.
 DEFAULT_ACTION_FRAME: ActionFrame = "goal"
 
 #: Turn angles of actions 0..4 in degrees, left positive (paper section 4.2, same numbering as
@@ -55,7 +57,8 @@ P_COS_HALF = 8  # cos(beam_width / 2)
 P_SIN_HALF = 9  # sin(beam_width / 2)
 P_SONAR = 10  # 10..18: sonar axis angles in radians, order F F F L L L R R R
 N_SONARS = 9
-N_PARAMS = P_SONAR + N_SONARS
+P_SENSE_GOAL = P_SONAR + N_SONARS  # 19: 1 = the sonar zones face the goal bearing, 0 = the heading
+N_PARAMS = P_SENSE_GOAL + 1
 
 FRAME_GOAL = 0
 FRAME_HEADING = 1
@@ -77,6 +80,11 @@ class SimConfig:
         dropout: probability per sonar and decision of a lost echo (reads d_r); 0 turns it off.
         action_frame: ``"goal"``: the turn is relative to the bearing of the goal; ``"heading"``:
             relative to the current heading.
+        zone_frame: ``"action"``: the sonar zones F, L, R face the direction the turn angles are
+            measured from (the goal bearing in the goal frame, the heading in the heading frame),
+            so that "left zone" and "turn left" mean the same side, which the decision table's
+            rules presuppose; ``"heading"``: the zones always face the heading (the direction of
+            the last move).
         max_steps: decisions per learning cycle before truncation.
         goal_tol: the goal is reached when the distance from the robot's centre to the goal
             square is below this; ``None`` means ``d_s`` (the paper's eq. (6), typo resolved).
@@ -84,13 +92,14 @@ class SimConfig:
 
     robot_radius: float = 0.2
     step_length: float = 0.25
-    d_s: float = 0.35
+    d_s: float = 0.3
     d_r: float = 2.0
     beam_width_deg: float = 20.0
     sonar_angles_deg: tuple[float, ...] = field(default=DEFAULT_SONAR_ANGLES_DEG)
     noise_std: float = 0.0
     dropout: float = 0.0
     action_frame: ActionFrame = DEFAULT_ACTION_FRAME
+    zone_frame: ZoneFrame = "action"
     max_steps: int = 500
     goal_tol: float | None = None
 
@@ -114,6 +123,8 @@ class SimConfig:
             raise bad("dropout", "must be a probability in [0, 1]")
         if self.action_frame not in ("goal", "heading"):
             raise bad("action_frame", "must be 'goal' or 'heading'")
+        if self.zone_frame not in ("action", "heading"):
+            raise bad("zone_frame", "must be 'action' or 'heading'")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int | np.integer):
             raise bad("max_steps", "must be an integer")
         if self.max_steps < 1:
@@ -163,6 +174,7 @@ class SimConfig:
         p[P_COS_HALF] = math.cos(half)
         p[P_SIN_HALF] = math.sin(half)
         p[P_SONAR : P_SONAR + N_SONARS] = np.radians(np.asarray(self.sonar_angles_deg))
+        p[P_SENSE_GOAL] = float(self.zone_frame == "action" and self.action_frame == "goal")
         return p
 
 

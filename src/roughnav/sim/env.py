@@ -20,12 +20,13 @@ its three sonars. The continuous readings are boxed into the paper's 4 x 4 x 4 x
 | 3      | -20°  |
 | 4      | -45°  |
 
-With ``action_frame="goal"`` (the provisional default, ``config.DEFAULT_ACTION_FRAME``) the
-turn is relative to the bearing of the goal (action 0 heads straight for it); with
-``"heading"`` it is relative to the current heading. The sixth, "back" move (no turn, one step
-backwards) is not an action: the env makes it itself when the shield forbids all five actions
-(``info["action_mask"]`` all zero); whatever action was passed is then ignored and
-``info["back_move"]`` is True.
+With ``action_frame="goal"`` (the default, ``config.DEFAULT_ACTION_FRAME``) the turn is relative
+to the bearing of the goal (action 0 heads straight for it); with ``"heading"`` it is relative to
+the current heading. The sonar ring faces the same direction the turns are measured from
+(``zone_frame="action"``, default) or always the heading (``zone_frame="heading"``).
+The sixth, "back" move (no turn, one step backwards) is not an action: the env makes it itself
+when the shield forbids all five actions (``info["action_mask"]`` all zero); whatever action was
+passed is then ignored and ``info["back_move"]`` is True.
 
 ### Observation Space
 

@@ -38,6 +38,7 @@ from roughnav.sim.config import (
     P_GOAL_TOL,
     P_NOISE,
     P_RADIUS,
+    P_SENSE_GOAL,
     P_SIN_HALF,
     P_SONAR,
     P_STEP,
@@ -457,12 +458,22 @@ def move(W, r, x, y, dx, dy):
 # one decision
 # --------------------------------------------------------------------------------------------
 @nb.njit(cache=True)
+def zone_direction(W, P, x, y, heading):
+    """The direction the sonar ring faces: the goal bearing when ``P[P_SENSE_GOAL]`` (zones in
+    the frame of the goal-relative turns), else the heading."""
+    if P[P_SENSE_GOAL] != 0.0:
+        goal = W[3]
+        return math.atan2(goal[1] - y, goal[0] - x)
+    return heading
+
+
+@nb.njit(cache=True)
 def reset_core(W, P, S, start, noise, sense, obs):
     """Put the robot at ``start`` (x, y, theta), sense with the given noise, fill obs."""
     S[S_X] = start[0]
     S[S_Y] = start[1]
     S[S_THETA] = wrap_angle(start[2])
-    sense_core(W, P, S[S_X], S[S_Y], S[S_THETA], noise, sense)
+    sense_core(W, P, S[S_X], S[S_Y], zone_direction(W, P, S[S_X], S[S_Y], S[S_THETA]), noise, sense)
     S[S_GOAL] = sense[SENSE_GOAL]
     discretise(sense, P, obs)
 
@@ -499,7 +510,7 @@ def step_core(W, P, S, action, noise, sense, obs):
     S[S_X] = nx
     S[S_Y] = ny
     S[S_THETA] = th
-    sense_core(W, P, nx, ny, th, noise, sense)
+    sense_core(W, P, nx, ny, zone_direction(W, P, nx, ny, th), noise, sense)
     d1 = sense[SENSE_GOAL]
     S[S_GOAL] = d1
     discretise(sense, P, obs)

@@ -116,6 +116,7 @@ def _robot_artists(ax: Any, config: SimConfig) -> tuple[Any, Any, list[Any], Any
 def _update_robot(
     artists: tuple[Any, Any, list[Any], Any],
     config: SimConfig,
+    world: World,
     trail_xy: np.ndarray,
     pose: Sequence[float],
     sonar: Sequence[float] | None,
@@ -126,8 +127,11 @@ def _update_robot(
     r = config.robot_radius
     nose.set_xy([[x, y], [x + r * math.cos(th), y + r * math.sin(th)]])
     half = config.beam_width_deg / 2.0
+    ring = th  # the cones face where the kernels point them (config.zone_frame)
+    if config.zone_frame == "action" and config.action_frame == "goal":
+        ring = math.atan2(world.goal[1] - y, world.goal[0] - x)
     for i, w in enumerate(cones):
-        a = math.degrees(th) + config.sonar_angles_deg[i]
+        a = math.degrees(ring) + config.sonar_angles_deg[i]
         reach = r + (config.d_r if sonar is None else float(sonar[i]))
         w.set_center((x, y))
         w.set_radius(reach)
@@ -162,7 +166,7 @@ def save_cycle_gif(
     def frame(k: int) -> list[Any]:
         i = idx[k]
         _update_robot(
-            artists, config, poses[: i + 1, :2], poses[i], None if sonar is None else sonar[i]
+            artists, config, world, poses[: i + 1, :2], poses[i], None if sonar is None else sonar[i]
         )
         return []
 
@@ -188,6 +192,7 @@ class EnvRenderer:
         self, world: World, config: SimConfig, *, human: bool = False, size: float = 5.0
     ) -> None:
         self.config = config
+        self.world = world
         self.human = human
         if human:
             import matplotlib.pyplot as plt
@@ -210,7 +215,7 @@ class EnvRenderer:
 
     def draw(self, trail: Sequence[tuple[float, float, float]], sense: np.ndarray) -> np.ndarray:
         xy = np.asarray([p[:2] for p in trail], dtype=float).reshape(-1, 2)
-        _update_robot(self.artists, self.config, xy, trail[-1], sense[:N_SONARS])
+        _update_robot(self.artists, self.config, self.world, xy, trail[-1], sense[:N_SONARS])
         canvas = self.fig.canvas
         canvas.draw()
         if self.human and self._interactive:
