@@ -3,7 +3,7 @@ import os
 import matplotlib
 
 matplotlib.use("Agg")
-from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis import HealthCheck, settings
 
 # No deadlines: the first call of a numba function compiles it, and CI machines are shared and noisy.
 settings.register_profile(

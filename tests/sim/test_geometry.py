@@ -23,8 +23,8 @@ def test_sonar_reads_known_distance_to_circle():
     s = readings(w, CFG, 5.0, 5.0, 0.0)
     # the 0-degree sonar (index 1): centre distance 2.0 - obstacle radius - body radius
     assert math.isclose(s[1], 2.0 - 0.5 - R, abs_tol=1e-12)
-    # the +-20 degree forward cones see the same disk off-axis, through an edge ray: farther
-    assert s[0] > s[1] and s[2] > s[1]
+    # the other forward cones see the same disk no nearer (their edge rays touch the axis)
+    assert s[0] >= s[1] and s[2] >= s[1]
     assert math.isclose(s[K.SENSE_ZONES], s[1], abs_tol=1e-12)
 
 

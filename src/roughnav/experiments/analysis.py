@@ -121,7 +121,25 @@ def summarize(results: Mapping[str, Sequence[RunResult]], seeds: int, last: int,
         summary["diagnosis"] = {
             cond.rsplit("/", 1)[0]: collision_coverage(rs, forbidden)
             for cond, rs in sorted(results.items()) if cond.endswith("/qlearning")}
+    summary["stalls"] = {cond: stalls(rs, last) for cond, rs in sorted(results.items())
+                         if not cond.endswith("/qlearning") and stalls(rs, last)["seeds"]}
     return summary
+
+
+def stalls(runs: Sequence[RunResult], last: int) -> dict[str, Any]:
+    """Seeds (by position) that reach the goal in fewer than half of the last cycles, with their
+    back moves per cycle there: a shielded robot held in front of a gap it cannot pass."""
+    out = []
+    for i, r in enumerate(runs):
+        m = r.metrics
+        if m.reached[-last:].mean() < 0.5:
+            out.append({"seed": i, "success": _r(float(m.reached[-last:].mean())),
+                        "back_moves_per_cycle": _r(float(m.back_moves[-last:].mean())),
+                        "collisions_per_cycle": _r(float(m.collisions[-last:].mean()))})
+    stuck = {x["seed"] for x in out}
+    rest = [float(r.metrics.steps[-last:].mean()) for i, r in enumerate(runs) if i not in stuck]
+    return {"seeds": out, "of": len(runs),
+            "steps_last_other_seeds": _r(float(np.mean(rest))) if rest else None}
 
 
 def collision_coverage(runs: Sequence[RunResult], forbidden: np.ndarray) -> dict[str, Any]:

@@ -85,8 +85,10 @@ def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list
     w("")
     diag = summary.get("diagnosis") or {}
     col_fail = [k for k, v in g.items() if k.endswith("/collisions") and not v["holds"]]
-    if diag and (col_fail or not g["success"]["holds"]):
+    pace_fail = [k for k, v in g.items() if not k.endswith("/collisions") and not v["holds"]]
+    if col_fail or pace_fail:
         w("## Why a goal does not hold\n")
+    if diag and col_fail:
         w("Plain Q-learning's collisions seen through the shield: the share made with an action "
           "the rules forbid in that state bounds what the rules can prevent (were the robot to "
           "visit the same states). Collisions in states the table does not describe cannot be "
@@ -102,12 +104,29 @@ def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list
         w("")
         w("So the rules can remove at most that share of the collisions directly (more only "
           "by changing where the robot goes). The rules induced from Table 1 have no Disahead "
-          "condition (the reduct drops it): with an obstacle ahead they still allow the ±20° "
-          "turns, which stay inside the 60° forward zone and hit it. Where they forbid all "
-          "five actions (both sides 'danger') the robot backs off, and in a gap it has to pass "
-          "it can be held for the rest of a cycle: that costs success and steps. The sweep over "
-          "state coding, zone geometry, action frame, domain and back move that chose this "
-          "configuration is in docs/experiments.md.\n")
+          "condition (the reduct drops it): with an obstacle straight ahead and neither side "
+          "near, the table says nothing and every move is allowed.\n")
+    stalled = summary.get("stalls") or {}
+    if pace_fail and stalled:
+        w("Steps and success: the shielded robots that fail are held in front of a gap. Seeds "
+          f"that reach the goal in fewer than half of the last {last} cycles:\n")
+        for cond, st in stalled.items():
+            seeds = ", ".join(
+                f"{x['seed']} ({100 * x['success']:.0f}% success, "
+                f"{x['back_moves_per_cycle']:.0f} back moves per cycle)" for x in st["seeds"])
+            other = st.get("steps_last_other_seeds")
+            q = conds.get(cond.rsplit("/", 1)[0] + "/qlearning")
+            tail = ""
+            if other is not None and q is not None:
+                tail = (f"; the other seeds take {other:.1f} steps per cycle (Q-learning "
+                        f"{q['steps_last20_mean']:.1f})")
+            w(f"- {cond}: {len(st['seeds'])} of {st['of']}: {seeds}{tail}.")
+        w("")
+        w("Where both sides read 'danger' (a gap narrower than about twice d_s plus the body), "
+          "the rules forbid all five actions and the robot backs off; the greedy policy then "
+          "steps into the same gap again, and the robot oscillates there until the cycle's step "
+          "limit. The sweep over state coding, zone geometry, action frame, domain and back move that chose "
+          "this configuration is in docs/experiments.md.\n")
     captured = _captured(conds)
     if captured:
         w("## How much of the attainable safety the rules capture\n")

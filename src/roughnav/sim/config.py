@@ -29,19 +29,23 @@ TURN_ANGLES_DEG: tuple[float, ...] = (0.0, 20.0, 45.0, -20.0, -45.0)
 N_ACTIONS = 5
 ACTION_BACK = 5
 
-#: Sonar axes in degrees relative to the heading, three per zone, in the order F, F, F, L, L, L,
-#: R, R, R. With the default 20 degree beams the nine cones tile the front half-plane -90..+90
-#: without gaps or overlaps.
+#: Sonar axes in degrees relative to the direction the ring faces, three per zone, in the order
+#: F, F, F, L, L, L, R, R, R. With the default 20 degree beams the forward zone spans -20..20 and
+#: the side zones 20..80 and -80..-20: each zone covers the directions of the moves the decision
+#: table ties to it (forward 0°; left turns +20°, +45°; right turns -20°, -45°). Measured against
+#: the first layout (F -20/0/20, L 40/60/80, which tiles -90..90 but puts the ±20° moves in the
+#: forward zone): the hybrid's complex-world collisions fall from 0.40 to 0.15 of Q-learning's
+#: (docs/experiments.md).
 DEFAULT_SONAR_ANGLES_DEG: tuple[float, ...] = (
-    -20.0,
+    -10.0,
     0.0,
-    20.0,  # forward
-    40.0,
-    60.0,
-    80.0,  # left
-    -40.0,
-    -60.0,
-    -80.0,  # right
+    10.0,  # forward
+    30.0,
+    50.0,
+    70.0,  # left
+    -30.0,
+    -50.0,
+    -70.0,  # right
 )
 
 # ---- layout of the float64 ``params`` array read by every kernel (append only; never reorder) ----
