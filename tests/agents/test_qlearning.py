@@ -171,6 +171,16 @@ def test_oracle_never_collides() -> None:
     assert m.interventions.sum() > 0
 
 
+def test_back_move_as_a_choice() -> None:
+    """With back_move="choice" the policy may pick the back move itself; the oracle still
+    never collides, and the back move shows up in the counts."""
+    world = load_world("complex")
+    cfg = QLearningConfig(back_move="choice", temperature=50.0)
+    m = QLearner(cfg, "oracle").fit(world, 3, np.random.default_rng(1)).metrics_
+    assert m.collisions.sum() == 0
+    assert m.back_moves.sum() > 0
+
+
 def test_short_training_beats_random() -> None:
     """60 cycles of Q-learning: shorter, safer and better-rewarded cycles than random actions
     (in the goal frame every action heads roughly for the goal, so random is a fair floor)."""

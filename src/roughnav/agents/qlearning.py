@@ -81,6 +81,10 @@ class QLearningConfig:
             "moving is forward or back"). In the goal frame every turn points within 45° of the
             goal, so a robot touching an obstacle that lies towards the goal can push into it
             for the rest of the cycle; backing off is what gets it free.
+        back_move: ``"forced"``: the back move is taken only when the shield forbids all five
+            actions (and as the collision reflex); ``"choice"``: it is also a sixth action the
+            policy may choose in every state (the paper's "the moving is forward or back"); the
+            rules never forbid it, the oracle does where it would collide.
     """
 
     alpha: float = 0.5
@@ -95,6 +99,7 @@ class QLearningConfig:
     q_init: float = 0.0
     bootstrap: Literal["all", "allowed"] = "allowed"
     on_collision: Literal["continue", "back"] = "back"
+    back_move: Literal["forced", "choice"] = "forced"
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -112,7 +117,7 @@ class QLearningConfig:
         if not _is_real(self.q_init) or not math.isfinite(self.q_init):
             raise bad("q_init", "must be a finite number")
         choices = {"exploration": ("boltzmann", "epsilon"), "bootstrap": ("all", "allowed"),
-                   "on_collision": ("continue", "back")}
+                   "on_collision": ("continue", "back"), "back_move": ("forced", "choice")}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise bad(name, "must be one of " + ", ".join(repr(a) for a in allowed))
@@ -145,20 +150,21 @@ def _is_real(v: object) -> bool:
 # ------------------------------------------------------------------------------------------------
 @nb.njit(cache=True)
 def boltzmann_probs(q_row, allowed, temperature, out) -> None:
-    """P(a) ∝ exp(Q(s,a)/T) over the allowed actions among the five, 0 for the others (the
-    renormalised reading of step 2(3)). Subtracts the max first: exp cannot overflow at small T."""
+    """P(a) ∝ exp(Q(s,a)/T) over the allowed actions (the five, and the back move when it is a
+    choice: ``allowed`` has 6 entries), 0 for the others (the renormalised reading of step
+    2(3)). Subtracts the max first: exp cannot overflow at small T."""
     m = -np.inf
-    for a in range(N_ACTIONS):
+    for a in range(allowed.shape[0]):
         if allowed[a] and q_row[a] > m:
             m = q_row[a]
     total = 0.0
-    for a in range(N_ACTIONS):
+    for a in range(allowed.shape[0]):
         if allowed[a]:
             out[a] = math.exp((q_row[a] - m) / temperature)
             total += out[a]
         else:
             out[a] = 0.0
-    for a in range(N_ACTIONS):
+    for a in range(allowed.shape[0]):
         out[a] /= total
 
 
@@ -170,15 +176,15 @@ def select_action(q_row, allowed, policy, explore, rng, probs) -> int:
         boltzmann_probs(q_row, allowed, explore, probs)
     else:
         n_allowed = 0
-        for a in range(N_ACTIONS):
+        for a in range(allowed.shape[0]):
             if allowed[a]:
                 n_allowed += 1
         greedy = -1
         if policy == POLICY_EPSILON and rng.random() >= explore:
-            for a in range(N_ACTIONS):  # first maximiser: a deterministic tie-break
+            for a in range(allowed.shape[0]):  # first maximiser: a deterministic tie-break
                 if allowed[a] and (greedy < 0 or q_row[a] > q_row[greedy]):
                     greedy = a
-        for a in range(N_ACTIONS):
+        for a in range(allowed.shape[0]):
             if not allowed[a]:
                 probs[a] = 0.0
             elif greedy >= 0:
@@ -188,7 +194,7 @@ def select_action(q_row, allowed, policy, explore, rng, probs) -> int:
     u = rng.random()
     acc = 0.0
     last = -1
-    for a in range(N_ACTIONS):
+    for a in range(allowed.shape[0]):
         if probs[a] > 0.0:
             acc += probs[a]
             last = a
@@ -199,13 +205,14 @@ def select_action(q_row, allowed, policy, explore, rng, probs) -> int:
 
 @nb.njit(cache=True)
 def state_value(Q, s, allowed, n_allowed, forced_back, use_allowed) -> float:
-    """max_a Q(s, a) of eq. (7): over the five actions (``use_allowed`` False) or the allowed ones;
+    """max_a Q(s, a) of eq. (7): over the five actions (``use_allowed`` False; plus the back move
+    when it is a choice) or the allowed ones;
     a state whose next move is forced to be the back move is worth Q(s, back)."""
     if forced_back or n_allowed == 0:
         return Q[s, ACTION_BACK]
     best = -np.inf
-    for b in range(N_ACTIONS):
-        if (not use_allowed or allowed[b]) and Q[s, b] > best:
+    for b in range(allowed.shape[0]):
+        if (allowed[b] or (not use_allowed and b < N_ACTIONS)) and Q[s, b] > best:
             best = Q[s, b]
     return best
 
@@ -254,8 +261,16 @@ def shield_allowed(mode, forbidden, s, W, P, S, allowed) -> int:
 # the learning loop (paper section 4.5, step 2), all cycles of a run in one compiled call
 # ------------------------------------------------------------------------------------------------
 @nb.njit(cache=True)
+def back_is_free(W, P, S) -> bool:
+    """Does the back move (one step backwards along the heading) touch nothing?"""
+    th = S[K.S_THETA]
+    return K.sweep_time(W, P[P_RADIUS], S[K.S_X], S[K.S_Y], -P[P_STEP] * math.cos(th),
+                        -P[P_STEP] * math.sin(th)) > 1.0
+
+
+@nb.njit(cache=True)
 def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma, use_allowed,
-          back_on_collision, max_steps, rng, record, traj, traj_len,
+          back_on_collision, back_choice, max_steps, rng, record, traj, traj_len,
           steps, collisions, returns, reached, path_length, interventions, back_moves,
           collision_table):
     """Run ``len(explore)`` learning cycles from ``start``; a cycle ends at the goal or after
@@ -267,14 +282,18 @@ def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma,
     noise = np.zeros(K.NOISE_LEN)
     sense = np.empty(K.SENSE_LEN)
     obs = np.empty(4, dtype=np.int64)
-    allowed = np.ones(N_ACTIONS, dtype=np.bool_)
-    probs = np.empty(N_ACTIONS)
+    # the policy chooses among the five actions, and the back move too when ``back_choice``
+    n_choice = N_COLUMNS if back_choice else N_ACTIONS
+    allowed = np.ones(n_choice, dtype=np.bool_)
+    probs = np.empty(n_choice)
     learning = policy != POLICY_RANDOM
     for c in range(explore.shape[0]):
         # step 1 / 2(1): the robot at the start; sense and discretise
         K.reset(W, P, S, start, rng, noise, sense, obs)
         s = K.flat_index(obs)
         n_allowed = shield_allowed(shield_mode, forbidden, s, W, P, S, allowed)
+        if back_choice:  # never in the table; the oracle forbids it where it would collide
+            allowed[ACTION_BACK] = shield_mode != SHIELD_ORACLE or back_is_free(W, P, S)
         slot = record[c]
         if slot >= 0:
             traj[slot, 0, 0] = S[K.S_X]
@@ -297,6 +316,8 @@ def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma,
                 n_back += 1
             else:
                 a = select_action(Q[s], allowed, policy, explore[c], rng, probs)
+                if a == ACTION_BACK:
+                    n_back += 1
             # 2(4): move, sense the new state, reward of eq. (6)
             x0 = S[K.S_X]
             y0 = S[K.S_Y]
@@ -314,6 +335,8 @@ def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma,
             # the allowed set of s' serves the bootstrap and the next choice; the reflex never
             # follows a back move (that would push on into whatever stopped it)
             n_allowed = shield_allowed(shield_mode, forbidden, s_next, W, P, S, allowed)
+            if back_choice:
+                allowed[ACTION_BACK] = shield_mode != SHIELD_ORACLE or back_is_free(W, P, S)
             reflex = back_on_collision and col and a != ACTION_BACK
             if n_allowed == 0 and col and a == ACTION_BACK:
                 # everything forbidden and the back move is blocked too: rather than push
@@ -452,7 +475,8 @@ class QLearner:
         table = np.zeros((N_STATES, N_COLUMNS), dtype=np.int64)
         learn(world.pack(), self.sim.pack(), world.start_array(), Q, forbidden, mode, policy,
               cfg.schedule(cycles, schedule_offset), cfg.alpha, cfg.gamma,
-              cfg.bootstrap == "allowed", cfg.on_collision == "back", max_steps, rng, slots, traj, traj_len,
+              cfg.bootstrap == "allowed", cfg.on_collision == "back", cfg.back_move == "choice",
+              max_steps, rng, slots, traj, traj_len,
               m.steps, m.collisions, m.returns, m.reached, m.path_length, m.interventions,
               m.back_moves, table)
         self.q_table_ = Q
