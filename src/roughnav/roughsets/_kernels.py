@@ -132,40 +132,29 @@ def start_state(lab, nlab, mode):
     return split(cls, 1, obj, lab, zero, 1, nlab, mode, True)
 
 
-@numba.njit(cache=True)
-def final_state(codes_t, cards, cols, lab, nlab, mode):
-    """The state after refining by all of ``cols`` from scratch: (retired, pairs, cls, obj,
-    alab, k). ``obj`` then lists the objects outside the positive region of ``lab``."""
-    retired, pairs, cls, obj, alab, k = start_state(lab, nlab, mode)
+@numba.njit(cache=True, nogil=True)
+def refine_all(cls, k, obj, alab, pairs, codes_t, cards, cols, nlab, mode):
+    """Refine a state (with its ``pairs`` count) by every attribute of ``cols``: (objects retired
+    on the way, conflicting pairs left, cls, obj, alab, k)."""
+    retired = 0
     for t in range(cols.shape[0]):
         if obj.shape[0] == 0:
             break
         a = cols[t]
-        r, pairs, cls, obj, alab, k = split(
-            cls, k, obj, alab, codes_t[a], cards[a], nlab, mode, True
-        )
+        r, pairs, cls, obj, alab, k = split(cls, k, obj, alab, codes_t[a], cards[a], nlab, mode, True)
         retired += r
     if obj.shape[0] == 0:
         pairs = 0
     return retired, pairs, cls, obj, alab, k
 
 
-@numba.njit(cache=True, nogil=True)
-def refine_from(cls, k, obj, alab, codes_t, cards, cols, nlab, mode):
-    """(objects retired, conflicting pairs left) when a state is refined by all of ``cols``."""
-    retired = 0
-    pairs = 0
-    for t in range(cols.shape[0]):
-        if obj.shape[0] == 0:
-            break
-        a = cols[t]
-        r, pairs, cls, obj, alab, k = split(
-            cls, k, obj, alab, codes_t[a], cards[a], nlab, mode, True
-        )
-        retired += r
-    if obj.shape[0] == 0:
-        pairs = 0
-    return retired, pairs
+@numba.njit(cache=True)
+def final_state(codes_t, cards, cols, lab, nlab, mode):
+    """The state after refining by all of ``cols`` from scratch: (retired, pairs, cls, obj,
+    alab, k). ``obj`` then lists the objects outside the positive region of ``lab``."""
+    retired, pairs, cls, obj, alab, k = start_state(lab, nlab, mode)
+    r, pairs, cls, obj, alab, k = refine_all(cls, k, obj, alab, pairs, codes_t, cards, cols, nlab, mode)
+    return retired + r, pairs, cls, obj, alab, k
 
 
 @numba.njit(cache=True)

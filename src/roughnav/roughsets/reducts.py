@@ -170,9 +170,11 @@ def greedy_reduct(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[st
     # threads (the kernels release the GIL), latest first; after a removal the earlier ones are
     # tested again, so the result is that of the sequential procedure.
     def removable(i: int) -> bool:
-        retired, _, cls, obj, alab, k = states[i]
+        retired, pairs, cls, obj, alab, k = states[i]
         rest = np.asarray(chosen[i + 1 :], dtype=np.int64)
-        r, p = _kernels.refine_from(cls, k, obj, alab, sc.codes_t, sc.cards, rest, sc.nlab, sc.mode)
+        r, p, *_ = _kernels.refine_all(
+            cls, k, obj, alab, pairs, sc.codes_t, sc.cards, rest, sc.nlab, sc.mode
+        )
         return (retired + int(r), int(p)) == sc.target
 
     top = len(chosen) - 1
