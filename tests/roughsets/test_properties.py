@@ -234,3 +234,14 @@ def test_parallel_paths_give_the_serial_result(monkeypatch):
     for t, reds in zip(tables_, parallel, strict=True):
         for meth, red in zip(METHODS, reds, strict=True):
             assert is_reduct(t, red, meth)
+
+
+@given(tables(max_rows=16), st.sampled_from(METHODS))
+def test_literal_matrix_gives_the_same_function(t, method):
+    """The n x n matrix by each method's literal definition, absorbed, is the discernibility
+    function the engine computes on labels over unique pairs (docs/roughsets.md)."""
+    from roughnav.roughsets import discernibility_function, discernibility_matrix
+
+    entries = {e for row in discernibility_matrix(t, method) for e in row if e}
+    minimal = {e for e in entries if not any(o < e for o in entries)}
+    assert minimal == set(discernibility_function(t, method).clauses)
