@@ -3,7 +3,10 @@
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from tests.fuzz.targets import TARGETS, check_one
+from tests.fuzz.targets import CLI, TARGETS, check_cli, check_one
+
+# a warning would be a second line on the command line's stderr: make it an error
+pytestmark = pytest.mark.filterwarnings("error")
 
 
 @pytest.mark.parametrize("name", list(TARGETS))
@@ -19,34 +22,14 @@ def test_loader_never_raises_anything_else(name, tmp_path_factory):
     run()
 
 
-CLI = {
-    "decision-table CSV": lambda f, out: ["reduce", str(f), "--decision", "D", "--out", str(out)],
-    "world file (YAML)": lambda f, out: ["world", "show", str(f), "--out", str(out)],
-}
-
-
 @pytest.mark.parametrize("name", list(CLI))
-def test_cli_exits_2_with_one_line_and_writes_nothing(name, tmp_path_factory, capsys):
-    from roughnav.cli import main
-
-    strategy, _, filename = TARGETS[name]
+def test_cli_exits_2_with_one_line_and_writes_nothing(name, tmp_path_factory):
+    strategy, _, _ = TARGETS[name]
     folder = tmp_path_factory.mktemp("cli")
 
     @settings(max_examples=40, suppress_health_check=list(HealthCheck))
     @given(strategy())
     def run(data):
-        path, out = folder / filename, folder / "out.file"
-        path.write_bytes(data)
-        if out.exists():
-            out.unlink()
-        with pytest.raises(SystemExit) as exc:
-            main(CLI[name](path, out))
-        err = capsys.readouterr().err
-        if exc.value.code == 0:
-            return
-        assert exc.value.code == 2, err
-        assert err.startswith("roughnav: error: ") and err.count("\n") == 1, err
-        assert not out.exists()
-        assert not [p for p in folder.iterdir() if p.name.startswith(".out")]  # no temp left
+        check_cli(name, folder, data)
 
     run()

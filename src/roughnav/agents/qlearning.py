@@ -487,13 +487,24 @@ class QLearner:
 
 
 def check_q_table(q: Any, where: str = "Q-table") -> np.ndarray:
-    """A float64 copy of ``q`` if it is a finite (256, 6) table; ConfigError otherwise."""
-    arr = np.asarray(q)
-    if arr.shape != (N_STATES, N_COLUMNS) or arr.dtype.kind not in "fiu":
+    """A float64 copy of ``q`` if it is a finite (256, 6) numeric table; ConfigError otherwise
+    (one line: what is wrong, and what the environment needs)."""
+    try:
+        arr = np.asarray(q)
+    except (TypeError, ValueError, OverflowError) as err:  # ragged nesting, odd objects
+        raise ConfigError(f"is not a numeric table ({err.__class__.__name__})",
+                          where=where) from None
+    if arr.dtype.kind not in "fiu":
+        raise ConfigError(f"must hold numbers (got dtype {arr.dtype})", where=where)
+    if arr.shape != (N_STATES, N_COLUMNS):
         raise ConfigError(
-            f"must be a ({N_STATES}, {N_COLUMNS}) numeric table (256 states x 5 actions + back "
-            f"move), got {arr.dtype} {arr.shape}", where=where)
-    out = np.array(arr, dtype=np.float64, copy=True)
-    if not np.isfinite(out).all():
-        raise ConfigError("holds NaN or infinite values", where=where)
+            f"has shape {arr.shape}, but this environment's Q-table is ({N_STATES}, "
+            f"{N_COLUMNS}): {N_STATES} states x ({N_ACTIONS} actions + the back move)",
+            where=where)
+    with np.errstate(over="ignore", invalid="ignore"):  # too large for float64: inf, refused
+        out = np.array(arr, dtype=np.float64, copy=True)
+    bad = np.count_nonzero(~np.isfinite(out))
+    if bad:
+        raise ConfigError(f"holds {bad} NaN or infinite value{'s' if bad > 1 else ''}",
+                          where=where)
     return out

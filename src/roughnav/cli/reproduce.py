@@ -17,8 +17,10 @@ def experiment_config(config_file: str | None, **options: Any) -> Any:
     from roughnav.experiments.config import ExperimentConfig, load_config_file
 
     data = load_config_file(config_file) if config_file else {}
+    if config_file:  # the file on its own first, so that its errors name it
+        ExperimentConfig.from_dict(data, where=config_file)
     data.update({k: v for k, v in options.items() if v is not None})
-    return ExperimentConfig.from_dict(data, where=config_file or "options")
+    return ExperimentConfig.from_dict(data, where="options")
 
 
 @click.command("reproduce")
@@ -51,6 +53,28 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
     """Run the paper's protocol (simple world 150 cycles; complex world 300 cycles from scratch
     and continued from the simple-world Q-table; every method; every seed) and write figures,
     summary.json and report.md to OUT."""
+    try:
+        summary = _reproduce(seeds, out, workers, backend, address, methods, rules, domain,
+                             simple_cycles, complex_cycles, config_file, quiet)
+    except KeyboardInterrupt:
+        # every finished run is on disk (written atomically the moment it finished)
+        click.echo(f"roughnav: interrupted; finished runs are kept in {out}: run the same "
+                   "command again to resume", err=True)
+        sys.exit(130)
+    for name, c in summary["claims"].items():
+        verdict = "holds" if c["holds"] else "does not hold"
+        detail = "" if c.get("p_value") is None else \
+            f" (effect {c['effect']:+.2f}, p = {c['p_value']:.3g})"
+        click.echo(f"claim {name}: {verdict}{detail}")
+    for name, g in summary["goals"].items():
+        click.echo(f"goal {name}: {'holds' if g['holds'] else 'does not hold'}")
+    click.echo(f"wrote {out}/summary.json, report.md and figures/")
+
+
+def _reproduce(seeds: int | None, out: str, workers: int | None, backend: str,
+               address: str | None, methods: str | None, rules: str | None, domain: str | None,
+               simple_cycles: int | None, complex_cycles: int | None, config_file: str | None,
+               quiet: bool) -> dict[str, Any]:
     from roughnav.experiments.reproduce import reproduce
 
     if address is not None:
@@ -63,18 +87,5 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
     cfg = experiment_config(config_file, seeds=seeds, methods=method_list, rules=rules,
                             shield_domain=domain, simple_cycles=simple_cycles,
                             complex_cycles=complex_cycles)
-    try:
-        summary = reproduce(cfg, out, backend=backend, workers=workers, address=address,
-                            progress=not quiet)
-    except KeyboardInterrupt:
-        click.echo(f"roughnav: interrupted; finished runs are kept in {out}: run the same "
-                   "command again to resume", err=True)
-        sys.exit(130)
-    for name, c in summary["claims"].items():
-        verdict = "holds" if c["holds"] else "does not hold"
-        detail = "" if c.get("p_value") is None else \
-            f" (effect {c['effect']:+.2f}, p = {c['p_value']:.3g})"
-        click.echo(f"claim {name}: {verdict}{detail}")
-    for name, g in summary["goals"].items():
-        click.echo(f"goal {name}: {'holds' if g['holds'] else 'does not hold'}")
-    click.echo(f"wrote {out}/summary.json, report.md and figures/")
+    return reproduce(cfg, out, backend=backend, workers=workers, address=address,
+                     progress=not quiet)

@@ -3,6 +3,8 @@ the random policy."""
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from roughnav.cli.reproduce import experiment_config
@@ -31,10 +33,16 @@ def train_cmd(world: str, method: str, rules: str | None, domain: str | None, cy
               seed: int, q_init: str | None, config_file: str | None, out: str) -> None:
     """Train one agent and save q_table.npz, metrics.csv, config.json, provenance.json and
     trajectories.png in OUT."""
-    from roughnav.experiments.train import train
+    try:
+        from roughnav.experiments.train import train
 
-    cfg = experiment_config(config_file, rules=rules, shield_domain=domain)
-    res = train(world, method, cycles, seed, out, cfg=cfg, q_init=q_init)
+        cfg = experiment_config(config_file, rules=rules, shield_domain=domain)
+        res = train(world, method, cycles, seed, out, cfg=cfg, q_init=q_init)
+    except KeyboardInterrupt:
+        # a train run is one run: it is saved whole when it finishes, or not at all
+        click.echo(f"roughnav: interrupted; the run was not finished: run the same command "
+                   f"again to run it into {out}", err=True)
+        sys.exit(130)
     m = res.metrics
     last = min(20, m.n_cycles)
     if res.resumed:

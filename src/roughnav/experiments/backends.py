@@ -9,16 +9,19 @@ not depend on the backend, the worker count or the order of completion.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from multiprocessing.connection import wait as mp_wait
 from typing import Any, Protocol
 
 import numpy as np
 
-from roughnav.errors import ConfigError
+from roughnav.errors import ConfigError, RoughnavError
 from roughnav.experiments.runs import RunContext, RunResult, RunSpec, execute_run
 
 BACKENDS: tuple[str, ...] = ("local", "ray")
@@ -36,6 +39,7 @@ class Backend(Protocol):
     def result(self, handle: Any) -> RunResult: ...
     def cancel(self, handles: list[Any]) -> None: ...
     def close(self) -> None: ...
+    def abort(self) -> None: ...
 
 
 class _Call:
@@ -68,37 +72,168 @@ class SerialBackend:
     def close(self) -> None:
         pass
 
+    def abort(self) -> None:
+        pass
 
-def _init_worker() -> None:
+
+def _worker_main(conn: Connection, ctx: RunContext) -> None:
+    """A local worker: receive ``(job id, spec, q_init)``, send back ``(job id, ok, result or
+    exception)``, until told to stop (None) or the driver is gone (the pipe closes)."""
     # one thread per worker process: the parallelism is across processes
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    # Ctrl-C reaches the whole process group; the driver handles it and stops the workers
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            return
+        if msg is None:
+            return
+        job_id, spec, q_init = msg
+        try:
+            reply: tuple[int, bool, Any] = (job_id, True, execute_run(spec, ctx, q_init))
+        except Exception as err:  # handed to the driver, which raises it
+            reply = (job_id, False, err)
+        try:
+            try:
+                conn.send(reply)
+            except (TypeError, AttributeError, ValueError):  # an exception that does not pickle
+                conn.send((job_id, False, RuntimeError(f"{type(reply[2]).__name__}: {reply[2]}")))
+        except OSError:  # the driver is gone
+            return
+
+
+def _died(spec: RunSpec, proc: Any) -> RoughnavError:
+    """A worker that died (killed, out of memory): one line, with what to do."""
+    proc.join(timeout=5)  # its pipe may close a moment before it can be reaped
+    code = proc.exitcode
+    how = f"was killed by signal {-code}" if code is not None and code < 0 else \
+        f"exited (code {code})"
+    return RoughnavError(f"a worker process {how} while running {spec.key}; the finished runs "
+                         "are kept: run the same command again to resume")
+
+
+class _Job:
+    def __init__(self, job_id: int, spec: RunSpec, q_init: np.ndarray | None) -> None:
+        self.id = job_id
+        self.spec = spec
+        self.q_init = q_init
+        self.done = False
+        self.ok = False
+        self.value: Any = None
 
 
 class LocalBackend:
-    """A pool of worker processes started with ``spawn`` (safe with numba and threads; the
-    compiled kernels load from numba's on-disk cache, warmed by the driver)."""
+    """Worker processes started with ``spawn`` (safe with numba and threads; the compiled
+    kernels load from numba's on-disk cache, warmed by the driver), one pipe each.
+
+    Not a ``ProcessPoolExecutor``: that one's result queue is read by a background thread, and a
+    worker stopped in the middle of sending a result (Ctrl-C, terminate) leaves that thread
+    blocked for ever, so the program hangs at exit. Here the driver does all the reading itself,
+    each worker has its own pipe, and stopping means terminating the workers and dropping
+    their pipes: Ctrl-C stops at once, and the runs in flight are simply run again on resume.
+    The context (worlds, configs, shield) goes to each worker once, at start."""
 
     def __init__(self, ctx: RunContext, workers: int) -> None:
-        self.ctx = ctx
-        self.pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
-                                        mp_context=multiprocessing.get_context("spawn"))
+        mp = multiprocessing.get_context("spawn")
+        self._procs: list[Any] = []
+        self._conns: list[Connection] = []
+        self._busy: dict[int, _Job] = {}  # worker index -> its job
+        self._queue: list[_Job] = []
+        self._jobs = 0
+        # SIGINT blocked while the workers start: they inherit the mask, so a Ctrl-C that
+        # reaches the process group while a worker is still importing cannot print its
+        # traceback; here it is delivered (as KeyboardInterrupt) once the mask is restored
+        masked = hasattr(signal, "pthread_sigmask")
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if masked else None
+        try:
+            for _ in range(workers):
+                parent, child = mp.Pipe()
+                proc = mp.Process(target=_worker_main, args=(child, ctx), daemon=True,
+                                  name="roughnav-worker")
+                proc.start()
+                child.close()
+                self._procs.append(proc)
+                self._conns.append(parent)
+        except BaseException:
+            self.abort()
+            raise
+        finally:
+            if old is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
-    def submit(self, spec: RunSpec, q_init: np.ndarray | None) -> Future[RunResult]:
-        return self.pool.submit(execute_run, spec, self.ctx, q_init)
+    def _dispatch(self) -> None:
+        for i in range(len(self._procs)):
+            if not self._queue:
+                return
+            if i not in self._busy:
+                job = self._queue.pop(0)
+                try:
+                    self._conns[i].send((job.id, job.spec, job.q_init))
+                except OSError:  # the worker is gone
+                    raise _died(job.spec, self._procs[i]) from None
+                self._busy[i] = job
 
-    def wait_any(self, handles: list[Future[RunResult]]) -> list[Future[RunResult]]:
-        done, _ = wait(handles, return_when=FIRST_COMPLETED)
-        return [h for h in handles if h in done]  # keep submission order: deterministic
+    def submit(self, spec: RunSpec, q_init: np.ndarray | None) -> _Job:
+        self._jobs += 1
+        job = _Job(self._jobs, spec, q_init)
+        self._queue.append(job)
+        self._dispatch()
+        return job
 
-    def result(self, handle: Future[RunResult]) -> RunResult:
-        return handle.result()
+    def wait_any(self, handles: list[_Job]) -> list[_Job]:
+        while not any(h.done for h in handles):
+            busy = {self._conns[i]: i for i in self._busy}
+            if not busy:
+                raise RuntimeError("waiting for a run that was never started")
+            sentinels = {self._procs[i].sentinel: i for i in self._busy}
+            for ready in mp_wait([*busy, *sentinels]):
+                i = busy.get(ready) if ready in busy else sentinels[ready]  # type: ignore[index]
+                if i not in self._busy:  # its result was read in this round already
+                    continue
+                if ready not in busy and not self._conns[i].poll():
+                    # the worker exited (a result it sent first would still be readable)
+                    raise _died(self._busy[i].spec, self._procs[i])
+                try:
+                    job_id, ok, value = self._conns[i].recv()
+                except (EOFError, OSError):
+                    raise _died(self._busy[i].spec, self._procs[i]) from None
+                job = self._busy.pop(i)
+                assert job_id == job.id
+                job.done, job.ok, job.value = True, ok, value
+            self._dispatch()
+        return [h for h in handles if h.done]  # submission order: deterministic
 
-    def cancel(self, handles: list[Future[RunResult]]) -> None:
-        for h in handles:
-            h.cancel()
+    def result(self, handle: _Job) -> RunResult:
+        if not handle.ok:
+            raise handle.value
+        return handle.value  # type: ignore[no-any-return]
+
+    def cancel(self, handles: list[_Job]) -> None:
+        drop = {id(h) for h in handles}
+        self._queue = [j for j in self._queue if id(j) not in drop]
 
     def close(self) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=True)
+        """Stop the workers when all is done."""
+        for conn in self._conns:
+            with contextlib.suppress(OSError):
+                conn.send(None)
+        for proc in self._procs:
+            proc.join(timeout=10)
+        self.abort()
+
+    def abort(self) -> None:
+        """Stop at once (after Ctrl-C or an error): the runs in flight are lost, the finished
+        ones are on disk already."""
+        for proc in self._procs:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in self._procs:
+            proc.join(timeout=10)
+        for conn in self._conns:
+            conn.close()
+        self._procs, self._conns, self._busy, self._queue = [], [], {}, []
 
 
 class RayBackend:
@@ -145,6 +280,9 @@ class RayBackend:
     def close(self) -> None:
         if self._started:
             self.ray.shutdown()
+
+    def abort(self) -> None:
+        self.close()  # run_all has cancelled the tasks in flight (force=True)
 
 
 def _check_reachable(address: str, timeout: float = 5.0) -> None:

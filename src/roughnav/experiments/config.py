@@ -21,6 +21,17 @@ from roughnav.errors import ConfigError, InputError
 
 STARTS: tuple[str, ...] = ("scratch", "transfer")
 
+#: Upper bounds (the command line's): a configuration beyond them is a typo, and would only fail
+#: later, out of memory. Each recorded cycle keeps max_steps + 1 positions.
+MAX_SEEDS = 10_000
+MAX_CYCLES = 1_000_000
+MAX_STEPS = 1_000_000
+#: a configuration file is a few lines; anything much larger is not one
+MAX_CONFIG_BYTES = 1 << 20
+#: YAML values (anchors and aliases expanded) a configuration file may hold
+MAX_CONFIG_NODES = 100_000
+
+
 def default_sim() -> dict[str, Any]:
     from roughnav.sim.config import SimConfig
 
@@ -63,10 +74,12 @@ class ExperimentConfig:
         def bad(name: str, why: str) -> ConfigError:
             return ConfigError(f"{why} (got {getattr(self, name)!r})", where=name)
 
-        for name in ("seeds", "simple_cycles", "complex_cycles", "last"):
+        limits = {"seeds": MAX_SEEDS, "simple_cycles": MAX_CYCLES, "complex_cycles": MAX_CYCLES,
+                  "last": MAX_CYCLES}
+        for name, limit in limits.items():
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise bad(name, "must be an integer >= 1")
+            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= limit:
+                raise bad(name, f"must be an integer from 1 to {limit:_}")
         methods = tuple(self.methods)
         if not methods or any(m not in METHODS for m in methods) or len(set(methods)) != len(methods):
             raise bad("methods", f"must be distinct names from {', '.join(METHODS)}")
@@ -80,7 +93,9 @@ class ExperimentConfig:
                 raise bad(name, "must be a non-empty string")
         if not isinstance(self.learner, QLearningConfig):
             raise bad("learner", "must be a QLearningConfig")
-        self.sim_config()  # validates
+        if self.sim_config().max_steps > MAX_STEPS:  # validates
+            raise ConfigError(f"must be at most {MAX_STEPS:_} (got {self.sim['max_steps']!r})",
+                              where="sim.max_steps")
 
     def sim_config(self) -> Any:
         from roughnav.sim.config import SimConfig
@@ -114,55 +129,86 @@ class ExperimentConfig:
             if key not in known:
                 raise ConfigError(f"unknown key {key!r} (known: {', '.join(sorted(known))})",
                                   where=where)
-        d = dict(data)
-        if "learner" in d:
-            if not isinstance(d["learner"], dict):
-                raise ConfigError("learner: must be a mapping", where=where)
-            d["learner"] = QLearningConfig.from_dict(d["learner"], where=f"{where}: learner")
-        if "sim" in d:
-            if not isinstance(d["sim"], dict):
-                raise ConfigError("sim: must be a mapping", where=where)
-            d["sim"] = {**default_sim(), **d["sim"]}
-        if "methods" in d:
-            if not isinstance(d["methods"], list | tuple):
-                raise ConfigError("methods: must be a list", where=where)
-            d["methods"] = tuple(d["methods"])
         try:
+            d = dict(data)
+            if "learner" in d:
+                if not isinstance(d["learner"], dict):
+                    raise ConfigError("learner: must be a mapping")
+                d["learner"] = QLearningConfig.from_dict(d["learner"], where="learner")
+            if "sim" in d:
+                if not isinstance(d["sim"], dict):
+                    raise ConfigError("sim: must be a mapping")
+                d["sim"] = {**default_sim(), **d["sim"]}
+            if "methods" in d:
+                if not isinstance(d["methods"], list | tuple):
+                    raise ConfigError("methods: must be a list")
+                d["methods"] = tuple(d["methods"])
             return cls(**d)
-        except TypeError as err:  # a wrongly typed value deep inside a dataclass
-            raise ConfigError(f"bad value ({err})", where=where) from None
+        except ConfigError as err:  # the field's own message, prefixed with where it came from
+            raise ConfigError(str(err), where=where) from None
+        except (TypeError, ValueError, ArithmeticError) as err:
+            # a wrongly typed value deep inside a dataclass; a number too large for a float
+            raise ConfigError(f"bad value ({_short(err)})", where=where) from None
+
+
+def _short(err: BaseException, limit: int = 120) -> str:
+    text = " ".join(f"{err.__class__.__name__}: {err}".split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """A YAML (or JSON) mapping of configuration overrides, read with the safe loader."""
+    """A YAML (or JSON) mapping of configuration overrides, read with the safe loader.
+    InputError naming the file for anything that is not one: unreadable, not UTF-8, not YAML,
+    not a mapping, NaN or infinite numbers, too large, too deeply nested or aliased."""
     p = Path(path)
+    where = str(path)
     try:
+        if p.stat().st_size > MAX_CONFIG_BYTES:
+            raise InputError(f"larger than {MAX_CONFIG_BYTES >> 20} MiB; not a configuration "
+                             "file", where=where)
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise InputError("file not found", where=str(path)) from None
+        raise InputError("file not found", where=where) from None
+    except IsADirectoryError:
+        raise InputError("is a folder, not a configuration file", where=where) from None
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"cannot read as UTF-8 text ({err.__class__.__name__})",
-                         where=str(path)) from None
+                         where=where) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"not valid YAML{at}", where=str(path)) from None
+        raise InputError(f"not valid YAML{at}", where=where) from None
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise InputError("nested too deeply", where=where) from None
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise InputError("must be a mapping of configuration keys", where=str(path))
-    _reject_nonfinite(data, str(path))
+        raise InputError("must be a mapping of configuration keys", where=where)
+    _check_values(data, where)
     return data
 
 
-def _reject_nonfinite(obj: Any, where: str) -> None:
-    if isinstance(obj, float) and not math.isfinite(obj):
-        raise InputError(f"non-finite number {obj!r}", where=where)
-    if isinstance(obj, dict):
-        for v in obj.values():
-            _reject_nonfinite(v, where)
-    elif isinstance(obj, list):
-        for v in obj:
-            _reject_nonfinite(v, where)
+def _check_values(data: Any, where: str) -> None:
+    """No NaN or infinity anywhere, and a bounded number of values with aliases expanded (YAML
+    aliases can make a few lines stand for billions of values, or for a value that contains
+    itself). Iterative: no recursion limit to hit."""
+    stack = [(data, 0)]
+    seen = 0
+    while stack:
+        obj, depth = stack.pop()
+        seen += 1
+        if seen > MAX_CONFIG_NODES or depth > 100:
+            raise InputError("too large or too deeply nested for a configuration (are YAML "
+                             "aliases expanding?)", where=where)
+        if isinstance(obj, float) and not math.isfinite(obj):
+            raise InputError(f"non-finite number {obj!r}", where=where)
+        if isinstance(obj, int) and abs(obj) > 2**63:
+            text = str(obj) if len(str(obj)) < 24 else f"{str(obj)[:12]}... ({len(str(obj))} digits)"
+            raise InputError(f"integer too large: {text}", where=where)
+        if isinstance(obj, dict):
+            stack.extend((v, depth + 1) for v in obj.values())
+            stack.extend((k, depth + 1) for k in obj)
+        elif isinstance(obj, list | tuple | set):
+            stack.extend((v, depth + 1) for v in obj)

@@ -30,7 +30,7 @@ from roughnav.experiments.runs import (
     load_result,
     save_result,
 )
-from roughnav.experiments.store import check_folder, prepare_folder
+from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
 from roughnav.fileio import atomic_write_json, atomic_write_text
 
 RECORDED_CYCLES = 5  # paths kept per run for the trajectory figures
@@ -113,6 +113,8 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
     ctx, record = build_context(cfg)
     tasks = plan(cfg)
     results: dict[str, RunResult] = {}
+    # refuse a folder of another configuration and read the finished runs before writing
+    # anything (a corrupt run file is reported with the folder untouched)
     if check_folder(out, "reproduce", record):
         for t in tasks:
             path = out / t.spec.relpath()
@@ -122,26 +124,39 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
     # connect before writing anything: an unreachable cluster leaves no folder behind
     runner = make_backend(backend, ctx, workers, address) if todo else None
     try:
-        prepare_folder(out, "reproduce", record, list(range(cfg.seeds)))
-        if runner is not None:
-            warm_up(ctx)
-            bar = _Bar(len(tasks), len(results), progress)
+        with folder_lock(out):
+            prepare_folder(out, "reproduce", record, list(range(cfg.seeds)))
+            if runner is not None:
+                warm_up(ctx)
+                bar = _Bar(len(tasks), len(results), progress)
 
-            def store(result: RunResult) -> None:
-                save_result(out / result.spec.relpath(), result)
-                results[result.spec.key] = result
-                bar.update()
-                if on_run is not None:
-                    on_run(result)
+                def store(result: RunResult) -> None:
+                    save_result(out / result.spec.relpath(), result)
+                    results[result.spec.key] = result
+                    bar.update()
+                    if on_run is not None:
+                        on_run(result)
 
-            try:
-                run_all(runner, todo, {k: r.q_table for k, r in results.items()}, store)
-            finally:
-                bar.close()
-    finally:
+                try:
+                    run_all(runner, todo, {k: r.q_table for k, r in results.items()}, store)
+                finally:
+                    bar.close()
+                runner.close()
+                runner = None
+            summary = _analyse(out, ctx, cfg, tasks, record)
+    except BaseException:
+        # Ctrl-C or an error: stop the runs in flight now; the finished ones are on disk
         if runner is not None:
-            runner.close()
-    # analyse what is on disk, read back the same way whether or not it was resumed
+            runner.abort()
+        raise
+    return summary
+
+
+def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task],
+             record: dict[str, Any]) -> dict[str, Any]:
+    """summary.json, figures and report.md from the run files, read back from disk the same way
+    whether or not the folder was resumed (so a resumed folder's outputs equal an uninterrupted
+    one's)."""
     by_condition: dict[str, list[RunResult]] = {}
     for t in tasks:
         by_condition.setdefault(t.spec.condition, []).append(

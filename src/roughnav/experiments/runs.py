@@ -152,25 +152,74 @@ def load_result(path: Path, spec: RunSpec) -> RunResult:
     return RunResult(spec, q, metrics, traj, collision_table)
 
 
+Q_KEY = "q_table"
+
+
 def load_q_file(path: str | Path) -> np.ndarray:
     """A Q-table from ``roughnav train``'s q_table.npz or a reproduce run file (key
-    ``q_table``). A (256, 5) table (five actions only) gets a zero back-move column."""
+    ``q_table``). A (256, 5) table (five actions only) gets a zero back-move column.
+
+    Safe on any file: a zip archive is opened, the ``.npy`` header of ``q_table`` is read and
+    checked (dtype, shape) before any data are, so object arrays (pickles) are never loaded,
+    and a header claiming a huge array allocates nothing; the data are then read with
+    ``allow_pickle=False`` and checked by :func:`check_q_table`. InputError naming the file
+    for anything else."""
+    import zipfile
+
     where = str(path)
+    p = Path(path)
+    if p.is_dir():
+        raise InputError("is a folder, not a .npz file", where=where)
+    if not p.exists():
+        raise InputError("file not found", where=where)
     try:
-        with np.load(path, allow_pickle=False) as z:
-            if "q_table" not in z.files:
-                raise InputError("no 'q_table' array in the file", where=where)
-            q = z["q_table"]
-    except InputError:
-        raise
-    except FileNotFoundError:
-        raise InputError("file not found", where=where) from None
-    except Exception as err:  # bad zip, bad npy header, object arrays (pickle refused), ...
-        raise InputError(f"not a readable .npz Q-table ({err.__class__.__name__})",
-                         where=where) from None
-    if q.ndim == 2 and q.shape == (N_STATES, N_COLUMNS - 1) and q.dtype.kind in "fiu":
+        zf = zipfile.ZipFile(p)
+    except Exception:  # BadZipFile, OSError, EOFError, ValueError, ...: all "not a zip"
+        raise InputError("not an .npz file (a zip of .npy arrays, like the q_table.npz "
+                         "of roughnav train)", where=where) from None
+    with zf:
+        names = zf.namelist()
+        member = f"{Q_KEY}.npy"
+        if member not in names:
+            held = ", ".join(repr(n.removesuffix(".npy")) for n in sorted(names)[:5])
+            raise InputError(f"no {Q_KEY!r} array in the file (it holds: {held or 'nothing'})",
+                             where=where)
+        try:
+            with zf.open(member) as fh:
+                version = np.lib.format.read_magic(fh)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(fh)
+                elif version == (2, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
+                else:
+                    raise ValueError(f"unsupported .npy format version {version}")
+        except Exception as err:  # zip and npy errors have many types
+            raise InputError(f"{Q_KEY!r} is not a readable .npy array (bad header: "
+                             f"{err.__class__.__name__})", where=where) from None
+        if dtype.hasobject:
+            raise InputError(f"{Q_KEY!r} holds Python objects; pickled data are refused",
+                             where=where)
+        if dtype.kind not in "fiu":
+            raise InputError(f"{Q_KEY!r} must hold numbers (got dtype {dtype})", where=where)
+        if shape not in ((N_STATES, N_COLUMNS), (N_STATES, N_COLUMNS - 1)):
+            raise InputError(
+                f"{Q_KEY!r} has shape {shape}, but this environment's Q-table is ({N_STATES}, "
+                f"{N_COLUMNS}): {N_STATES} states x ({N_COLUMNS - 1} actions + the back move)",
+                where=where)
+        try:
+            with zf.open(member) as fh:
+                q = np.lib.format.read_array(fh, allow_pickle=False)
+        except Exception as err:  # truncated, bad CRC, bad compression, ...
+            raise InputError(f"{Q_KEY!r} is truncated or corrupt ({_brief(err)})",
+                             where=where) from None
+    if q.shape == (N_STATES, N_COLUMNS - 1):
         q = np.concatenate([q.astype(np.float64), np.zeros((N_STATES, 1))], axis=1)
     try:
         return check_q_table(q, where=where)
     except RoughnavError as err:
         raise InputError(err.message, where=where) from None
+
+
+def _brief(err: BaseException, limit: int = 80) -> str:
+    text = " ".join(f"{err.__class__.__name__}: {err}".split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -9,13 +9,16 @@ is reused, and finished runs found in it are not run again (resume).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from roughnav import __version__
 from roughnav.errors import ConfigError
@@ -23,6 +26,10 @@ from roughnav.fileio import atomic_write_json
 
 CONFIG_FILE = "config.json"
 PROVENANCE_FILE = "provenance.json"
+LOCK_FILE = ".roughnav.lock"
+# the temporaries of roughnav.fileio's atomic writes: ".<name>.<8 random chars><suffix>", left
+# behind only by a process that was killed (SIGKILL) in the middle of a write
+_TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}(\.[A-Za-z0-9]+)?$")
 
 
 def _git_revision() -> str | None:
@@ -90,16 +97,58 @@ def check_folder(out: Path, kind: str, config: dict[str, Any]) -> bool:
             raise ConfigError(f"{out} holds results of a different configuration (differs in: "
                               f"{shown}); use another --out or delete the folder")
         return True
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+    if out.exists() and (not out.is_dir() or any(not _ours(p) for p in out.iterdir())):
         raise ConfigError(f"{out} exists and is not a roughnav output folder (no {CONFIG_FILE});"
                           " use another --out")
     return False
 
 
+def _ours(p: Path) -> bool:
+    """The lock file, or a temporary left by a killed write (neither is a result)."""
+    return p.name == LOCK_FILE or (p.is_file() and _TEMPORARY.match(p.name) is not None)
+
+
+@contextlib.contextmanager
+def folder_lock(out: Path) -> Iterator[None]:
+    """Hold an exclusive lock on the output folder (``.roughnav.lock``, ``flock``) while writing
+    into it: a second roughnav process on the same folder is refused instead of racing the
+    first. The kernel releases the lock when its holder dies, however it dies, so a killed run
+    never leaves the folder locked. Creates the folder."""
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: no lock
+        yield
+        return
+    fh: IO[str] = open(out / LOCK_FILE, "a", encoding="utf-8")  # noqa: SIM115
+    try:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise ConfigError(f"{out} is in use by another roughnav process; wait for it to "
+                              "finish or use another --out") from None
+        yield
+    finally:
+        fh.close()
+
+
+def remove_temporaries(out: Path) -> int:
+    """Delete what killed writes left behind (call with the folder locked). Returns how many."""
+    n = 0
+    for p in sorted(out.rglob(".*")):
+        if p.name != LOCK_FILE and p.is_file() and _TEMPORARY.match(p.name):
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink()
+                n += 1
+    return n
+
+
 def prepare_folder(out: Path, kind: str, config: dict[str, Any], seeds: list[int]) -> bool:
-    """:func:`check_folder`, then claim the folder: write config.json (if new) and add this
-    session to provenance.json. Returns True when resuming."""
+    """:func:`check_folder`, then claim the folder: write config.json (if new), delete the
+    temporaries of killed writes and add this session to provenance.json. Call it holding
+    :func:`folder_lock`. Returns True when resuming."""
     resumed = check_folder(out, kind, config)
+    remove_temporaries(out)
     if not resumed:
         atomic_write_json(out / CONFIG_FILE, _record(kind, config))
     _add_session(out / PROVENANCE_FILE, seeds)

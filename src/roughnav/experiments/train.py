@@ -17,10 +17,11 @@ import numpy as np
 
 from roughnav.agents.qlearning import CycleMetrics
 from roughnav.agents.shield import Shield
+from roughnav.errors import InputError
 from roughnav.experiments.config import ExperimentConfig
 from roughnav.experiments.reproduce import RECORDED_CYCLES, shield_info
 from roughnav.experiments.runs import RunContext, RunSpec, execute_run, load_q_file
-from roughnav.experiments.store import prepare_folder
+from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
 from roughnav.fileio import atomic_path, atomic_write_text
 
 ACTION_COLUMNS = ("0", "+20", "+45", "-20", "-45", "back")
@@ -54,28 +55,37 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
         "q_init_sha256": None if q0 is None else hashlib.sha256(q0.tobytes()).hexdigest(),
         "run": spec.key,
     }
-    resumed = prepare_folder(out, "train", record, [seed])
-    if resumed and (out / "metrics.csv").is_file() and (out / "q_table.npz").is_file():
-        return TrainOutcome(out, _read_metrics(out / "metrics.csv"), True)
-    ctx = RunContext({key: w}, cfg.learner, sim, shield, RECORDED_CYCLES)
-    result = execute_run(spec, ctx, q0)
-    from roughnav.experiments.figures import trajectory_figure
+    check_folder(out, "train", record)  # refuse another configuration before writing anything
+    with folder_lock(out):
+        resumed = prepare_folder(out, "train", record, [seed])
+        if resumed and (out / "metrics.csv").is_file() and (out / "q_table.npz").is_file():
+            return TrainOutcome(out, _read_metrics(out / "metrics.csv"), True)
+        # not finished (new, or killed before q_table.npz was written): the run starts again
+        # from its first cycle; it is deterministic, so the outputs equal an uninterrupted run's
+        ctx = RunContext({key: w}, cfg.learner, sim, shield, RECORDED_CYCLES)
+        result = execute_run(spec, ctx, q0)
+        from roughnav.experiments.figures import trajectory_figure
 
-    # q_table.npz last: its presence marks the run as finished
-    trajectory_figure(w, result, f"{method}, {w.name}, seed {seed}: cycles "
-                      + ", ".join(str(c + 1) for c in sorted(result.trajectories)),
-                      sim.robot_radius, out / "trajectories.png")
-    atomic_write_text(out / "metrics.csv", result.metrics.to_csv())
-    with atomic_path(out / "q_table.npz") as tmp:
-        np.savez_compressed(tmp, q_table=result.q_table, columns=np.array(ACTION_COLUMNS))
+        # q_table.npz last: its presence marks the run as finished
+        trajectory_figure(w, result, f"{method}, {w.name}, seed {seed}: cycles "
+                          + ", ".join(str(c + 1) for c in sorted(result.trajectories)),
+                          sim.robot_radius, out / "trajectories.png")
+        atomic_write_text(out / "metrics.csv", result.metrics.to_csv())
+        with atomic_path(out / "q_table.npz") as tmp:
+            np.savez_compressed(tmp, q_table=result.q_table, columns=np.array(ACTION_COLUMNS))
     return TrainOutcome(out, result.metrics, False)
 
 
 def _read_metrics(path: Path) -> CycleMetrics:
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    cols: dict[str, Any] = {
-        "steps": data[:, 1].astype(np.int64), "collisions": data[:, 2].astype(np.int64),
-        "return": data[:, 3], "reached": data[:, 4].astype(bool), "path_length": data[:, 5],
-        "interventions": data[:, 6].astype(np.int64), "back_moves": data[:, 7].astype(np.int64),
-    }
-    return CycleMetrics.from_dict(cols)
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        cols: dict[str, Any] = {
+            "steps": data[:, 1].astype(np.int64), "collisions": data[:, 2].astype(np.int64),
+            "return": data[:, 3], "reached": data[:, 4].astype(bool),
+            "path_length": data[:, 5], "interventions": data[:, 6].astype(np.int64),
+            "back_moves": data[:, 7].astype(np.int64),
+        }
+        return CycleMetrics.from_dict(cols)
+    except (ValueError, IndexError, OSError) as err:
+        raise InputError(f"not a metrics file of roughnav train ({err.__class__.__name__}); "
+                         "delete it to run again", where=str(path)) from None

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import reprlib
 from collections import deque
 from dataclasses import dataclass, field
 from importlib import resources
@@ -138,6 +139,11 @@ def _point_segment_distance(
 # ---------------------------------------------------------------------------------------------
 # parsing and validation
 # ---------------------------------------------------------------------------------------------
+def _show(value: Any) -> str:
+    """A short repr for messages: bounded in depth and length, whatever the file holds."""
+    return reprlib.repr(value)
+
+
 def _parse(data: Any, source: str, robot_radius: float) -> World:
     def err(fieldname: str, msg: str) -> InputError:
         return InputError(f"{fieldname}: {msg}", where=source)
@@ -165,17 +171,21 @@ def _parse(data: Any, source: str, robot_radius: float) -> World:
             if k not in value:
                 raise err(f"{name}.{k}", "missing (required)")
             v = value[k]
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise err(f"{name}.{k}", f"must be a finite number (got {v!r})")
-            out.append(float(v))
+            try:  # a 400-digit integer is an int, but no float
+                f = float(v) if isinstance(v, int | float) and not isinstance(v, bool) else None
+            except OverflowError:
+                f = None
+            if f is None or not math.isfinite(f):
+                raise err(f"{name}.{k}", f"must be a finite number (got {_show(v)})")
+            out.append(f)
         return tuple(out)
 
     name = data.get("name", Path(source).stem if source != "<memory>" else "world")
     if not isinstance(name, str):
-        raise err("name", f"must be a string (got {name!r})")
+        raise err("name", f"must be a string (got {_show(name)})")
     desc = data.get("description", "")
     if not isinstance(desc, str):
-        raise err("description", f"must be a string (got {desc!r})")
+        raise err("description", f"must be a string (got {_show(desc)})")
 
     width, height = record(data["arena"], "arena", "arena")
     if width <= 0:
@@ -238,7 +248,12 @@ def load_world(
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}" if mark is not None else ""
         raise InputError(f"not valid YAML{at}", where=source) from None
-    return _parse(data, source, robot_radius)
+    except RecursionError:
+        raise InputError("YAML nested too deeply", where=source) from None
+    try:
+        return _parse(data, source, robot_radius)
+    except RecursionError:  # self-referencing aliases or absurd nesting reached a repr or compare
+        raise InputError("YAML nested too deeply", where=source) from None
 
 
 def _read_world_text(name_or_path: str | os.PathLike[str]) -> tuple[str, str]:
