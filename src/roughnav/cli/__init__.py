@@ -35,8 +35,12 @@ def cli() -> None:
     """
 
 
-for _module, _attr in _SUBCOMMANDS.items():
-    cli.add_command(getattr(importlib.import_module(f"roughnav.cli.{_module}"), _attr))
+def _register() -> None:
+    """Add the subcommands (imported here, inside ``main``'s error handling, so that even a
+    Ctrl-C while numba and matplotlib load ends in the one-line message)."""
+    for module, attr in _SUBCOMMANDS.items():
+        if module not in cli.commands:
+            cli.add_command(getattr(importlib.import_module(f"roughnav.cli.{module}"), attr), module)
 
 
 def fail(message: str) -> None:
@@ -47,6 +51,7 @@ def fail(message: str) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     try:
+        _register()
         rv = cli.main(args=argv, prog_name="roughnav", standalone_mode=False)
     except RoughnavError as err:
         fail(str(err))
