@@ -60,3 +60,19 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def parse_yaml(text: str, where: str) -> Any:
+    """``yaml.safe_load`` (never the full loader), with every failure as one InputError line."""
+    import yaml
+
+    from roughnav.errors import InputError
+
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        at = f" at line {mark.line + 1}" if mark is not None else ""
+        raise InputError(f"not valid YAML{at}", where=where) from None
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise InputError("YAML nested too deeply", where=where) from None

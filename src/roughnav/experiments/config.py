@@ -13,11 +13,10 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from roughnav.agents.qlearning import METHODS, QLearningConfig
 from roughnav.agents.shield import DOMAINS
 from roughnav.errors import ConfigError, InputError
+from roughnav.fileio import parse_yaml
 
 STARTS: tuple[str, ...] = ("scratch", "transfer")
 
@@ -174,14 +173,7 @@ def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"cannot read as UTF-8 text ({err.__class__.__name__})",
                          where=where) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"not valid YAML{at}", where=where) from None
-    except RecursionError:  # PyYAML composes nested collections recursively
-        raise InputError("nested too deeply", where=where) from None
+    data = parse_yaml(text, where)
     if data is None:
         return {}
     if not isinstance(data, dict):

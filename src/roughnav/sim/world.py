@@ -31,7 +31,7 @@ import numpy as np
 import yaml
 
 from roughnav.errors import ConfigError, InputError
-from roughnav.fileio import atomic_write_text
+from roughnav.fileio import atomic_write_text, parse_yaml
 
 BUILTIN_WORLDS: tuple[str, ...] = ("simple", "complex")
 
@@ -242,14 +242,7 @@ def load_world(
 ) -> World:
     """A built-in world by name (``simple``, ``complex``) or a YAML file by path."""
     text, source = _read_world_text(name_or_path)
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"not valid YAML{at}", where=source) from None
-    except RecursionError:
-        raise InputError("YAML nested too deeply", where=source) from None
+    data = parse_yaml(text, source)
     try:
         return _parse(data, source, robot_radius)
     except RecursionError:  # self-referencing aliases or absurd nesting reached a repr or compare
