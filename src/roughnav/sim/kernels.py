@@ -347,6 +347,17 @@ def reward(mid: float, d0: float, d1: float, collided: bool, reached: bool, d_s:
 # --------------------------------------------------------------------------------------------
 # motion
 # --------------------------------------------------------------------------------------------
+@nb.njit(cache=True, inline="always")
+def _side_time(p, d, lo, hi):
+    """First time t >= 0 at which p + t*d reaches the end of [lo, hi] it moves towards (inf if
+    it does not move on this axis)."""
+    if d < 0.0:
+        return max((lo - p) / d, 0.0)
+    if d > 0.0:
+        return max((hi - p) / d, 0.0)
+    return _INF
+
+
 @nb.njit(cache=True)
 def sweep_time(W, r, x, y, dx, dy) -> float:
     """First t in [0, 1] at which a disk of radius r moving from (x, y) by (dx, dy) touches a
@@ -367,26 +378,8 @@ def sweep_time(W, r, x, y, dx, dy) -> float:
         if t < tmin:
             tmin = t
     # arena sides: the centre must stay within [min + r, max - r] on each axis
-    lo = arena[0] + r
-    hi = arena[2] - r
-    if dx < 0.0:
-        t = max((lo - x) / dx, 0.0)
-        if t < tmin:
-            tmin = t
-    elif dx > 0.0:
-        t = max((hi - x) / dx, 0.0)
-        if t < tmin:
-            tmin = t
-    lo = arena[1] + r
-    hi = arena[3] - r
-    if dy < 0.0:
-        t = max((lo - y) / dy, 0.0)
-        if t < tmin:
-            tmin = t
-    elif dy > 0.0:
-        t = max((hi - y) / dy, 0.0)
-        if t < tmin:
-            tmin = t
+    tmin = min(tmin, _side_time(x, dx, arena[0] + r, arena[2] - r))
+    tmin = min(tmin, _side_time(y, dy, arena[1] + r, arena[3] - r))
     if tmin > 1.0:
         return _INF
     return tmin
