@@ -27,3 +27,14 @@ class ConfigError(RoughnavError, ValueError):
 
 class SearchLimitError(RoughnavError, RuntimeError):
     """An exact search would exceed its guard (too many candidates or too much time)."""
+
+
+def check_keys(cls: type, data: dict, where: str) -> None:
+    """Refuse a key of ``data`` that is not a field of the dataclass ``cls`` (a typo in a config
+    file must not be silently ignored)."""
+    from dataclasses import fields
+
+    known = {f.name for f in fields(cls)}
+    for key in data:
+        if key not in known:
+            raise ConfigError(f"unknown key {key!r} (known: {', '.join(sorted(known))})", where=where)

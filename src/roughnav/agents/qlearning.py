@@ -32,13 +32,13 @@ multi-process and Ray runs agree to the last bit.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 import numba as nb
 import numpy as np
 
-from roughnav.errors import ConfigError
+from roughnav.errors import ConfigError, check_keys
 from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, FRAME_GOAL, P_FRAME, P_RADIUS, P_STEP
 
@@ -127,10 +127,7 @@ class QLearningConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], *, where: str = "learner") -> QLearningConfig:
-        known = {f.name for f in fields(cls)}
-        for key in data:
-            if key not in known:
-                raise ConfigError(f"unknown key {key!r}", where=where)
+        check_keys(cls, data, where)
         return cls(**data)
 
     def schedule(self, n_cycles: int, offset: int = 0) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Any
 
 from roughnav.agents.qlearning import METHODS, QLearningConfig
 from roughnav.agents.shield import DOMAINS
-from roughnav.errors import ConfigError, InputError
+from roughnav.errors import ConfigError, InputError, check_keys
 from roughnav.fileio import parse_yaml
 
 STARTS: tuple[str, ...] = ("scratch", "transfer")
@@ -123,11 +123,7 @@ class ExperimentConfig:
     def from_dict(cls, data: Any, *, where: str = "config") -> ExperimentConfig:
         if not isinstance(data, dict):
             raise ConfigError("must be a mapping of configuration keys", where=where)
-        known = {f.name for f in fields(cls)}
-        for key in data:
-            if key not in known:
-                raise ConfigError(f"unknown key {key!r} (known: {', '.join(sorted(known))})",
-                                  where=where)
+        check_keys(cls, data, where)
         try:
             d = dict(data)
             if "learner" in d:

@@ -387,9 +387,11 @@ def induce_rules(
     if kind == "generalized":
         universe = {-1: everything}
     else:
-        universe = {int(a): bitset(fact_a == a) for a in np.unique(fact_a).tolist()}
-        # facts of action a as a bitset over patterns
-        universe = {a: bitset(np.isin(np.arange(n_pat), fact_p[fact_a == a])) for a in universe}
+        # the facts of each decision value, as a bitset over patterns
+        universe = {
+            a: bitset(np.isin(np.arange(n_pat), fact_p[fact_a == a]))
+            for a in np.unique(fact_a).tolist()
+        }
 
     options = [(phi, a) for phi, acts in candidates.items() for a in sorted(acts)]
     covers = []

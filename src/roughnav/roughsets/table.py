@@ -345,9 +345,6 @@ class DecisionTable:
             out.append(pos[a])
         return out
 
-    def names_of(self, cols: Iterable[int]) -> list[str]:
-        return [self.conditions[i] for i in cols]
-
     def value(self, obj: int, attr: int) -> Label:
         return self.labels[attr][int(self.codes[obj, attr])]
 
@@ -404,13 +401,6 @@ class DecisionTable:
             row[self.decision] = self.dlabels[key[-1]]
             out.append((row, count))
         return out
-
-    def to_csv_text(self) -> str:
-        lines = [",".join([*self.conditions, self.decision])]
-        for i in range(self.n_objects):
-            r = self.row(i)
-            lines.append(",".join(str(r[c]) for c in [*self.conditions, self.decision]))
-        return "\n".join(lines) + "\n"
 
     def __repr__(self) -> str:
         return (

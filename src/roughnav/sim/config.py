@@ -8,12 +8,12 @@ size; see docs/sim.md for the reasoning behind each value.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
 
-from roughnav.errors import ConfigError
+from roughnav.errors import ConfigError, check_keys
 
 ActionFrame = Literal["goal", "heading"]
 ZoneFrame = Literal["action", "heading"]
@@ -154,10 +154,7 @@ class SimConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], *, where: str = "SimConfig") -> SimConfig:
-        known = {f.name for f in fields(cls)}
-        for key in data:
-            if key not in known:
-                raise ConfigError(f"unknown key {key!r}", where=where)
+        check_keys(cls, data, where)
         d = dict(data)
         if "sonar_angles_deg" in d and d["sonar_angles_deg"] is not None:
             d["sonar_angles_deg"] = tuple(d["sonar_angles_deg"])

@@ -71,9 +71,8 @@ R_TOWARD = 0.2
 #: round-off can never put it inside anything; the next move towards it hits at once.
 CONTACT_GAP = 1e-9
 
-_TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
-#: Public name of the turn angles (radians) of actions 0..4, for other compiled code.
-TURNS = _TURNS
+#: Turn angles (radians) of actions 0..4, also read by other compiled code (the oracle shield).
+TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
 
@@ -496,7 +495,7 @@ def step_core(W, P, S, action, noise, sense, obs):
         dy = -ln * math.sin(th)
     else:
         base = math.atan2(goal[1] - y, goal[0] - x) if P[P_FRAME] == FRAME_GOAL else th
-        th = wrap_angle(base + _TURNS[action])
+        th = wrap_angle(base + TURNS[action])
         dx = ln * math.cos(th)
         dy = ln * math.sin(th)
     nx, ny, collided = move(W, P[P_RADIUS], x, y, dx, dy)
