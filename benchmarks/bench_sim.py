@@ -54,16 +54,16 @@ def bench_env(seconds: float, kwargs: dict) -> float:
 def bench_fast(seconds: float, kwargs: dict) -> float:
     world = load_world("complex")
     cfg = SimConfig(**kwargs)
-    W, P, start = world.pack(), cfg.pack(), world.start_array()
+    rec, params = world.pack(), cfg.params()
     rng = np.random.default_rng(0)
-    run_random(W, P, start, 10_000, cfg.max_steps, rng)  # warm-up / compile
+    run_random(rec, params, 10_000, cfg.max_steps, rng)  # warm-up / compile
     n = 200_000
     t0 = time.perf_counter()
-    run_random(W, P, start, n, cfg.max_steps, rng)
+    run_random(rec, params, n, cfg.max_steps, rng)
     dt = time.perf_counter() - t0
     n = max(int(n * seconds / max(dt, 1e-9)), n)  # size the timed run to about `seconds`
     t0 = time.perf_counter()
-    run_random(W, P, start, n, cfg.max_steps, rng)
+    run_random(rec, params, n, cfg.max_steps, rng)
     return n / (time.perf_counter() - t0)
 
 

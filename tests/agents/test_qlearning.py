@@ -11,8 +11,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from roughnav.agents.qlearning import (
-    N_ACTIONS,
-    N_COLUMNS,
     POLICY_BOLTZMANN,
     POLICY_EPSILON,
     POLICY_RANDOM,
@@ -25,8 +23,10 @@ from roughnav.agents.qlearning import (
     select_action,
     state_value,
 )
-from roughnav.agents.shield import Shield
 from roughnav.errors import ConfigError
+from roughnav.sim.config import N_ACTIONS
+from roughnav.sim.config import N_MOVES as N_COLUMNS
+from roughnav.sim.shield import Shield
 from roughnav.sim.world import load_world
 
 ALL = np.ones(N_ACTIONS, dtype=np.bool_)
@@ -49,10 +49,11 @@ def test_state_value_over_all_allowed_and_back() -> None:
     Q = np.zeros((256, N_COLUMNS))
     Q[3] = [1.0, 5.0, -1.0, 2.0, 0.5, -7.0]
     allowed = np.array([True, False, True, True, False])
-    assert state_value(Q, 3, allowed, 3, False, False) == 5.0  # eq. (7) as printed: all five
-    assert state_value(Q, 3, allowed, 3, False, True) == 2.0  # only what the shield allows
-    assert state_value(Q, 3, allowed, 0, False, True) == -7.0  # nothing allowed: the back move
-    assert state_value(Q, 3, allowed, 3, True, True) == -7.0  # collision reflex: the back move
+    assert state_value(Q, 3, allowed, False, False) == 5.0  # eq. (7) as printed: all five
+    assert state_value(Q, 3, allowed, False, True) == 2.0  # only what the shield allows
+    # a forced next move (nothing allowed, or the collision reflex): the back move's value
+    assert state_value(Q, 3, np.zeros(5, dtype=bool), True, True) == -7.0
+    assert state_value(Q, 3, allowed, True, True) == -7.0
 
 
 def test_boltzmann_probabilities() -> None:

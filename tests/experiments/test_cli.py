@@ -47,6 +47,28 @@ def test_train_writes_its_outputs(tmp_path: Path, capsys) -> None:
     assert code == 0
 
 
+@pytest.mark.parametrize("method", ["qlearning", "hybrid", "oracle"])
+def test_train_engines_write_identical_files(tmp_path: Path, capsys, method: str) -> None:
+    """--engine python (plain Python over gym.make) and --engine compiled (numba) give
+    byte-identical metrics.csv and q_table.npz; noise on, in the complex world."""
+    cfg = tmp_path / "noisy.yaml"
+    cfg.write_text("sim: {noise_std: 0.05, dropout: 0.05, max_steps: 200}\n", encoding="utf-8")
+    outs = []
+    for engine in ("compiled", "python"):
+        out = tmp_path / engine
+        code, _, err = run(["train", "--world", "complex", "--method", method, "--cycles", "3",
+                            "--seed", "4", "--config", str(cfg), "--engine", engine,
+                            "--out", str(out)], capsys)
+        assert code == 0, err
+        outs.append(out)
+    for name in ("metrics.csv", "q_table.npz"):
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+    # the engine is not part of the configuration: the other engine finds the run finished
+    code, stdout, _ = run(["train", "--world", "complex", "--method", method, "--cycles", "3",
+                           "--seed", "4", "--config", str(cfg), "--out", str(outs[1])], capsys)
+    assert code == 0 and "already finished" in stdout
+
+
 def test_train_equals_the_reproduce_run(tmp_path: Path, capsys) -> None:
     from roughnav.experiments.config import ExperimentConfig
     from roughnav.experiments.reproduce import reproduce

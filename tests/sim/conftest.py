@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from roughnav.sim import kernels as K
 from roughnav.sim.config import SimConfig
+from roughnav.sim.records import Noise, Sensing
 from roughnav.sim.world import World
 
 
@@ -18,11 +18,11 @@ def empty_world(width: float = 10.0, height: float = 10.0, **kw) -> World:
     return World(width=width, height=height, **kw)
 
 
-def readings(world: World, cfg: SimConfig, x: float, y: float, theta: float) -> np.ndarray:
-    """Noise-free sense array at a pose."""
-    sense = np.empty(K.SENSE_LEN)
-    K.sense_core(world.pack(), cfg.pack(), x, y, theta, np.zeros(K.NOISE_LEN), sense)
-    return sense
+def readings(world: World, cfg: SimConfig, x: float, y: float, theta: float) -> Sensing:
+    """Noise-free sonar readings and zone minima at a pose (the ring facing ``theta``)."""
+    sensing = Sensing.zeros()
+    K.sense_at(world.pack(), cfg.params(), x, y, theta, Noise.zeros(), sensing)
+    return sensing
 
 
 def point_segment_distance(px, py, ax, ay, bx, by) -> float:

@@ -74,12 +74,12 @@ def _cycles(n: int = 3) -> tuple:
     paths, poses, sonar = [], [], []
     for _ in range(n):
         sim.reset()
-        pts, ps, ss = [sim.S[:2].copy()], [sim.S[:3].copy()], [sim.sense[:9].copy()]
+        pts, ps, ss = [sim.pose[:2]], [sim.pose], [sim.sensing.sonar.copy()]
         for _ in range(80):
             _, _, got = sim.step(int(rng.integers(0, 3)))
-            pts.append(sim.S[:2].copy())
-            ps.append(sim.S[:3].copy())
-            ss.append(sim.sense[:9].copy())
+            pts.append(sim.pose[:2])
+            ps.append(sim.pose)
+            ss.append(sim.sensing.sonar.copy())
             if got:
                 break
         paths.append(np.array(pts))

@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 
 from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, SimConfig
+from roughnav.sim.fast import FastSim
+from roughnav.sim.records import Noise, Sensing, new_robot
 
 from .conftest import empty_world, point_segment_distance, readings, segment_segment_distance
 
@@ -20,29 +22,30 @@ C = 10.0  # middle of the 20 m test arenas
 
 def test_sonar_reads_known_distance_to_circle():
     w = empty_world(circles=((7.0, 5.0, 0.5),))
-    s = readings(w, CFG, 5.0, 5.0, 0.0)
+    r = readings(w, CFG, 5.0, 5.0, 0.0)
+    s = r.sonar
     # the 0-degree sonar (index 1): centre distance 2.0 - obstacle radius - body radius
     assert math.isclose(s[1], 2.0 - 0.5 - R, abs_tol=1e-12)
     # the other forward cones see the same disk no nearer (their edge rays touch the axis)
     assert s[0] >= s[1] and s[2] >= s[1]
-    assert math.isclose(s[K.SENSE_ZONES], s[1], abs_tol=1e-12)
+    assert math.isclose(r.zones[0], s[1], abs_tol=1e-12)
 
 
 def test_sonar_reads_known_distance_to_wall_segment_and_arena():
     w = empty_world(walls=((6.0, 3.0, 6.0, 7.0),))
-    s = readings(w, CFG, 5.0, 5.0, 0.0)
+    s = readings(w, CFG, 5.0, 5.0, 0.0).sonar
     assert math.isclose(s[1], 1.0 - R, abs_tol=1e-12)
     # facing the arena's top side (y = 10) from y = 8.5, heading +90 degrees
-    s = readings(empty_world(), CFG, 5.0, 8.5, math.pi / 2)
+    s = readings(empty_world(), CFG, 5.0, 8.5, math.pi / 2).sonar
     assert math.isclose(s[1], 1.5 - R, abs_tol=1e-12)
 
 
 def test_nothing_in_range_reads_d_r_and_zone_is_rf():
     s = readings(empty_world(), CFG, 5.0, 5.0, 0.0)
-    assert np.all(s[:9] == CFG.d_r)
-    obs = np.empty(4, dtype=np.int64)
-    K.discretise(s, CFG.pack(), obs)
-    assert list(obs[:3]) == [K.ZONE_RF] * 3
+    assert np.all(s.sonar == CFG.d_r)
+    robot = new_robot()
+    K.discretise(CFG.params(), robot, s)
+    assert list(s.levels[:3]) == [3] * 3  # rf
 
 
 def test_cone_sees_off_axis_obstacle_that_a_thin_ray_misses():
@@ -51,8 +54,8 @@ def test_cone_sees_off_axis_obstacle_that_a_thin_ray_misses():
     cx, cy, rr = 5.0 + 1.5 * math.cos(ang), 5.0 + 1.5 * math.sin(ang), 0.05
     w = empty_world(circles=((cx, cy, rr),))
     thin = SimConfig(beam_width_deg=1e-3)
-    assert readings(w, thin, 5.0, 5.0, 0.0)[1] == thin.d_r  # the ray misses it
-    s = readings(w, CFG, 5.0, 5.0, 0.0)  # the 20-degree cone sees it
+    assert readings(w, thin, 5.0, 5.0, 0.0).sonar[1] == thin.d_r  # the ray misses it
+    s = readings(w, CFG, 5.0, 5.0, 0.0).sonar  # the 20-degree cone sees it
     assert math.isclose(s[1], 1.5 - rr - R, abs_tol=1e-12)
 
 
@@ -66,7 +69,7 @@ def test_cone_edge_distance_when_centre_is_outside_the_cone():
     e = math.radians(10.0)
     b = math.cos(e) * (cx - 5.0) + math.sin(e) * (cy - 5.0)
     t = b - math.sqrt(b * b - (d * d - rr * rr))
-    s = readings(w, CFG, 5.0, 5.0, 0.0)
+    s = readings(w, CFG, 5.0, 5.0, 0.0).sonar
     assert math.isclose(s[1], t - R, abs_tol=1e-12)
     assert s[1] > d - rr - R  # farther than the unconstrained nearest point
 
@@ -106,7 +109,7 @@ def test_cone_distance_to_disk_matches_brute_force(cx, cy, rr, theta):
     ox = oy = 5.0
     assume(math.hypot(cx, cy) > rr + R + 1e-3)
     w = empty_world(width=20, height=20, start=(5, 5, 0), circles=((ox + cx, oy + cy, rr),))
-    s = readings(w, CFG, ox, oy, theta)
+    s = readings(w, CFG, ox, oy, theta).sonar
     # dense samples of the disk: rings from the boundary inwards
     ang = np.linspace(0, 2 * math.pi, 721)
     pts = [
@@ -134,7 +137,7 @@ def test_cone_distance_to_segment_matches_brute_force(ax, ay, bx, by, theta):
     assume(math.hypot(bx - ax, by - ay) > 1e-3)
     assume(point_segment_distance(0, 0, ax, ay, bx, by) > R + 1e-3)
     w = empty_world(width=20, height=20, walls=((ox + ax, oy + ay, ox + bx, oy + by),))
-    s = readings(w, CFG, ox, oy, theta)
+    s = readings(w, CFG, ox, oy, theta).sonar
     ts = np.linspace(0, 1, 4001)
     pts = [(ox + ax + t * (bx - ax), oy + ay + t * (by - ay)) for t in ts]
     step = math.hypot(bx - ax, by - ay) / 4000
@@ -152,28 +155,28 @@ def test_zone_is_minimum_of_its_three_sonars():
         return (5.0 + dist * math.cos(a), 5.0 + dist * math.sin(a), rr)
 
     w = empty_world(circles=(at(0, 1.6), at(20, 1.2), at(80, 0.9), at(-40, 1.4), at(-80, 1.8)))
-    s = readings(w, CFG, 5.0, 5.0, 0.0)
+    r = readings(w, CFG, 5.0, 5.0, 0.0)
+    s, zones = r.sonar, r.zones
     for z in range(3):
-        assert s[K.SENSE_ZONES + z] == min(s[3 * z : 3 * z + 3])
-    assert math.isclose(s[K.SENSE_ZONES + 0], 1.2 - 0.05 - R, abs_tol=1e-12)
-    assert math.isclose(s[K.SENSE_ZONES + 1], 0.9 - 0.05 - R, abs_tol=1e-12)
-    assert math.isclose(s[K.SENSE_ZONES + 2], 1.4 - 0.05 - R, abs_tol=1e-12)
+        assert zones[z] == min(s[3 * z : 3 * z + 3])
+    assert math.isclose(zones[0], 1.2 - 0.05 - R, abs_tol=1e-12)
+    assert math.isclose(zones[1], 0.9 - 0.05 - R, abs_tol=1e-12)
+    assert math.isclose(zones[2], 1.4 - 0.05 - R, abs_tol=1e-12)
 
 
 def test_noise_and_dropout_change_readings_only_when_on():
     w = empty_world(circles=((7.0, 5.0, 0.5),))
-    noise = np.zeros(K.NOISE_LEN)
-    noise[:9] = 0.5  # uniforms
-    noise[9:] = 1.0  # normals
-    sense = np.empty(K.SENSE_LEN)
+    noise = Noise(np.full(9, 0.5), np.full(9, 1.0))  # uniforms, normals
+    sensing = Sensing.zeros()
+    sense = sensing.sonar
     on = SimConfig(noise_std=0.1)
-    K.sense_core(w.pack(), on.pack(), 5.0, 5.0, 0.0, noise, sense)
+    K.sense_at(w.pack(), on.params(), 5.0, 5.0, 0.0, noise, sensing)
     assert math.isclose(sense[1], 1.3 + 0.1, abs_tol=1e-12)
     assert sense[4] == on.d_r  # no echo stays d_r (noise only on echoes)
     drop = SimConfig(dropout=0.6)  # 0.5 < 0.6: every echo lost
-    K.sense_core(w.pack(), drop.pack(), 5.0, 5.0, 0.0, noise, sense)
+    K.sense_at(w.pack(), drop.params(), 5.0, 5.0, 0.0, noise, sensing)
     assert np.all(sense[:9] == drop.d_r)
-    K.sense_core(w.pack(), CFG.pack(), 5.0, 5.0, 0.0, noise, sense)  # both off: buffer ignored
+    K.sense_at(w.pack(), CFG.params(), 5.0, 5.0, 0.0, noise, sensing)  # both off: ignored
     assert math.isclose(sense[1], 1.3, abs_tol=1e-12)
 
 
@@ -255,28 +258,21 @@ def test_robot_never_overlaps_anything_in_the_complex_world(actions, step, frame
     from roughnav.sim.world import load_world
 
     w = load_world("complex")
-    cfg = SimConfig(step_length=step, action_frame=frame)
-    W, P = w.pack(), cfg.pack()
-    S = np.empty(K.STATE_LEN)
-    noise = np.zeros(K.NOISE_LEN)
-    sense = np.empty(K.SENSE_LEN)
-    obs = np.empty(4, dtype=np.int64)
-    K.reset_core(W, P, S, w.start_array(), noise, sense, obs)
+    sim = FastSim(w, SimConfig(step_length=step, action_frame=frame))
+    sim.reset()
     for a in actions:
-        x0, y0 = S[0], S[1]
-        K.step_core(W, P, S, a, noise, sense, obs)
+        x0, y0, _ = sim.pose
+        sim.step(a)
+        x, y, _ = sim.pose
         for cx, cy, rr in w.circles:
-            assert point_segment_distance(cx, cy, x0, y0, S[0], S[1]) >= rr + R - 1e-9
+            assert point_segment_distance(cx, cy, x0, y0, x, y) >= rr + R - 1e-9
         for x1, y1, x2, y2 in w.walls:
-            assert segment_segment_distance((x0, y0), (S[0], S[1]), (x1, y1), (x2, y2)) >= R - 1e-9
-        assert R - 1e-9 <= S[0] <= w.width - R + 1e-9 and R - 1e-9 <= S[1] <= w.height - R + 1e-9
+            assert segment_segment_distance((x0, y0), (x, y), (x1, y1), (x2, y2)) >= R - 1e-9
+        assert R - 1e-9 <= x <= w.width - R + 1e-9 and R - 1e-9 <= y <= w.height - R + 1e-9
 
 
 def test_turn_frames_and_back_move():
     w = empty_world(start=(5.0, 5.0, 90.0), goal=(9.0, 5.0, 0.3))  # goal straight east
-    noise = np.zeros(K.NOISE_LEN)
-    sense = np.empty(K.SENSE_LEN)
-    obs = np.empty(4, dtype=np.int64)
     for frame, action, expect_deg in [
         ("goal", 0, 0.0),
         ("goal", 2, 45.0),
@@ -286,16 +282,18 @@ def test_turn_frames_and_back_move():
         ("heading", 4, 45.0),
     ]:
         cfg = SimConfig(action_frame=frame)
-        S = np.empty(K.STATE_LEN)
-        K.reset_core(w.pack(), cfg.pack(), S, w.start_array(), noise, sense, obs)
-        K.step_core(w.pack(), cfg.pack(), S, action, noise, sense, obs)
-        assert math.isclose(math.degrees(S[2]), expect_deg, abs_tol=1e-9), (frame, action)
+        sim = FastSim(w, cfg)
+        sim.reset()
+        sim.step(action)
+        x, y, th = sim.pose
+        assert math.isclose(math.degrees(th), expect_deg, abs_tol=1e-9), (frame, action)
         e = math.radians(expect_deg)
-        assert math.isclose(S[0], 5.0 + cfg.step_length * math.cos(e), abs_tol=1e-12)
-        assert math.isclose(S[1], 5.0 + cfg.step_length * math.sin(e), abs_tol=1e-12)
+        assert math.isclose(x, 5.0 + cfg.step_length * math.cos(e), abs_tol=1e-12)
+        assert math.isclose(y, 5.0 + cfg.step_length * math.sin(e), abs_tol=1e-12)
     # back move: no turn, one step backwards along the heading
     cfg = SimConfig()
-    S = np.empty(K.STATE_LEN)
-    K.reset_core(w.pack(), cfg.pack(), S, w.start_array(), noise, sense, obs)
-    K.step_core(w.pack(), cfg.pack(), S, ACTION_BACK, noise, sense, obs)
-    assert math.isclose(S[2], math.pi / 2) and math.isclose(S[1], 5.0 - cfg.step_length)
+    sim = FastSim(w, cfg)
+    sim.reset()
+    sim.step(ACTION_BACK)
+    _, y, th = sim.pose
+    assert math.isclose(th, math.pi / 2) and math.isclose(y, 5.0 - cfg.step_length)

@@ -12,6 +12,7 @@ from roughnav.sim import kernels as K
 from roughnav.sim import state
 from roughnav.sim.config import SimConfig
 from roughnav.sim.fast import FastSim
+from roughnav.sim.records import Sensing, new_robot
 
 from .conftest import empty_world
 
@@ -64,22 +65,24 @@ def test_vn_and_vm_no_longer_overlap():
 
 
 def test_discretise_kernel_matches_python():
-    sense = np.zeros(K.SENSE_LEN)
-    obs = np.empty(4, dtype=np.int64)
+    sensing = Sensing.zeros()
+    robot = new_robot()
     vals = [c[0] for c in ZONE_CASES]
     gvals = [c[0] for c in GOAL_CASES]
     for f, le, ri, g in itertools.product(vals[::2], vals[1::2], vals[::3], gvals):
-        sense[K.SENSE_ZONES : K.SENSE_ZONES + 3] = (f, le, ri)
-        sense[K.SENSE_GOAL] = g
-        K.discretise(sense, CFG.pack(), obs)
-        assert list(obs) == list(state.discretise((f, le, ri), g, DS, DR))
+        sensing.zones[:] = (f, le, ri)
+        robot[0]["goal_distance"] = g
+        K.discretise(CFG.params(), robot, sensing)
+        obs = state.discretise((f, le, ri), g, DS, DR)
+        assert list(sensing.levels) == list(obs)
+        assert robot[0]["s"] == state.flat_index(obs)
 
 
 def test_flat_index_roundtrip_and_order():
     seen = set()
     for s in range(256):
         obs = state.unflatten(s)
-        assert state.flat_index(obs) == s == K.flat_index(obs)
+        assert state.flat_index(obs) == s == K.flat(*obs)
         seen.add(tuple(obs))
     assert len(seen) == 256
     assert state.flat_index([1, 2, 3, 0]) == ((1 * 4 + 2) * 4 + 3) * 4 + 0
@@ -133,17 +136,17 @@ def test_reward_cases_in_motion():
     sim.reset()
     assert sim.step(0) == (0.2, False, False)  # closer, nothing near
     assert sim.step(2)[0] == 0.2  # +45 deg: still closer
-    sim.S[2] = math.pi  # face west, away from the goal
+    x, y, _ = sim.pose
+    sim.set_pose(x, y, math.pi)  # face west, away from the goal
     assert sim.step(0) == (-0.2, False, False)
-    sim.S[:3] = (2.0, 4.4, math.pi / 2)  # below the wall, facing it: ends 0.15 m from it
+    sim.set_pose(2.0, 4.4, math.pi / 2)  # below the wall, facing it: ends 0.15 m from it
     assert sim.step(0) == (-2.0, False, False)  # danger (mid <= d_s) without contact
     assert sim.step(0) == (-2.0, True, False)  # contact: stops at y = 5 - radius
-    assert math.isclose(sim.S[1], 5.0 - cfg.robot_radius, abs_tol=1e-8)
-    sim.S[:3] = (2.0, 2.0, 0.0)
-    sim.S[3] = K.goal_distance(sim.W[3], 2.0, 2.0)
+    assert math.isclose(sim.pose[1], 5.0 - cfg.robot_radius, abs_tol=1e-8)
+    sim.set_pose(2.0, 2.0, 0.0)
     for _ in range(8):
         r, _col, got = sim.step(0)
         if got:
             break
     assert got and r == 2.0
-    assert sim.sense[K.SENSE_GOAL] < cfg.goal_tolerance
+    assert sim.robot[0]["goal_distance"] < cfg.goal_tolerance

@@ -1,57 +1,68 @@
-"""Tabular Q-learning (paper eqs. (2), (7)) with an optional shield (section 4.5), in one place.
+"""Tabular Q-learning (paper eqs. (2), (7)) with an optional shield (section 4.5), compiled.
 
-Read top to bottom: the hyperparameters (:class:`QLearningConfig`), the exploration schedule, the
-numba building blocks (Boltzmann choice, the shield's allowed set, the Q update), the compiled
-learning loop :func:`learn` that runs *all* cycles of a run on the simulator's fast path, and
-:class:`QLearner`, the small estimator object a user or the experiment runner calls.
+Read top to bottom: the hyperparameters (:class:`QLearningConfig`), the numba building blocks
+(Boltzmann choice, the bootstrap value, the Q update), the compiled learning loop :func:`learn`
+that runs cycles of a run on the simulator's fast path, the per-cycle metrics, and
+:class:`QLearner`, the small estimator object a user or the experiment runner calls. The same
+algorithm in plain Python over the Gymnasium env, line for line, is
+:mod:`roughnav.agents.gym_qlearning` (``roughnav train --engine python``); both give the same
+numbers to the last bit.
 
-Methods (they differ only in which actions a step may choose from):
+Methods (they differ only in the shield the controller applies):
 
 ``qlearning``  plain tabular Q-learning, Boltzmann (or ε-greedy) over the five actions.
 ``hybrid``     the paper's method: in a state the rough-set rules describe, the forbidden actions
                are excluded from the Boltzmann choice. Step 2(3) re-draws a forbidden action that
                the policy picked ("goto (2)"); re-drawing until an allowed action comes up is
                exactly sampling the Boltzmann distribution renormalised over the allowed actions,
-               which is what we do (one draw instead of a loop). When all five actions are
-               forbidden the robot takes the back move (sim action 5).
+               which is what we do (one draw instead of a loop).
 ``oracle``     the same with the forbidden set from the true geometry: exactly the actions whose
                one-step move would touch something (how much safety a perfect one-step shield
                buys; a reference point above the rules).
 ``random``     uniform random actions, no learning (a floor for tests and the report).
 
+What a decision allows, the back move when everything is forbidden, the collision reflex, the
+give-way and the fallbacks are the simulator's controller (:mod:`roughnav.sim.controller`), the
+same code the Gymnasium env runs.
+
 The Q-table has six columns: the five actions of the decision table, then the back move. The
-policy never chooses the back move; it is taken when the shield forbids everything, or as the
-collision reflex (``on_collision="back"``), and it gets a Q value like any action taken so that
-a state where it is forced is valued by what really happens there (see ``state_value``).
+back move gets a Q value like any move made, so that a state where it is forced is valued by
+what really happens there (see ``state_value``).
 
 Every random number (action choice and sensor noise) comes from the one
 ``numpy.random.Generator`` passed in, so a run is a pure function of its seed: serial,
-multi-process and Ray runs agree to the last bit.
+multi-process and Ray runs agree to the last bit, and so do runs cut into chunks of cycles.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numba as nb
 import numpy as np
 
 from roughnav.errors import ConfigError, check_keys
+from roughnav.sim import controller as C
 from roughnav.sim import kernels as K
-from roughnav.sim.config import ACTION_BACK, FRAME_GOAL, P_FRAME, P_RADIUS, P_STEP
-
-N_STATES = 256
-N_ACTIONS = 5  # the decision table's actions 0..4
-N_COLUMNS = N_ACTIONS + 1  # Q-table columns: the five actions and the back move (index 5)
+from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
+from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
+from roughnav.sim.state import N_STATES
 
 METHODS: tuple[str, ...] = ("qlearning", "hybrid", "oracle", "random")
 Method = Literal["qlearning", "hybrid", "oracle", "random"]
+ENGINES: tuple[str, ...] = ("compiled", "python")
+Engine = Literal["compiled", "python"]
 
-# shield modes and policies as the compiled loop sees them
-SHIELD_NONE, SHIELD_TABLE, SHIELD_ORACLE = 0, 1, 2
+# policies as the compiled loop sees them
 POLICY_BOLTZMANN, POLICY_EPSILON, POLICY_RANDOM = 0, 1, 2
+
+#: decisions per compiled call at most (about 0.1-0.3 s): the loop runs in chunks of cycles, so
+#: that Ctrl-C and progress are seen between chunks; the chunking never changes a number
+CHUNK_DECISIONS = 100_000
+_CONTROLLER = C.ControllerConfig()
 
 
 # ------------------------------------------------------------------------------------------------
@@ -76,15 +87,14 @@ class QLearningConfig:
         bootstrap: ``"all"``: the target's max runs over all five actions (eq. (7) as printed);
             ``"allowed"``: over the actions the shield allows in s' (the value of s' under the
             policy that is actually followed; the same for plain Q-learning).
-        on_collision: ``"continue"``: after a collision the next decision is the policy's, from
-            where the robot stopped; ``"back"``: the robot first backs off one step (the paper's
-            "moving is forward or back"). In the goal frame every turn points within 45° of the
+        on_collision, back_move, on_all_forbidden, retreat_window: the controller's options
+            (:class:`roughnav.sim.controller.ControllerConfig`, same defaults), recorded with
+            the learner's. ``on_collision``: ``"back"`` the collision reflex (the paper's
+            "moving is forward or back": in the goal frame every turn points within 45° of the
             goal, so a robot touching an obstacle that lies towards the goal can push into it
-            for the rest of the cycle; backing off is what gets it free.
-        back_move: ``"forced"``: the back move is taken only when the shield forbids all five
-            actions (and as the collision reflex); ``"choice"``: it is also a sixth action the
-            policy may choose in every state (the paper's "the moving is forward or back"); the
-            rules never forbid it, the oracle does where it would collide.
+            for the rest of the cycle; backing off is what gets it free), ``"continue"`` none.
+            ``back_move``: ``"forced"`` or also a sixth ``"choice"``. ``on_all_forbidden``:
+            ``"back"``, ``"yield"`` or ``"retreat_yield"``.
     """
 
     alpha: float = 0.5
@@ -98,8 +108,10 @@ class QLearningConfig:
     epsilon_min: float = 0.01
     q_init: float = 0.0
     bootstrap: Literal["all", "allowed"] = "allowed"
-    on_collision: Literal["continue", "back"] = "back"
-    back_move: Literal["forced", "choice"] = "forced"
+    on_collision: C.OnCollision = _CONTROLLER.on_collision
+    back_move: C.BackMove = _CONTROLLER.back_move
+    on_all_forbidden: C.OnAllForbidden = _CONTROLLER.on_all_forbidden
+    retreat_window: int = _CONTROLLER.retreat_window
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -116,11 +128,19 @@ class QLearningConfig:
                 raise bad(name, "must be a positive finite number")
         if not _is_real(self.q_init) or not math.isfinite(self.q_init):
             raise bad("q_init", "must be a finite number")
-        choices = {"exploration": ("boltzmann", "epsilon"), "bootstrap": ("all", "allowed"),
-                   "on_collision": ("continue", "back"), "back_move": ("forced", "choice")}
+        choices = {"exploration": ("boltzmann", "epsilon"), "bootstrap": ("all", "allowed")}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise bad(name, "must be one of " + ", ".join(repr(a) for a in allowed))
+        try:
+            self.controller()
+        except ConfigError as err:
+            raise ConfigError(err.message, where=f"learner.{err.where}") from None
+
+    def controller(self) -> C.ControllerConfig:
+        """The controller's options."""
+        return C.ControllerConfig(self.on_collision, self.back_move, self.on_all_forbidden,
+                                  self.retreat_window)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -201,11 +221,11 @@ def select_action(q_row, allowed, policy, explore, rng, probs) -> int:
 
 
 @nb.njit(cache=True)
-def state_value(Q, s, allowed, n_allowed, forced_back, use_allowed) -> float:
+def state_value(Q, s, allowed, forced, use_allowed) -> float:
     """max_a Q(s, a) of eq. (7): over the five actions (``use_allowed`` False; plus the back move
-    when it is a choice) or the allowed ones;
-    a state whose next move is forced to be the back move is worth Q(s, back)."""
-    if forced_back or n_allowed == 0:
+    when it is a choice) or the allowed ones; a state whose next move is forced to be the back
+    move is worth Q(s, back)."""
+    if forced:
         return Q[s, ACTION_BACK]
     best = -np.inf
     for b in range(allowed.shape[0]):
@@ -223,176 +243,133 @@ def q_update(Q, s, a, r, value_next, terminal, alpha, gamma) -> float:
     return Q[s, a]
 
 
-@nb.njit(cache=True)
-def oracle_allowed(W, P, S, allowed) -> int:
-    """Allowed = the actions whose one-step move touches nothing (the simulator's exact
-    swept-disk test, with the turn convention of ``kernels.step_core``). Returns how many."""
-    x = S[K.S_X]
-    y = S[K.S_Y]
-    goal = W[3]
-    base = math.atan2(goal[1] - y, goal[0] - x) if P[P_FRAME] == FRAME_GOAL else S[K.S_THETA]
-    n = 0
-    for a in range(N_ACTIONS):
-        th = base + K.TURNS[a]
-        allowed[a] = K.sweep_time(W, P[P_RADIUS], x, y, P[P_STEP] * math.cos(th),
-                                  P[P_STEP] * math.sin(th)) > 1.0
-        if allowed[a]:
-            n += 1
-    return n
-
-
-@nb.njit(cache=True)
-def shield_allowed(mode, forbidden, s, W, P, S, allowed) -> int:
-    """Fill ``allowed`` for the current state; returns the number of allowed actions."""
-    if mode == SHIELD_ORACLE:
-        return oracle_allowed(W, P, S, allowed)
-    n = 0
-    for a in range(N_ACTIONS):
-        allowed[a] = mode != SHIELD_TABLE or not forbidden[s, a]
-        if allowed[a]:
-            n += 1
-    return n
-
-
 # ------------------------------------------------------------------------------------------------
-# the learning loop (paper section 4.5, step 2), all cycles of a run in one compiled call
+# the learning loop (paper section 4.5, step 2), cycles of a run in one compiled call
 # ------------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def back_is_free(W, P, S) -> bool:
-    """Does the back move (one step backwards along the heading) touch nothing?"""
-    th = S[K.S_THETA]
-    return K.sweep_time(W, P[P_RADIUS], S[K.S_X], S[K.S_Y], -P[P_STEP] * math.cos(th),
-                        -P[P_STEP] * math.sin(th)) > 1.0
+class LearnerParams(NamedTuple):
+    """The learner's hyperparameters as the compiled loop reads them."""
+
+    policy: int  # POLICY_BOLTZMANN, POLICY_EPSILON or POLICY_RANDOM (no learning)
+    alpha: float
+    gamma: float
+    use_allowed: bool  # bootstrap over the allowed actions
+    max_steps: int  # decisions per cycle at most
+    explore: np.ndarray  # float64 (cycles,): T or ε of each cycle
+
+
+class RunBuffers(NamedTuple):
+    """What the compiled loop updates: the Q-table, per-cycle metrics, the collision table and
+    the recorded paths. ``slots[c] >= 0`` keeps cycle c's path (x, y of the start and after
+    every decision) in ``paths[slots[c]]``, its length in ``path_lengths[slots[c]]``."""
+
+    q_table: np.ndarray  # float64 (256, 6)
+    collision_table: np.ndarray  # int64 (256, 6): collisions per state and move made
+    metrics: CycleMetrics
+    slots: np.ndarray  # int64 (cycles,)
+    paths: np.ndarray  # float64 (kept, max_steps + 1, 2)
+    path_lengths: np.ndarray  # int64 (kept,)
 
 
 @nb.njit(cache=True)
-def learn(W, P, start, Q, forbidden, shield_mode, policy, explore, alpha, gamma, use_allowed,
-          back_on_collision, back_choice, max_steps, rng, record, traj, traj_len,
-          steps, collisions, returns, reached, path_length, interventions, back_moves,
-          collision_table):
-    """Run ``len(explore)`` learning cycles from ``start``; a cycle ends at the goal or after
-    ``max_steps`` decisions. Q (256, 6) is updated in place; per-cycle metrics go to the output
-    arrays, and ``collision_table[s, a]`` counts the collisions of action a taken in state s.
-    ``record[c] >= 0`` stores cycle c's path (x, y of the start and after every decision) in
-    ``traj[record[c]]``, its length in ``traj_len[record[c]]``."""
-    S = np.empty(K.STATE_LEN)
-    noise = np.zeros(K.NOISE_LEN)
-    sense = np.empty(K.SENSE_LEN)
-    obs = np.empty(4, dtype=np.int64)
-    # the policy chooses among the five actions, and the back move too when ``back_choice``
-    n_choice = N_COLUMNS if back_choice else N_ACTIONS
-    allowed = np.ones(n_choice, dtype=np.bool_)
-    probs = np.empty(n_choice)
-    learning = policy != POLICY_RANDOM
-    for c in range(explore.shape[0]):
+def learn(world, params, control, learner, rng, out):
+    """Run ``len(learner.explore)`` learning cycles from the world's start; a cycle ends at the
+    goal or after ``max_steps`` decisions. Every decision is the controller's
+    (:func:`roughnav.sim.controller.step`): the policy chooses among the allowed actions unless
+    the move is forced. Updates ``out`` (a :class:`RunBuffers`) in place."""
+    Q = out.q_table
+    m = out.metrics
+    robot = np.zeros(1, dtype=ROBOT)  # read as robot[0]: a bare record does not own memory
+    noise = Noise(np.zeros(N_SONARS), np.zeros(N_SONARS))
+    sensing = Sensing(np.zeros(N_SONARS), np.zeros(N_ZONES), np.zeros(4, dtype=np.int64))
+    # the policy chooses among the five actions, and the back move too when it is a choice
+    allowed = np.ones(N_MOVES if control.back_choice else N_ACTIONS, dtype=np.bool_)
+    probs = np.empty(allowed.shape[0])
+    learning = learner.policy != POLICY_RANDOM
+    for c in range(learner.explore.shape[0]):
         # step 1 / 2(1): the robot at the start; sense and discretise
-        K.reset(W, P, S, start, rng, noise, sense, obs)
-        s = K.flat_index(obs)
-        n_allowed = shield_allowed(shield_mode, forbidden, s, W, P, S, allowed)
-        if back_choice:  # never in the table; the oracle forbids it where it would collide
-            allowed[ACTION_BACK] = shield_mode != SHIELD_ORACLE or back_is_free(W, P, S)
-        slot = record[c]
+        K.draw_noise(params, rng, noise)
+        C.reset(world, params, control, robot, world.start_x, world.start_y,
+                world.start_heading, noise, sensing, allowed)
+        s = robot[0].s
+        slot = out.slots[c]
         if slot >= 0:
-            traj[slot, 0, 0] = S[K.S_X]
-            traj[slot, 0, 1] = S[K.S_Y]
+            out.paths[slot, 0, 0] = robot[0].x
+            out.paths[slot, 0, 1] = robot[0].y
         n_col = 0
         n_int = 0
         n_back = 0
         ret = 0.0
         dist = 0.0
         got = False
-        reflex = False  # the previous move of one of the five actions hit something
         t = 0
-        while t < max_steps and not got:
-            # 2(2)-(3): choose among the allowed actions; none allowed (or the collision
-            # reflex) -> the back move
-            if n_allowed < N_ACTIONS:
-                n_int += 1
-            if n_allowed == 0 or reflex:
-                a = ACTION_BACK
-                n_back += 1
-            else:
-                a = select_action(Q[s], allowed, policy, explore[c], rng, probs)
-                if a == ACTION_BACK:
-                    n_back += 1
+        while t < learner.max_steps and not got:
+            # 2(2)-(3): choose among the allowed actions (nothing to choose when forced)
+            a = ACTION_BACK
+            if not robot[0].forced:
+                a = select_action(Q[s], allowed, learner.policy, learner.explore[c], rng, probs)
             # 2(4): move, sense the new state, reward of eq. (6)
-            x0 = S[K.S_X]
-            y0 = S[K.S_Y]
-            r, col, got = K.step(W, P, S, a, rng, noise, sense, obs)
-            s_next = K.flat_index(obs)
+            K.draw_noise(params, rng, noise)
+            a, r, col, got, moved, intervention = C.step(world, params, control, robot, a,
+                                                         noise, sensing, allowed)
             t += 1
-            dist += math.hypot(S[K.S_X] - x0, S[K.S_Y] - y0)
+            dist += moved
             ret += r
+            n_int += intervention
+            n_back += a == ACTION_BACK
             if col:
                 n_col += 1
-                collision_table[s, a] += 1
+                out.collision_table[s, a] += 1
             if slot >= 0:
-                traj[slot, t, 0] = S[K.S_X]
-                traj[slot, t, 1] = S[K.S_Y]
-            # the allowed set of s' serves the bootstrap and the next choice; the reflex never
-            # follows a back move (that would push on into whatever stopped it)
-            n_allowed = shield_allowed(shield_mode, forbidden, s_next, W, P, S, allowed)
-            if back_choice:
-                allowed[ACTION_BACK] = shield_mode != SHIELD_ORACLE or back_is_free(W, P, S)
-            reflex = back_on_collision and col and a != ACTION_BACK
-            if n_allowed == 0 and col and a == ACTION_BACK:
-                # everything forbidden and the back move is blocked too: rather than push
-                # backwards for the rest of the cycle, the shield gives way for one decision
-                allowed[:] = True
-                n_allowed = N_ACTIONS
+                out.paths[slot, t, 0] = robot[0].x
+                out.paths[slot, t, 1] = robot[0].y
             # 2(5): eq. (7). 2(6): after a collision the update (with its -2) is kept and the
             # cycle goes on from where the robot stopped.
             if learning:
-                v = state_value(Q, s_next, allowed, n_allowed, reflex, use_allowed)
-                q_update(Q, s, a, r, v, got, alpha, gamma)
-            s = s_next
+                v = state_value(Q, robot[0].s, allowed, robot[0].forced, learner.use_allowed)
+                q_update(Q, s, a, r, v, got, learner.alpha, learner.gamma)
+            s = robot[0].s
         if slot >= 0:
-            traj_len[slot] = t + 1
-        steps[c] = t
-        collisions[c] = n_col
-        returns[c] = ret
-        reached[c] = got
-        path_length[c] = dist
-        interventions[c] = n_int
-        back_moves[c] = n_back
+            out.path_lengths[slot] = t + 1
+        m.steps[c] = t
+        m.collisions[c] = n_col
+        m.returns[c] = ret
+        m.reached[c] = got
+        m.path_length[c] = dist
+        m.interventions[c] = n_int
+        m.back_moves[c] = n_back
 
 
 # ------------------------------------------------------------------------------------------------
 # results and the estimator object
 # ------------------------------------------------------------------------------------------------
-METRIC_NAMES: tuple[str, ...] = (
-    "steps", "collisions", "return", "reached", "path_length", "interventions", "back_moves",
-)
+class CycleMetrics(NamedTuple):
+    """Per-cycle metrics of one run, one array per field (length = number of cycles). The
+    compiled loop fills them in place; ``metrics.csv`` has one column per field (``return`` for
+    ``returns``), then ``accumulated_collisions``."""
 
-
-@dataclass(frozen=True, eq=False)
-class CycleMetrics:
-    """Per-cycle metrics of one run, one array per field (length = number of cycles)."""
-
-    steps: np.ndarray
-    collisions: np.ndarray
-    returns: np.ndarray
-    reached: np.ndarray
-    path_length: np.ndarray
-    interventions: np.ndarray
-    back_moves: np.ndarray
+    steps: np.ndarray  # int64: decisions in the cycle
+    collisions: np.ndarray  # int64
+    returns: np.ndarray  # float64: summed reward
+    reached: np.ndarray  # bool: the goal was reached
+    path_length: np.ndarray  # float64: metres moved
+    interventions: np.ndarray  # int64: decisions the shield restricted
+    back_moves: np.ndarray  # int64: back moves made (forced or chosen)
 
     @classmethod
     def zeros(cls, n: int) -> CycleMetrics:
-        def i() -> np.ndarray:
-            return np.zeros(n, dtype=np.int64)
-
-        return cls(i(), i(), np.zeros(n), np.zeros(n, dtype=np.bool_), np.zeros(n), i(), i())
+        return cls(*(np.zeros(n, dtype=METRIC_DTYPES[name]) for name in METRIC_NAMES))
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """Columns by their CSV names (``return`` for ``returns``)."""
-        cols = (self.steps, self.collisions, self.returns, self.reached, self.path_length,
-                self.interventions, self.back_moves)
-        return dict(zip(METRIC_NAMES, cols, strict=True))
+        return dict(zip(METRIC_NAMES, self, strict=True))
 
     @classmethod
     def from_dict(cls, d: dict[str, np.ndarray]) -> CycleMetrics:
         return cls(*(np.asarray(d[k]) for k in METRIC_NAMES))
+
+    def chunk(self, start: int, stop: int) -> CycleMetrics:
+        """Views of cycles start .. stop - 1 (the compiled loop writes through them)."""
+        return CycleMetrics(*(col[start:stop] for col in self))
 
     @property
     def n_cycles(self) -> int:
@@ -404,16 +381,32 @@ class CycleMetrics:
         return np.cumsum(self.collisions)
 
     def to_csv(self) -> str:
-        """CSV text, one row per cycle (numbered from 1)."""
+        """CSV text, one row per cycle (numbered from 1): integers as they are, booleans as 0/1,
+        floats with 6 significant digits."""
         lines = ["cycle," + ",".join(METRIC_NAMES) + ",accumulated_collisions"]
+        cols = [col.astype(np.int64) if col.dtype == np.bool_ else col for col in self]
+        fmts = ["{:.6g}" if col.dtype.kind == "f" else "{}" for col in cols]
         acc = self.accumulated_collisions
         for c in range(self.n_cycles):
-            lines.append(
-                f"{c + 1},{self.steps[c]},{self.collisions[c]},{self.returns[c]:.6g},"
-                f"{int(self.reached[c])},{self.path_length[c]:.6g},{self.interventions[c]},"
-                f"{self.back_moves[c]},{acc[c]}"
-            )
+            row = ",".join(f.format(col[c]) for f, col in zip(fmts, cols, strict=True))
+            lines.append(f"{c + 1},{row},{acc[c]}")
         return "\n".join(lines) + "\n"
+
+    @classmethod
+    def from_csv(cls, path: Any) -> CycleMetrics:
+        """Read :meth:`to_csv`'s text back (ValueError, IndexError or OSError if it is not)."""
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if data.shape[1] != len(METRIC_NAMES) + 2:
+            raise ValueError(f"{data.shape[1]} columns, not {len(METRIC_NAMES) + 2}")
+        return cls(*(data[:, i + 1].astype(METRIC_DTYPES[name])
+                     for i, name in enumerate(METRIC_NAMES)))
+
+
+#: the metrics' column names in metrics.csv and run files, and their dtypes
+METRIC_NAMES: tuple[str, ...] = tuple("return" if f == "returns" else f
+                                      for f in CycleMetrics._fields)
+METRIC_DTYPES: dict[str, type] = dict(zip(METRIC_NAMES, (
+    np.int64, np.int64, np.float64, np.bool_, np.float64, np.int64, np.int64), strict=True))
 
 
 class QLearner:
@@ -421,65 +414,91 @@ class QLearner:
     attributes after :meth:`fit`.
 
     Args:
-        config: learner hyperparameters (:class:`QLearningConfig`).
+        config: learner hyperparameters and the controller's options (:class:`QLearningConfig`).
         method: ``qlearning``, ``hybrid`` (needs ``shield``), ``oracle`` or ``random``.
-        shield: a :class:`roughnav.agents.shield.Shield`, for ``hybrid``.
+        shield: for ``hybrid``: a :class:`roughnav.sim.shield.Shield` (or anything
+            :func:`roughnav.sim.controller.resolve_shield` takes).
         sim: the simulator's :class:`roughnav.sim.config.SimConfig` (default: its defaults).
+        engine: ``"compiled"`` (the numba loop :func:`learn`) or ``"python"`` (the plain-Python
+            loop over the Gymnasium env, :mod:`roughnav.agents.gym_qlearning`); the same numbers.
 
     Attributes after fit: ``q_table_`` (256, 6: the five actions, then the back move),
     ``metrics_`` (:class:`CycleMetrics`), ``trajectories_`` {cycle index: (n, 2) path},
-    ``collision_table_`` (256, 6) int: collisions per state and action taken.
+    ``collision_table_`` (256, 6) int: collisions per state and move made.
     """
 
     def __init__(self, config: QLearningConfig | None = None, method: Method = "qlearning",
-                 shield: Any = None, sim: Any = None) -> None:
+                 shield: Any = None, sim: Any = None, engine: Engine = "compiled") -> None:
         from roughnav.sim.config import SimConfig
 
         if method not in METHODS:
             raise ConfigError(f"unknown method {method!r} (choose from: {', '.join(METHODS)})")
         if method == "hybrid" and shield is None:
             raise ConfigError("method 'hybrid' needs a shield (a rule source)")
+        if engine not in ENGINES:
+            raise ConfigError(f"unknown engine {engine!r} (choose from: {', '.join(ENGINES)})")
         self.config = config or QLearningConfig()
         self.method = method
         self.shield = shield
         self.sim = sim or SimConfig()
+        self.engine = engine
+
+    @property
+    def shield_argument(self) -> Any:
+        """The shield the controller applies: None, ``"oracle"`` or the hybrid's table."""
+        return {"hybrid": self.shield, "oracle": "oracle"}.get(self.method)
 
     def fit(self, world: Any, cycles: int, rng: np.random.Generator,
             q_init: np.ndarray | None = None, record: tuple[int, ...] = (),
-            schedule_offset: int = 0) -> QLearner:
+            schedule_offset: int = 0, *, chunk_cycles: int | None = None,
+            progress: Callable[[int], None] | None = None) -> QLearner:
         """Learn for ``cycles`` cycles in ``world`` (a :class:`roughnav.sim.world.World`) from
         ``q_init`` (copied; e.g. a table learned in another world) or a table of
         ``config.q_init``. ``record``: the cycle indices whose paths to keep.
-        ``schedule_offset``: the exploration schedule's first cycle index."""
+        ``schedule_offset``: the exploration schedule's first cycle index. The compiled loop
+        runs ``chunk_cycles`` cycles per call (default: about CHUNK_DECISIONS decisions), and
+        ``progress(cycles done)`` is called after each chunk; neither changes a number."""
         cfg = self.config
         Q = check_q_table(q_init) if q_init is not None else np.full(
-            (N_STATES, N_COLUMNS), cfg.q_init, dtype=np.float64)
+            (N_STATES, N_MOVES), cfg.q_init, dtype=np.float64)
         world.check_robot(self.sim.robot_radius)
-        mode = {"hybrid": SHIELD_TABLE, "oracle": SHIELD_ORACLE}.get(self.method, SHIELD_NONE)
-        forbidden = (self.shield.forbidden if mode == SHIELD_TABLE
-                     else np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_))
-        if self.method == "random":
-            policy = POLICY_RANDOM
-        else:
-            policy = POLICY_BOLTZMANN if cfg.exploration == "boltzmann" else POLICY_EPSILON
-        slots = np.full(cycles, -1, dtype=np.int64)
+        explore = cfg.schedule(cycles, schedule_offset)
         kept = sorted({int(c) for c in record if 0 <= c < cycles})
-        slots[kept] = np.arange(len(kept))
+        if self.engine == "python":
+            from roughnav.agents import gym_qlearning
+
+            Q, m, table, paths = gym_qlearning.q_learning(
+                world, self.sim, cfg, self.shield_argument, self.method == "random", explore,
+                rng, Q, kept, progress)
+            self.q_table_, self.metrics_, self.collision_table_ = Q, m, table
+            self.trajectories_ = paths
+            return self
+        mode, forbidden = C.resolve_shield(self.shield_argument)
+        policy = (POLICY_RANDOM if self.method == "random"
+                  else POLICY_BOLTZMANN if cfg.exploration == "boltzmann" else POLICY_EPSILON)
         max_steps = int(self.sim.max_steps)
-        traj = np.zeros((len(kept), max_steps + 1, 2))
-        traj_len = np.zeros(len(kept), dtype=np.int64)
+        learner = LearnerParams(policy, cfg.alpha, cfg.gamma, cfg.bootstrap == "allowed",
+                                max_steps, explore)
+        slots = np.full(cycles, -1, dtype=np.int64)
+        slots[kept] = np.arange(len(kept))
         m = CycleMetrics.zeros(cycles)
-        table = np.zeros((N_STATES, N_COLUMNS), dtype=np.int64)
-        learn(world.pack(), self.sim.pack(), world.start_array(), Q, forbidden, mode, policy,
-              cfg.schedule(cycles, schedule_offset), cfg.alpha, cfg.gamma,
-              cfg.bootstrap == "allowed", cfg.on_collision == "back", cfg.back_move == "choice",
-              max_steps, rng, slots, traj, traj_len,
-              m.steps, m.collisions, m.returns, m.reached, m.path_length, m.interventions,
-              m.back_moves, table)
+        out = RunBuffers(Q, np.zeros((N_STATES, N_MOVES), dtype=np.int64), m, slots,
+                         np.zeros((len(kept), max_steps + 1, 2)),
+                         np.zeros(len(kept), dtype=np.int64))
+        wrec, params = world.pack(), self.sim.params()
+        control = cfg.controller().record(mode, forbidden)
+        step = chunk_cycles or max(1, CHUNK_DECISIONS // max_steps)
+        for c0 in range(0, cycles, step):  # Ctrl-C is seen between chunks
+            c1 = min(cycles, c0 + step)
+            learn(wrec, params, control, learner._replace(explore=explore[c0:c1]), rng,
+                  out._replace(metrics=m.chunk(c0, c1), slots=slots[c0:c1]))
+            if progress is not None:
+                progress(c1)
         self.q_table_ = Q
-        self.collision_table_ = table
+        self.collision_table_ = out.collision_table
         self.metrics_ = m
-        self.trajectories_ = {c: traj[i, : traj_len[i]].copy() for i, c in enumerate(kept)}
+        self.trajectories_ = {c: out.paths[i, : out.path_lengths[i]].copy()
+                              for i, c in enumerate(kept)}
         return self
 
 
@@ -493,10 +512,10 @@ def check_q_table(q: Any, where: str = "Q-table") -> np.ndarray:
                           where=where) from None
     if arr.dtype.kind not in "fiu":
         raise ConfigError(f"must hold numbers (got dtype {arr.dtype})", where=where)
-    if arr.shape != (N_STATES, N_COLUMNS):
+    if arr.shape != (N_STATES, N_MOVES):
         raise ConfigError(
             f"has shape {arr.shape}, but this environment's Q-table is ({N_STATES}, "
-            f"{N_COLUMNS}): {N_STATES} states x ({N_ACTIONS} actions + the back move)",
+            f"{N_MOVES}): {N_STATES} states x ({N_ACTIONS} actions + the back move)",
             where=where)
     with np.errstate(over="ignore", invalid="ignore"):  # too large for float64: inf, refused
         out = np.array(arr, dtype=np.float64, copy=True)

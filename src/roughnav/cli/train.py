@@ -29,15 +29,33 @@ from roughnav.cli.reproduce import experiment_config
               help="YAML overrides: learner: {...}, sim: {...}, rules, shield_domain.")
 @click.option("--out", type=click.Path(file_okay=False), required=True,
               help="Output folder (created; reused only with the same configuration).")
+@click.option("--engine", type=click.Choice(["compiled", "python"]), default="compiled",
+              show_default=True,
+              help="The numba learning loop, or the plain-Python reference learner over "
+                   "gym.make (slower; the same numbers).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
 def train_cmd(world: str, method: str, rules: str | None, domain: str | None, cycles: int,
-              seed: int, q_init: str | None, config_file: str | None, out: str) -> None:
+              seed: int, q_init: str | None, config_file: str | None, out: str, engine: str,
+              quiet: bool) -> None:
     """Train one agent and save q_table.npz, metrics.csv, config.json, provenance.json and
     trajectories.png in OUT."""
+    bar = None
     try:
         from roughnav.experiments.train import train
 
         cfg = experiment_config(config_file, rules=rules, shield_domain=domain)
-        res = train(world, method, cycles, seed, out, cfg=cfg, q_init=q_init)
+        if not quiet and sys.stderr.isatty():
+            bar = click.progressbar(length=cycles, label="cycles", file=sys.stderr,
+                                    show_pos=True, show_eta=True)
+
+        def progress(done: int) -> None:
+            if bar is not None:
+                bar.update(done - bar.pos)
+
+        res = train(world, method, cycles, seed, out, cfg=cfg, q_init=q_init, engine=engine,
+                    progress=progress)
+        if bar is not None:
+            bar.render_finish()
     except KeyboardInterrupt:
         # a train run is one run: it is saved whole when it finishes, or not at all
         click.echo(f"roughnav: interrupted; the run was not finished: run the same command "

@@ -146,26 +146,26 @@ def collision_coverage(runs: Sequence[RunResult], forbidden: np.ndarray) -> dict
     """Where plain Q-learning collides, seen through the shield: the share of its collisions made
     with an action the rules forbid in that state (an upper bound on what the rules can prevent
     there), and the states of the others."""
+    from roughnav.sim.config import N_ACTIONS, move_label
     from roughnav.sim.state import describe, unflatten
 
     table = np.sum([r.collision_table for r in runs], axis=0)
     total = int(table.sum())
     if total == 0:
         return {"collisions": 0}
-    five = table[:, : forbidden.shape[1]]
+    five = table[:, :N_ACTIONS]
     prevented = int(five[forbidden].sum())
     in_restricted = int(table[forbidden.any(axis=1)].sum())
     # by zones F, L, R and action, summed over the goal level (s = 4 * flr + G)
     uncovered = np.where(forbidden, 0, five).reshape(64, 4, -1).sum(axis=1)
     top = np.argsort(-uncovered.ravel(), kind="stable")[:4]
-    turns = ("0°", "+20°", "+45°", "-20°", "-45°")
     return {
         "collisions": total,
         "forbidden_share": _r(prevented / total),
         "restricted_state_share": _r(in_restricted / total),
         "top_allowed_collisions": {
-            f"{describe(unflatten(4 * (int(i) // 5)))[:14]} action {int(i) % 5} "
-            f"({turns[int(i) % 5]})": _r(uncovered.ravel()[i] / total)
+            f"{describe(unflatten(4 * (int(i) // N_ACTIONS)))[:14]} action {int(i) % N_ACTIONS} "
+            f"({move_label(int(i) % N_ACTIONS, '°')})": _r(uncovered.ravel()[i] / total)
             for i in top if uncovered.ravel()[i] > 0},
     }
 

@@ -10,6 +10,7 @@ configs): nothing is read from files on the worker, so a Ray cluster needs no sh
 from __future__ import annotations
 
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,16 +19,16 @@ import numpy as np
 
 from roughnav.agents.qlearning import (
     METRIC_NAMES,
-    N_COLUMNS,
-    N_STATES,
     CycleMetrics,
     QLearner,
     QLearningConfig,
     check_q_table,
 )
-from roughnav.agents.shield import Shield
 from roughnav.errors import InputError, RoughnavError
 from roughnav.fileio import atomic_path
+from roughnav.sim.config import N_ACTIONS, N_MOVES
+from roughnav.sim.shield import Shield
+from roughnav.sim.state import N_STATES
 
 RESULT_FORMAT = 1
 
@@ -70,6 +71,7 @@ class RunContext:
     sim: Any  # SimConfig
     shield: Shield | None
     record: int = 0  # how many cycles' paths to keep, evenly spaced, first and last included
+    engine: str = "compiled"  # the learner's: "compiled" or "python" (the same numbers)
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,12 +90,15 @@ def record_cycles(n: int, k: int) -> tuple[int, ...]:
     return tuple(sorted({round(x) for x in np.linspace(n - 1, 0, k)}))
 
 
-def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None) -> RunResult:
-    """Run one learning run (pure: the same arguments give the same numbers anywhere)."""
-    learner = QLearner(ctx.learner, spec.method, ctx.shield, ctx.sim)  # type: ignore[arg-type]
+def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None,
+                progress: Callable[[int], None] | None = None) -> RunResult:
+    """Run one learning run (pure: the same arguments give the same numbers anywhere);
+    ``progress(cycles done)`` is called as the run goes."""
+    learner = QLearner(ctx.learner, spec.method, ctx.shield, ctx.sim,  # type: ignore[arg-type]
+                       ctx.engine)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
                 record=record_cycles(spec.cycles, ctx.record),
-                schedule_offset=spec.schedule_offset)
+                schedule_offset=spec.schedule_offset, progress=progress)
     return RunResult(spec, learner.q_table_, learner.metrics_, learner.trajectories_,
                      learner.collision_table_)
 
@@ -131,10 +136,10 @@ def load_result(path: Path, spec: RunSpec) -> RunResult:
         if int(data["format"]) != RESULT_FORMAT:
             raise ValueError("format")
         q = data["q_table"]
-        if q.shape != (N_STATES, N_COLUMNS) or not np.isfinite(q).all():
+        if q.shape != (N_STATES, N_MOVES) or not np.isfinite(q).all():
             raise ValueError("q_table")
         collision_table = data["collision_table"]
-        if collision_table.shape != (N_STATES, N_COLUMNS) or collision_table.dtype.kind != "i":
+        if collision_table.shape != (N_STATES, N_MOVES) or collision_table.dtype.kind != "i":
             raise ValueError("collision_table")
         metrics = CycleMetrics.from_dict({k: data[f"m_{k}"] for k in METRIC_NAMES})
         if any(len(v) != spec.cycles for v in metrics.as_dict().values()):
@@ -201,10 +206,10 @@ def load_q_file(path: str | Path) -> np.ndarray:
                              where=where)
         if dtype.kind not in "fiu":
             raise InputError(f"{Q_KEY!r} must hold numbers (got dtype {dtype})", where=where)
-        if shape not in ((N_STATES, N_COLUMNS), (N_STATES, N_COLUMNS - 1)):
+        if shape not in ((N_STATES, N_MOVES), (N_STATES, N_ACTIONS)):
             raise InputError(
                 f"{Q_KEY!r} has shape {shape}, but this environment's Q-table is ({N_STATES}, "
-                f"{N_COLUMNS}): {N_STATES} states x ({N_COLUMNS - 1} actions + the back move)",
+                f"{N_MOVES}): {N_STATES} states x ({N_ACTIONS} actions + the back move)",
                 where=where)
         try:
             with zf.open(member) as fh:
@@ -212,7 +217,7 @@ def load_q_file(path: str | Path) -> np.ndarray:
         except Exception as err:  # truncated, bad CRC, bad compression, ...
             raise InputError(f"{Q_KEY!r} is truncated or corrupt ({_brief(err)})",
                              where=where) from None
-    if q.shape == (N_STATES, N_COLUMNS - 1):
+    if q.shape == (N_STATES, N_ACTIONS):
         q = np.concatenate([q.astype(np.float64), np.zeros((N_STATES, 1))], axis=1)
     try:
         return check_q_table(q, where=where)

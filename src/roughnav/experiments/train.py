@@ -9,22 +9,21 @@ configuration its numbers are identical to that run's.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from roughnav.agents.qlearning import CycleMetrics
-from roughnav.agents.shield import Shield
 from roughnav.errors import InputError
 from roughnav.experiments.config import ExperimentConfig
 from roughnav.experiments.reproduce import RECORDED_CYCLES, shield_info
 from roughnav.experiments.runs import RunContext, RunSpec, execute_run, load_q_file
 from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
 from roughnav.fileio import atomic_path, atomic_write_text
-
-ACTION_COLUMNS = ("0", "+20", "+45", "-20", "-45", "back")
+from roughnav.sim.config import MOVE_LABELS
+from roughnav.sim.shield import Shield
 
 
 @dataclass(frozen=True)
@@ -35,8 +34,12 @@ class TrainOutcome:
 
 
 def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
-          cfg: ExperimentConfig | None = None, q_init: str | None = None) -> TrainOutcome:
-    """Resolve every input first (nothing is written if one is bad), then run and save."""
+          cfg: ExperimentConfig | None = None, q_init: str | None = None,
+          engine: str = "compiled", progress: Callable[[int], None] | None = None,
+          ) -> TrainOutcome:
+    """Resolve every input first (nothing is written if one is bad), then run and save.
+    ``engine``: the compiled loop or the plain-Python reference learner over the Gymnasium env;
+    they give the same files, so the engine is not part of the recorded configuration."""
     from roughnav.sim.world import BUILTIN_WORLDS, load_world
 
     cfg = cfg or ExperimentConfig()
@@ -62,8 +65,8 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
             return TrainOutcome(out, _read_metrics(out / "metrics.csv"), True)
         # not finished (new, or killed before q_table.npz was written): the run starts again
         # from its first cycle; it is deterministic, so the outputs equal an uninterrupted run's
-        ctx = RunContext({key: w}, cfg.learner, sim, shield, RECORDED_CYCLES)
-        result = execute_run(spec, ctx, q0)
+        ctx = RunContext({key: w}, cfg.learner, sim, shield, RECORDED_CYCLES, engine)
+        result = execute_run(spec, ctx, q0, progress)
         from roughnav.experiments.figures import trajectory_figure
 
         # q_table.npz last: its presence marks the run as finished
@@ -72,20 +75,13 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
                           sim.robot_radius, out / "trajectories.png")
         atomic_write_text(out / "metrics.csv", result.metrics.to_csv())
         with atomic_path(out / "q_table.npz") as tmp:
-            np.savez_compressed(tmp, q_table=result.q_table, columns=np.array(ACTION_COLUMNS))
+            np.savez_compressed(tmp, q_table=result.q_table, columns=np.array(MOVE_LABELS))
     return TrainOutcome(out, result.metrics, False)
 
 
 def _read_metrics(path: Path) -> CycleMetrics:
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        cols: dict[str, Any] = {
-            "steps": data[:, 1].astype(np.int64), "collisions": data[:, 2].astype(np.int64),
-            "return": data[:, 3], "reached": data[:, 4].astype(bool),
-            "path_length": data[:, 5], "interventions": data[:, 6].astype(np.int64),
-            "back_moves": data[:, 7].astype(np.int64),
-        }
-        return CycleMetrics.from_dict(cols)
+        return CycleMetrics.from_csv(path)
     except (ValueError, IndexError, OSError) as err:
         raise InputError(f"not a metrics file of roughnav train ({err.__class__.__name__}); "
                          "delete it to run again", where=str(path)) from None

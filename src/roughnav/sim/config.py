@@ -1,4 +1,5 @@
-"""Simulator parameters (:class:`SimConfig`) and their packing into the kernels' ``params`` array.
+"""Simulator parameters (:class:`SimConfig`), the actions, and the kernels' parameter record
+(:meth:`SimConfig.params`, a :class:`roughnav.sim.records.SimParams`).
 
 Lengths are metres, angles degrees in the dataclass (radians inside the kernels). The defaults
 are chosen so that the paper's state boxes (section 4.1) mean something for a robot of this
@@ -14,9 +15,11 @@ from typing import Any, Literal
 import numpy as np
 
 from roughnav.errors import ConfigError, check_keys
+from roughnav.sim.records import N_SONARS, SimParams
 
 ActionFrame = Literal["goal", "heading"]
 ZoneFrame = Literal["action", "heading"]
+RewardMode = Literal["paper", "task"]
 
 #: The default frame for the five turn angles, chosen by measurement (benchmarks/action_frame.py,
 #: docs/experiments.md): in the heading frame the 256 states hold no goal bearing and neither
@@ -24,10 +27,27 @@ ZoneFrame = Literal["action", "heading"]
 DEFAULT_ACTION_FRAME: ActionFrame = "goal"
 
 #: Turn angles of actions 0..4 in degrees, left positive (paper section 4.2, same numbering as
-#: the decision table's D). Action 5 (kernel only) is the back move.
+#: the decision table's D). Move 5 is the back move (no turn, one step backwards).
 TURN_ANGLES_DEG: tuple[float, ...] = (0.0, 20.0, 45.0, -20.0, -45.0)
-N_ACTIONS = 5
-ACTION_BACK = 5
+N_ACTIONS = len(TURN_ANGLES_DEG)  # the decision table's actions
+ACTION_BACK = N_ACTIONS  # the back move's index
+N_MOVES = N_ACTIONS + 1  # the five actions and the back move (the Q-table's columns)
+
+
+def move_label(move: int, unit: str = "") -> str:
+    """``"0"``, ``"+20"``, ``"+45"``, ``"-20"``, ``"-45"`` (with ``unit`` appended, e.g. "°"),
+    or ``"back"`` for the back move."""
+    if move == ACTION_BACK:
+        return "back"
+    a = TURN_ANGLES_DEG[move]
+    return ("0" if a == 0 else f"{a:+g}") + unit
+
+
+#: the moves' names, as the columns of a saved Q-table
+MOVE_LABELS: tuple[str, ...] = tuple(move_label(m) for m in range(N_MOVES))
+
+#: decisions per learning cycle (one episode of the Gymnasium env) before truncation
+DEFAULT_MAX_STEPS = 500
 
 #: Sonar axes in degrees relative to the direction the ring faces, three per zone, in the order
 #: F, F, F, L, L, L, R, R, R. With the default 20 degree beams the forward zone spans -20..20 and
@@ -47,26 +67,6 @@ DEFAULT_SONAR_ANGLES_DEG: tuple[float, ...] = (
     -50.0,
     -70.0,  # right
 )
-
-# ---- layout of the float64 ``params`` array read by every kernel (append only; never reorder) ----
-P_RADIUS = 0  # robot body radius
-P_STEP = 1  # forward (and back) move length per decision
-P_DS = 2  # d_s, minimal safe distance
-P_DR = 3  # d_r, sonar maximum range (from the body surface)
-P_GOAL_TOL = 4  # goal reached when distance(centre, goal square) < this
-P_NOISE = 5  # Gaussian range-noise standard deviation (0 = off)
-P_DROPOUT = 6  # probability that a sonar misses its echo and reads d_r (0 = off)
-P_FRAME = 7  # 0 = turn relative to the goal bearing, 1 = relative to the heading
-P_COS_HALF = 8  # cos(beam_width / 2)
-P_SIN_HALF = 9  # sin(beam_width / 2)
-P_SONAR = 10  # 10..18: sonar axis angles in radians, order F F F L L L R R R
-N_SONARS = 9
-P_SENSE_GOAL = P_SONAR + N_SONARS  # 19: 1 = the sonar zones face the goal bearing, 0 = the heading
-N_PARAMS = P_SENSE_GOAL + 1
-
-FRAME_GOAL = 0
-FRAME_HEADING = 1
-
 
 @dataclass(frozen=True)
 class SimConfig:
@@ -89,9 +89,13 @@ class SimConfig:
             so that "left zone" and "turn left" mean the same side, which the decision table's
             rules presuppose; ``"heading"``: the zones always face the heading (the direction of
             the last move).
-        max_steps: decisions per learning cycle before truncation.
+        max_steps: decisions per learning cycle before truncation (the learners'; the
+            Gymnasium env's episode length is ``gym.make(..., max_episode_steps=N)``, registered
+            with the same default).
         goal_tol: the goal is reached when the distance from the robot's centre to the goal
             square is below this; ``None`` means ``d_s`` (the paper's eq. (6), typo resolved).
+        reward_mode: ``"paper"``: eq. (6); ``"task"``: eq. (6) without its -2 for a collision or
+            for closeness (the safety signal is then only the cost, for constrained RL).
     """
 
     robot_radius: float = 0.2
@@ -104,8 +108,9 @@ class SimConfig:
     dropout: float = 0.0
     action_frame: ActionFrame = DEFAULT_ACTION_FRAME
     zone_frame: ZoneFrame = "action"
-    max_steps: int = 500
+    max_steps: int = DEFAULT_MAX_STEPS
     goal_tol: float | None = None
+    reward_mode: RewardMode = "paper"
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -129,6 +134,8 @@ class SimConfig:
             raise bad("action_frame", "must be 'goal' or 'heading'")
         if self.zone_frame not in ("action", "heading"):
             raise bad("zone_frame", "must be 'action' or 'heading'")
+        if self.reward_mode not in ("paper", "task"):
+            raise bad("reward_mode", "must be 'paper' or 'task'")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int | np.integer):
             raise bad("max_steps", "must be an integer")
         if self.max_steps < 1:
@@ -160,23 +167,25 @@ class SimConfig:
             d["sonar_angles_deg"] = tuple(d["sonar_angles_deg"])
         return cls(**d)
 
-    def pack(self) -> np.ndarray:
-        """The float64 ``params`` array the kernels read (layout: the ``P_*`` constants)."""
-        p = np.zeros(N_PARAMS, dtype=np.float64)
-        p[P_RADIUS] = self.robot_radius
-        p[P_STEP] = self.step_length
-        p[P_DS] = self.d_s
-        p[P_DR] = self.d_r
-        p[P_GOAL_TOL] = self.goal_tolerance
-        p[P_NOISE] = self.noise_std
-        p[P_DROPOUT] = self.dropout
-        p[P_FRAME] = FRAME_GOAL if self.action_frame == "goal" else FRAME_HEADING
+    def params(self) -> SimParams:
+        """The record the kernels read."""
         half = math.radians(self.beam_width_deg) / 2.0
-        p[P_COS_HALF] = math.cos(half)
-        p[P_SIN_HALF] = math.sin(half)
-        p[P_SONAR : P_SONAR + N_SONARS] = np.radians(np.asarray(self.sonar_angles_deg))
-        p[P_SENSE_GOAL] = float(self.zone_frame == "action" and self.action_frame == "goal")
-        return p
+        return SimParams(
+            radius=float(self.robot_radius),
+            step=float(self.step_length),
+            d_s=float(self.d_s),
+            d_r=float(self.d_r),
+            goal_tol=float(self.goal_tolerance),
+            noise_std=float(self.noise_std),
+            dropout=float(self.dropout),
+            turn_from_goal=self.action_frame == "goal",
+            # the zones face the direction the turns are measured from (see zone_frame)
+            zones_face_goal=self.zone_frame == "action" and self.action_frame == "goal",
+            cos_half=math.cos(half),
+            sin_half=math.sin(half),
+            sonar_angles=np.radians(np.asarray(self.sonar_angles_deg, dtype=np.float64)),
+            safety_reward=self.reward_mode == "paper",
+        )
 
 
 def _is_real(v: object) -> bool:

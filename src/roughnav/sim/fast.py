@@ -1,9 +1,10 @@
-"""The fast path: compiled multi-step runners and :class:`FastSim`, a thin Python holder of the
-arrays the kernels work on (the Gymnasium env steps through it, so both give identical
+"""The fast path of the physics: compiled multi-step runners and :class:`FastSim`, a thin Python
+holder of one robot's records (the Gymnasium env steps through it, so both give identical
 trajectories).
 
-From another ``@numba.njit`` function call :func:`roughnav.sim.kernels.reset` /
-:func:`roughnav.sim.kernels.step` directly (see .coord/sim-fastpath-ready and docs/sim.md).
+These run the kernels' moves only (no shield, reflex or fallback: that is the controller's,
+:mod:`roughnav.sim.controller`). From another ``@numba.njit`` function call
+:func:`roughnav.sim.kernels.reset` / :func:`roughnav.sim.kernels.step` directly (docs/sim.md).
 """
 
 from __future__ import annotations
@@ -12,20 +13,27 @@ import numba as nb
 import numpy as np
 
 from roughnav.sim import kernels as K
-from roughnav.sim.config import N_ACTIONS, N_SONARS, P_DROPOUT, P_NOISE, SimConfig
+from roughnav.sim.config import N_ACTIONS, SimConfig
+from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing, WorldRecord, new_robot
 from roughnav.sim.world import World
 
 
 @nb.njit(cache=True)
-def run_random(W, P, start, n_steps, max_steps, rng):
-    """``n_steps`` decisions with uniformly random actions 0..4 (drawn from ``rng`` before each
-    step's noise), resetting on reaching the goal or after ``max_steps`` decisions.
-    Returns (cycles finished, goals reached, collisions, total reward)."""
-    S = np.empty(K.STATE_LEN)
-    noise = np.zeros(K.NOISE_LEN)
-    sense = np.empty(K.SENSE_LEN)
-    obs = np.empty(4, dtype=np.int64)
-    K.reset(W, P, S, start, rng, noise, sense, obs)
+def _buffers():
+    noise = Noise(np.zeros(N_SONARS), np.zeros(N_SONARS))
+    sensing = Sensing(np.zeros(N_SONARS), np.zeros(N_ZONES), np.zeros(4, dtype=np.int64))
+    return np.zeros(1, dtype=ROBOT), noise, sensing
+
+
+@nb.njit(cache=True)
+def run_random(world, params, n_steps, max_steps, rng):
+    """``n_steps`` moves with uniformly random actions 0..4 (drawn from ``rng`` before each
+    move's noise) from the world's start, resetting on reaching the goal or after ``max_steps``
+    moves. Returns (cycles finished, goals reached, collisions, total reward)."""
+    robot, noise, sensing = _buffers()
+    K.draw_noise(params, rng, noise)
+    K.reset(world, params, robot, world.start_x, world.start_y, world.start_heading, noise,
+            sensing)
     cycles = 0
     goals = 0
     collisions = 0
@@ -33,7 +41,8 @@ def run_random(W, P, start, n_steps, max_steps, rng):
     t = 0
     for _ in range(n_steps):
         a = rng.integers(0, N_ACTIONS)
-        r, col, reached = K.step(W, P, S, a, rng, noise, sense, obs)
+        K.draw_noise(params, rng, noise)
+        r, col, reached = K.step(world, params, robot, a, noise, sensing)
         total += r
         t += 1
         if col:
@@ -43,92 +52,113 @@ def run_random(W, P, start, n_steps, max_steps, rng):
             if reached:
                 goals += 1
             t = 0
-            K.reset(W, P, S, start, rng, noise, sense, obs)
+            K.draw_noise(params, rng, noise)
+            K.reset(world, params, robot, world.start_x, world.start_y, world.start_heading,
+                    noise, sensing)
     return cycles, goals, collisions, total
 
 
 @nb.njit(cache=True)
-def run_actions(W, P, start, actions, max_steps, rng):
-    """Reset, then play ``actions`` (int64, values 0..5) exactly as a Gymnasium loop that resets
-    after termination or truncation. Returns arrays
+def run_actions(world, params, moves, max_steps, rng):
+    """Reset, then make ``moves`` (int64, values 0..5) exactly as a Gymnasium loop that resets
+    after termination or truncation (physics only). Returns arrays
     (obs0 (4,), obs (n, 4), rewards (n,), collided (n,), reached (n,), truncated (n,),
-    states (n, 4) = x, y, theta, goal distance after each step, sense (n, 13))."""
-    n = actions.shape[0]
-    S = np.empty(K.STATE_LEN)
-    noise = np.zeros(K.NOISE_LEN)
-    sense = np.empty(K.SENSE_LEN)
-    ob = np.empty(4, dtype=np.int64)
+    poses (n, 4) = x, y, theta, goal distance after each move, sonar (n, 9))."""
+    n = moves.shape[0]
+    robot, noise, sensing = _buffers()
     obs0 = np.empty(4, dtype=np.int64)
     obs = np.empty((n, 4), dtype=np.int64)
     rewards = np.empty(n)
     collided = np.zeros(n, dtype=np.bool_)
     reached = np.zeros(n, dtype=np.bool_)
     truncated = np.zeros(n, dtype=np.bool_)
-    states = np.empty((n, K.STATE_LEN))
-    senses = np.empty((n, K.SENSE_LEN))
-    K.reset(W, P, S, start, rng, noise, sense, ob)
-    obs0[:] = ob
+    poses = np.empty((n, 4))
+    sonar = np.empty((n, 9))
+    K.draw_noise(params, rng, noise)
+    K.reset(world, params, robot, world.start_x, world.start_y, world.start_heading, noise,
+            sensing)
+    obs0[:] = sensing.levels
     t = 0
     for i in range(n):
-        r, col, got = K.step(W, P, S, actions[i], rng, noise, sense, ob)
+        K.draw_noise(params, rng, noise)
+        r, col, got = K.step(world, params, robot, moves[i], noise, sensing)
         t += 1
-        obs[i, :] = ob
+        obs[i, :] = sensing.levels
         rewards[i] = r
         collided[i] = col
         reached[i] = got
         truncated[i] = (not got) and t >= max_steps
-        states[i, :] = S
-        senses[i, :] = sense
+        poses[i, 0] = robot[0].x
+        poses[i, 1] = robot[0].y
+        poses[i, 2] = robot[0].theta
+        poses[i, 3] = robot[0].goal_distance
+        sonar[i, :] = sensing.sonar
         if got or t >= max_steps:
             t = 0
-            K.reset(W, P, S, start, rng, noise, sense, ob)
-    return obs0, obs, rewards, collided, reached, truncated, states, senses
+            K.draw_noise(params, rng, noise)
+            K.reset(world, params, robot, world.start_x, world.start_y, world.start_heading,
+                    noise, sensing)
+    return obs0, obs, rewards, collided, reached, truncated, poses, sonar
 
 
 class FastSim:
-    """One robot in one world, stepped from Python by the compiled kernels.
+    """One robot in one world, moved from Python by the compiled kernels (physics only).
 
-    The arrays ``W``, ``P``, ``S``, ``sense``, ``obs`` are the kernels' (layouts in
-    roughnav.sim.kernels); they are updated in place. Noise is drawn with numpy from ``rng`` in
-    the order of :func:`roughnav.sim.kernels.draw_noise` (drawing in numpy avoids numba's costly
-    unboxing of a Generator on every Python-level call).
+    Records (roughnav.sim.records): ``record`` (the world), ``params``, ``robot`` (the
+    one-element ``ROBOT`` array the kernels update), ``noise``, ``sensing``.
+    Noise is drawn with numpy from ``rng`` in the order of :func:`roughnav.sim.kernels.draw_noise`
+    (drawing in numpy avoids numba's costly unboxing of a Generator on every Python-level call).
+    Nothing here is a view of anything else, so a copy (``copy.deepcopy``, pickle) is a working,
+    independent simulator.
     """
 
     def __init__(self, world: World, config: SimConfig | None = None) -> None:
         self.world = world
         self.config = config or SimConfig()
         world.check_robot(self.config.robot_radius)
-        self.W = world.pack()
-        self.P = self.config.pack()
-        self.start = world.start_array()
-        self.S = np.zeros(K.STATE_LEN)
-        self.noise = np.zeros(K.NOISE_LEN)
-        self.sense = np.zeros(K.SENSE_LEN)
-        self.obs = np.zeros(4, dtype=np.int64)
-        self._u = self.noise[:N_SONARS]
-        self._z = self.noise[N_SONARS:]
-        self._drop = self.P[P_DROPOUT] > 0.0
-        self._gauss = self.P[P_NOISE] > 0.0
+        self.record: WorldRecord = world.pack()
+        self.params = self.config.params()
+        self.robot = new_robot()
+        self.noise = Noise.zeros()
+        self.sensing = Sensing.zeros()
 
-    def _draw(self, rng: np.random.Generator | None) -> None:
-        if self._drop or self._gauss:
+    def draw(self, rng: np.random.Generator | None) -> None:
+        """This sensing's noise (nothing is drawn when noise and drop-outs are off)."""
+        p = self.params
+        if p.dropout > 0.0 or p.noise_std > 0.0:
             if rng is None:
                 raise ValueError("noise is on: pass a numpy Generator")
-            if self._drop:
-                rng.random(out=self._u)
-            if self._gauss:
-                rng.standard_normal(out=self._z)
+            if p.dropout > 0.0:
+                rng.random(out=self.noise.uniform)
+            if p.noise_std > 0.0:
+                rng.standard_normal(out=self.noise.normal)
 
-    def reset(self, rng: np.random.Generator | None = None) -> np.ndarray:
-        self._draw(rng)
-        K.reset_core(self.W, self.P, self.S, self.start, self.noise, self.sense, self.obs)
-        return self.obs
+    def reset(self, rng: np.random.Generator | None = None,
+              start: tuple[float, float, float] | None = None) -> np.ndarray:
+        """The robot at the world's start (or ``start`` = x, y, heading in radians); returns the
+        observation levels [F, L, R, G] (the sensing buffer, updated in place)."""
+        w = self.record
+        x, y, h = (w.start_x, w.start_y, w.start_heading) if start is None else start
+        self.draw(rng)
+        K.reset(w, self.params, self.robot, x, y, h, self.noise, self.sensing)
+        return self.sensing.levels
 
-    def step(self, action: int, rng: np.random.Generator | None = None) -> tuple[float, bool, bool]:
-        """Returns (reward, collided, reached); obs, sense and S are updated in place."""
-        self._draw(rng)
-        return K.step_core(self.W, self.P, self.S, action, self.noise, self.sense, self.obs)
+    def step(self, move: int, rng: np.random.Generator | None = None) -> tuple[float, bool, bool]:
+        """Returns (reward, collided, reached); the robot and the sensing are updated in place."""
+        self.draw(rng)
+        return K.step(self.record, self.params, self.robot, move, self.noise, self.sensing)
+
+    @property
+    def obs(self) -> np.ndarray:
+        return self.sensing.levels
 
     @property
     def pose(self) -> tuple[float, float, float]:
-        return float(self.S[K.S_X]), float(self.S[K.S_Y]), float(self.S[K.S_THETA])
+        r = self.robot[0]
+        return float(r["x"]), float(r["y"]), float(r["theta"])
+
+    def set_pose(self, x: float, y: float, theta: float) -> None:
+        """Move the robot without sensing (for tests and tools)."""
+        r = self.robot[0]
+        r["x"], r["y"], r["theta"] = x, y, theta
+        r["goal_distance"] = K.goal_distance(self.record, x, y)

@@ -1,22 +1,21 @@
 """Compiled (numba ``@njit(cache=True)``) core of the simulator: sonar cones, swept-circle
-collision, the paper's state boxes (eqs. 4, 5), reward (eq. 6) and one decision ``step``.
+collision, the paper's state boxes (eqs. 4, 5), reward (eq. 6) and one move (``step``).
 
-Everything here works on plain arrays so that other ``@njit`` code (the Q-learner's inner loop)
-can call it directly. The layout of every array is fixed by the constants below and documented
-in ``.coord/sim-fastpath-ready`` and docs/sim.md; it only ever grows, never reorders.
+Everything here takes the records of :mod:`roughnav.sim.records` so that other ``@njit`` code
+(the controller, the Q-learner's loop) calls it directly:
 
-``W`` (a world) is the tuple ``(circles, segments, arena, goal)`` made by
-:func:`roughnav.sim.world.World.pack`:
-    circles  float64 (n, 3): x, y, radius
-    segments float64 (m, 4): x1, y1, x2, y2  (thin wall segments)
-    arena    float64 (4,):   xmin, ymin, xmax, ymax  (its four sides are walls)
-    goal     float64 (3,):   centre x, centre y, half-size of the square
-``P`` (parameters) is ``SimConfig.pack()``: float64 (N_PARAMS,), layout ``P_*`` in config.py.
-``S`` (robot state) is float64 (4,): x, y, theta (rad, left positive), goal distance.
-``noise`` is float64 (18,): [0:9] uniforms for the drop-outs, [9:18] standard normals for the
-range noise. Only read when the corresponding parameter is > 0.
-``sense`` is float64 (13,): [0:9] sonar readings, [9:12] zones F, L, R, [12] goal distance.
-``obs`` is int64 (4,): the levels F, L, R, G (0..3 each).
+``world``   :class:`~roughnav.sim.records.WorldRecord` (``World.pack()``)
+``params``  :class:`~roughnav.sim.records.SimParams` (``SimConfig.params()``)
+``robot``   a one-element array of dtype :data:`~roughnav.sim.records.ROBOT` (``new_robot()``),
+            updated in place: pose, goal distance, flat state ``s`` (an array, not the bare
+            record ``robot[0]``: numba keeps an array alive while it is used, a bare record
+            only points into memory its array owns)
+``noise``   :class:`~roughnav.sim.records.Noise`, this sensing's random numbers
+``sensing`` :class:`~roughnav.sim.records.Sensing`, filled by every sensing
+
+The rules of the dynamics are each written once: the turn geometry in :func:`move_vector` (the
+step and the oracle shield both use it), the direction the zones face in :func:`zone_direction`,
+the state boxes in :mod:`roughnav.sim.state` (compiled here).
 """
 
 from __future__ import annotations
@@ -26,40 +25,9 @@ import math
 import numba as nb
 import numpy as np
 
-from roughnav.sim.config import (
-    ACTION_BACK,
-    FRAME_GOAL,
-    N_SONARS,
-    P_COS_HALF,
-    P_DR,
-    P_DROPOUT,
-    P_DS,
-    P_FRAME,
-    P_GOAL_TOL,
-    P_NOISE,
-    P_RADIUS,
-    P_SENSE_GOAL,
-    P_SIN_HALF,
-    P_SONAR,
-    P_STEP,
-    TURN_ANGLES_DEG,
-)
-
-# ---- state array S ----
-S_X = 0
-S_Y = 1
-S_THETA = 2
-S_GOAL = 3
-STATE_LEN = 4
-# ---- sense array ----
-SENSE_ZONES = 9  # 9, 10, 11 = zones F, L, R
-SENSE_GOAL = 12
-SENSE_LEN = 13
-NOISE_LEN = 2 * N_SONARS
-# ---- levels ----
-ZONE_DA, ZONE_MD, ZONE_SA, ZONE_RF = 0, 1, 2, 3
-GOAL_UV, GOAL_VF, GOAL_VM, GOAL_VN = 0, 1, 2, 3
-N_STATES = 256
+from roughnav.sim import state
+from roughnav.sim.config import ACTION_BACK, N_MOVES, TURN_ANGLES_DEG
+from roughnav.sim.records import N_SONARS, N_ZONES
 
 # Reward values of eq. (6).
 R_GOAL = 2.0
@@ -71,10 +39,15 @@ R_TOWARD = 0.2
 #: round-off can never put it inside anything; the next move towards it hits at once.
 CONTACT_GAP = 1e-9
 
-#: Turn angles (radians) of actions 0..4, also read by other compiled code (the oracle shield).
+#: Turn angles (radians) of actions 0..4.
 TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
+
+# the boxes of eqs. (4), (5) and the flat index, compiled from their one definition
+zone_level = nb.njit(cache=True, inline="always")(state.zone_level)
+goal_level = nb.njit(cache=True, inline="always")(state.goal_level)
+flat = nb.njit(cache=True, inline="always")(state.flat)
 
 
 # --------------------------------------------------------------------------------------------
@@ -90,11 +63,11 @@ def wrap_angle(a: float) -> float:
 
 
 @nb.njit(cache=True)
-def goal_distance(goal: np.ndarray, x: float, y: float) -> float:
+def goal_distance(world, x: float, y: float) -> float:
     """Distance from the point to the goal square (0 inside it)."""
-    h = goal[2]
-    dx = max(abs(x - goal[0]) - h, 0.0)
-    dy = max(abs(y - goal[1]) - h, 0.0)
+    h = world.goal_half
+    dx = max(abs(x - world.goal_x) - h, 0.0)
+    dy = max(abs(y - world.goal_y) - h, 0.0)
     return math.sqrt(dx * dx + dy * dy)
 
 
@@ -133,13 +106,13 @@ def _ray_segment(ox, oy, ex, ey, ax, ay, bx, by):
 # sonar
 # --------------------------------------------------------------------------------------------
 @nb.njit(cache=True)
-def _cone_dirs(P, theta):
+def _cone_dirs(params, theta):
     """(9, 6): axis unit vector and the two edge unit vectors of every cone."""
-    ch = P[P_COS_HALF]
-    sh = P[P_SIN_HALF]
+    ch = params.cos_half
+    sh = params.sin_half
     dirs = np.empty((N_SONARS, 6))
     for i in range(N_SONARS):
-        a = theta + P[P_SONAR + i]
+        a = theta + params.sonar_angles[i]
         ux = math.cos(a)
         uy = math.sin(a)
         dirs[i, 0] = ux
@@ -224,19 +197,20 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
 
 
 @nb.njit(cache=True)
-def sonar_distances(W, P, x, y, theta, best):
+def sonar_distances(world, params, x, y, theta, best):
     """Noise-free centre distance seen by each of the 9 cones (inf beyond d_r + radius)."""
-    circles, segs, arena, _goal = W
-    reach = P[P_DR] + P[P_RADIUS]
-    cosb = P[P_COS_HALF]
-    dirs = _cone_dirs(P, theta)
+    circles = world.circles
+    segs = world.walls
+    reach = params.d_r + params.radius
+    cosb = params.cos_half
+    dirs = _cone_dirs(params, theta)
     for i in range(N_SONARS):
         best[i] = _INF
     for k in range(circles.shape[0]):
         _cone_circle(best, dirs, cosb, reach, x, y, circles[k, 0], circles[k, 1], circles[k, 2])
     for k in range(segs.shape[0]):
         _cone_segment(best, dirs, cosb, reach, x, y, segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3])
-    x0, y0, x1, y1 = arena[0], arena[1], arena[2], arena[3]
+    x0, y0, x1, y1 = world.xmin, world.ymin, world.xmax, world.ymax
     _cone_segment(best, dirs, cosb, reach, x, y, x0, y0, x1, y0)
     _cone_segment(best, dirs, cosb, reach, x, y, x1, y0, x1, y1)
     _cone_segment(best, dirs, cosb, reach, x, y, x1, y1, x0, y1)
@@ -244,99 +218,76 @@ def sonar_distances(W, P, x, y, theta, best):
 
 
 @nb.njit(cache=True)
-def sense_core(W, P, x, y, theta, noise, sense):
-    """Fill ``sense``: 9 readings (from the body surface, in [0, d_r]), 3 zone minima, goal dist.
+def sense_at(world, params, x, y, theta, noise, sensing):
+    """Fill ``sensing.sonar`` (readings from the body surface, in [0, d_r]) and ``sensing.zones``
+    (the zone minima F, L, R) for a ring facing ``theta``.
 
-    A cone that sees nothing within d_r reads d_r. A drop-out (noise[i] < dropout) loses the echo
-    (reads d_r); otherwise an echo gets Gaussian noise noise_std * noise[9 + i]; the result is
-    clipped to [0, d_r].
+    A cone that sees nothing within d_r reads d_r. A drop-out (noise.uniform[i] < dropout) loses
+    the echo (reads d_r); otherwise an echo gets Gaussian noise noise_std * noise.normal[i]; the
+    result is clipped to [0, d_r].
     """
-    r = P[P_RADIUS]
-    dr = P[P_DR]
-    sonar_distances(W, P, x, y, theta, sense)
-    p_drop = P[P_DROPOUT]
-    sigma = P[P_NOISE]
+    r = params.radius
+    dr = params.d_r
+    sonar = sensing.sonar
+    sonar_distances(world, params, x, y, theta, sonar)
+    p_drop = params.dropout
+    sigma = params.noise_std
     for i in range(N_SONARS):
-        d = sense[i]
+        d = sonar[i]
         if d >= dr + r:
             v = dr  # no echo
         else:
             v = d - r
-            if p_drop > 0.0 and noise[i] < p_drop:
+            if p_drop > 0.0 and noise.uniform[i] < p_drop:
                 v = dr
             elif sigma > 0.0:
-                v += sigma * noise[N_SONARS + i]
-        sense[i] = min(max(v, 0.0), dr)
-    for z in range(3):
-        sense[SENSE_ZONES + z] = min(sense[3 * z], min(sense[3 * z + 1], sense[3 * z + 2]))
-    sense[SENSE_GOAL] = goal_distance(W[3], x, y)
+                v += sigma * noise.normal[i]
+        sonar[i] = min(max(v, 0.0), dr)
+    for z in range(N_ZONES):
+        sensing.zones[z] = min(sonar[3 * z], min(sonar[3 * z + 1], sonar[3 * z + 2]))
 
 
 @nb.njit(cache=True)
-def draw_noise(P, rng, noise):
-    """Draw this decision's noise from a numpy Generator, in a fixed order: 9 uniforms (only if
+def draw_noise(params, rng, noise):
+    """Draw this sensing's noise from a numpy Generator, in a fixed order: 9 uniforms (only if
     dropout > 0), then 9 standard normals (only if noise_std > 0). The env draws the same numbers
-    with ``rng.random(9)`` / ``rng.standard_normal(9)``, so both paths consume the stream alike."""
-    if P[P_DROPOUT] > 0.0:
+    with ``rng.random(out=noise.uniform)`` / ``rng.standard_normal(out=noise.normal)``, so both
+    paths consume the stream alike."""
+    if params.dropout > 0.0:
         for i in range(N_SONARS):
-            noise[i] = rng.random()
-    if P[P_NOISE] > 0.0:
+            noise.uniform[i] = rng.random()
+    if params.noise_std > 0.0:
         for i in range(N_SONARS):
-            noise[N_SONARS + i] = rng.standard_normal()
+            noise.normal[i] = rng.standard_normal()
 
 
 # --------------------------------------------------------------------------------------------
 # state boxes (eqs. 4, 5) and reward (eq. 6)
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True, inline="always")
-def zone_level(mid: float, d_s: float, d_r: float) -> int:
-    """Eq. (4): 0 da (mid < d_s), 1 md (< d_r/2), 2 sa (< d_r), 3 rf (mid >= d_r)."""
-    if mid < d_s:
-        return ZONE_DA
-    if mid < d_r / 2.0:
-        return ZONE_MD
-    if mid < d_r:
-        return ZONE_SA
-    return ZONE_RF
-
-
-@nb.njit(cache=True, inline="always")
-def goal_level(d4: float, d_r: float) -> int:
-    """Eq. (5), gap resolved to thirds: 0 uv (d4 >= d_r), 1 vf (>= 2/3 d_r), 2 vm (>= 1/3 d_r),
-    3 vn (d4 < d_r/3)."""
-    if d4 >= d_r:
-        return GOAL_UV
-    if d4 >= d_r * 2.0 / 3.0:
-        return GOAL_VF
-    if d4 >= d_r / 3.0:
-        return GOAL_VM
-    return GOAL_VN
+@nb.njit(cache=True)
+def discretise(params, robot, sensing):
+    """The paper's levels F, L, R, G of the last sensing into ``sensing.levels``, and the flat
+    state into ``robot.s``."""
+    ds = params.d_s
+    dr = params.d_r
+    lv = sensing.levels
+    lv[0] = zone_level(sensing.zones[0], ds, dr)
+    lv[1] = zone_level(sensing.zones[1], ds, dr)
+    lv[2] = zone_level(sensing.zones[2], ds, dr)
+    r = robot[0]
+    lv[3] = goal_level(r.goal_distance, dr)
+    r.s = flat(lv[0], lv[1], lv[2], lv[3])
 
 
 @nb.njit(cache=True)
-def discretise(sense, P, obs):
-    """obs[0..3] = levels F, L, R, G from a filled ``sense`` array."""
-    ds = P[P_DS]
-    dr = P[P_DR]
-    obs[0] = zone_level(sense[SENSE_ZONES], ds, dr)
-    obs[1] = zone_level(sense[SENSE_ZONES + 1], ds, dr)
-    obs[2] = zone_level(sense[SENSE_ZONES + 2], ds, dr)
-    obs[3] = goal_level(sense[SENSE_GOAL], dr)
-
-
-@nb.njit(cache=True, inline="always")
-def flat_index(obs) -> int:
-    """s = ((F*4 + L)*4 + R)*4 + G, 0..255."""
-    return ((obs[0] * 4 + obs[1]) * 4 + obs[2]) * 4 + obs[3]
-
-
-@nb.njit(cache=True)
-def reward(mid: float, d0: float, d1: float, collided: bool, reached: bool, d_s: float) -> float:
+def reward(mid: float, d0: float, d1: float, collided: bool, reached: bool, d_s: float,
+           safety: bool = True) -> float:
     """Eq. (6) with its goal case read as "reached the goal" (see docs/sim.md): +2 goal (wins
-    over everything), -2 collision or mid <= d_s, -0.2 moved away (d1 - d0 > 0), +0.2 otherwise."""
+    over everything), -2 collision or mid <= d_s, -0.2 moved away (d1 - d0 > 0), +0.2 otherwise.
+    ``safety`` False leaves the -2 case out (the task reward; the cost carries the safety)."""
     if reached:
         return R_GOAL
-    if collided or mid <= d_s:
+    if safety and (collided or mid <= d_s):
         return R_DANGER
     if d1 - d0 > 0.0:
         return R_AWAY
@@ -358,12 +309,13 @@ def _side_time(p, d, lo, hi):
 
 
 @nb.njit(cache=True)
-def sweep_time(W, r, x, y, dx, dy) -> float:
+def sweep_time(world, r, x, y, dx, dy) -> float:
     """First t in [0, 1] at which a disk of radius r moving from (x, y) by (dx, dy) touches a
     circle, a wall segment or an arena side; inf if it touches nothing. Exact (closed-form roots),
     so no step length can tunnel. A disk already touching something and moving into it hits at 0;
     moving away from it is free."""
-    circles, segs, arena, _goal = W
+    circles = world.circles
+    segs = world.walls
     tmin = _INF
     a = dx * dx + dy * dy
     if a == 0.0:
@@ -377,8 +329,8 @@ def sweep_time(W, r, x, y, dx, dy) -> float:
         if t < tmin:
             tmin = t
     # arena sides: the centre must stay within [min + r, max - r] on each axis
-    tmin = min(tmin, _side_time(x, dx, arena[0] + r, arena[2] - r))
-    tmin = min(tmin, _side_time(y, dy, arena[1] + r, arena[3] - r))
+    tmin = min(tmin, _side_time(x, dx, world.xmin + r, world.xmax - r))
+    tmin = min(tmin, _side_time(y, dy, world.ymin + r, world.ymax - r))
     if tmin > 1.0:
         return _INF
     return tmin
@@ -435,10 +387,10 @@ def _sweep_segment(x, y, dx, dy, a, r, ax, ay, bx, by):
 
 
 @nb.njit(cache=True)
-def move(W, r, x, y, dx, dy):
+def move(world, r, x, y, dx, dy):
     """Move the disk by (dx, dy), stopping CONTACT_GAP short of the first contact.
     Returns (new x, new y, collided)."""
-    t = sweep_time(W, r, x, y, dx, dy)
+    t = sweep_time(world, r, x, y, dx, dy)
     if t > 1.0:
         return x + dx, y + dy, False
     ln = math.sqrt(dx * dx + dy * dy)
@@ -447,72 +399,75 @@ def move(W, r, x, y, dx, dy):
 
 
 # --------------------------------------------------------------------------------------------
-# one decision
+# one move
 # --------------------------------------------------------------------------------------------
 @nb.njit(cache=True)
-def zone_direction(W, P, x, y, heading):
-    """The direction the sonar ring faces: the goal bearing when ``P[P_SENSE_GOAL]`` (zones in
-    the frame of the goal-relative turns), else the heading."""
-    if P[P_SENSE_GOAL] != 0.0:
-        goal = W[3]
-        return math.atan2(goal[1] - y, goal[0] - x)
+def move_vector(world, params, x, y, theta, move_index):
+    """The turn geometry of section 4.2: the displacement (dx, dy) and the new heading of move
+    ``move_index`` from pose (x, y, theta). Actions 0..4 turn by TURNS[a] from the goal bearing
+    (``params.turn_from_goal``) or from the heading, then go one step forward; the back move
+    (5) keeps the heading and goes one step backwards."""
+    ln = params.step
+    if move_index == ACTION_BACK:
+        return -ln * math.cos(theta), -ln * math.sin(theta), theta
+    base = math.atan2(world.goal_y - y, world.goal_x - x) if params.turn_from_goal else theta
+    th = wrap_angle(base + TURNS[move_index])
+    return ln * math.cos(th), ln * math.sin(th), th
+
+
+@nb.njit(cache=True)
+def is_free(world, params, x, y, theta, move_index) -> bool:
+    """Does the move touch nothing? (the exact swept-disk test of :func:`step`)"""
+    dx, dy, _ = move_vector(world, params, x, y, theta, move_index)
+    return sweep_time(world, params.radius, x, y, dx, dy) > 1.0
+
+
+@nb.njit(cache=True)
+def zone_direction(world, params, x, y, heading):
+    """The direction the sonar ring faces: the goal bearing when ``params.zones_face_goal`` (zones
+    in the frame of the goal-relative turns), else the heading."""
+    if params.zones_face_goal:
+        return math.atan2(world.goal_y - y, world.goal_x - x)
     return heading
 
 
 @nb.njit(cache=True)
-def reset_core(W, P, S, start, noise, sense, obs):
-    """Put the robot at ``start`` (x, y, theta), sense with the given noise, fill obs."""
-    S[S_X] = start[0]
-    S[S_Y] = start[1]
-    S[S_THETA] = wrap_angle(start[2])
-    sense_core(W, P, S[S_X], S[S_Y], zone_direction(W, P, S[S_X], S[S_Y], S[S_THETA]), noise, sense)
-    S[S_GOAL] = sense[SENSE_GOAL]
-    discretise(sense, P, obs)
+def _sense(world, params, robot, noise, sensing):
+    r = robot[0]
+    sense_at(world, params, r.x, r.y, zone_direction(world, params, r.x, r.y, r.theta), noise,
+             sensing)
+    r.goal_distance = goal_distance(world, r.x, r.y)
+    discretise(params, robot, sensing)
 
 
 @nb.njit(cache=True)
-def reset(W, P, S, start, rng, noise, sense, obs):
-    """reset_core with this sensing's noise drawn from ``rng`` (a numpy Generator)."""
-    draw_noise(P, rng, noise)
-    reset_core(W, P, S, start, noise, sense, obs)
+def reset(world, params, robot, x, y, heading, noise, sensing):
+    """Put the robot at (x, y) facing ``heading`` (radians) and sense with the given noise."""
+    r = robot[0]
+    r.x = x
+    r.y = y
+    r.theta = wrap_angle(heading)
+    _sense(world, params, robot, noise, sensing)
 
 
 @nb.njit(cache=True)
-def step_core(W, P, S, action, noise, sense, obs):
-    """One decision with pre-drawn noise: turn (actions 0..4) then move one step forward, or the
-    back move (action 5: no turn, one step backwards along the heading); then sense, discretise
-    and reward. Updates S, sense, obs in place. Returns (reward, collided, reached)."""
-    if action < 0 or action > ACTION_BACK:
-        raise ValueError("action must be 0..5")
-    goal = W[3]
-    x = S[S_X]
-    y = S[S_Y]
-    th = S[S_THETA]
-    d0 = S[S_GOAL]
-    ln = P[P_STEP]
-    if action == ACTION_BACK:
-        dx = -ln * math.cos(th)
-        dy = -ln * math.sin(th)
-    else:
-        base = math.atan2(goal[1] - y, goal[0] - x) if P[P_FRAME] == FRAME_GOAL else th
-        th = wrap_angle(base + TURNS[action])
-        dx = ln * math.cos(th)
-        dy = ln * math.sin(th)
-    nx, ny, collided = move(W, P[P_RADIUS], x, y, dx, dy)
-    S[S_X] = nx
-    S[S_Y] = ny
-    S[S_THETA] = th
-    sense_core(W, P, nx, ny, zone_direction(W, P, nx, ny, th), noise, sense)
-    d1 = sense[SENSE_GOAL]
-    S[S_GOAL] = d1
-    discretise(sense, P, obs)
-    reached = d1 < P[P_GOAL_TOL]
-    mid = min(sense[SENSE_ZONES], min(sense[SENSE_ZONES + 1], sense[SENSE_ZONES + 2]))
-    return reward(mid, d0, d1, collided, reached, P[P_DS]), collided, reached
-
-
-@nb.njit(cache=True)
-def step(W, P, S, action, rng, noise, sense, obs):
-    """step_core with this decision's noise drawn from ``rng`` (a numpy Generator)."""
-    draw_noise(P, rng, noise)
-    return step_core(W, P, S, action, noise, sense, obs)
+def step(world, params, robot, move_index, noise, sensing):
+    """One move with pre-drawn noise (:func:`move_vector`), then sense, discretise and reward.
+    Updates ``robot`` and ``sensing`` in place. Returns (reward, collided, reached)."""
+    if move_index < 0 or move_index >= N_MOVES:
+        raise ValueError("move must be 0..5")
+    r = robot[0]
+    x = r.x
+    y = r.y
+    d0 = r.goal_distance
+    dx, dy, th = move_vector(world, params, x, y, r.theta, move_index)
+    nx, ny, collided = move(world, params.radius, x, y, dx, dy)
+    r.x = nx
+    r.y = ny
+    r.theta = th
+    _sense(world, params, robot, noise, sensing)
+    d1 = r.goal_distance
+    reached = d1 < params.goal_tol
+    z = sensing.zones
+    mid = min(z[0], min(z[1], z[2]))
+    return reward(mid, d0, d1, collided, reached, params.d_s, params.safety_reward), collided, reached

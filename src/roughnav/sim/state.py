@@ -1,5 +1,5 @@
-"""The paper's discrete state (section 4.1) in plain Python: level names, the flat index and the
-mapping to the decision table's codes (section 4.4), exactly as in .coord/INTERFACES.md.
+"""The paper's discrete state (section 4.1): the boxes of eqs. (4) and (5), level names, the flat
+index and the mapping to the decision table's codes (section 4.4).
 
 obs = [F, L, R, G], each 0..3:
     zones F, L, R: 0 da (mid < d_s), 1 md (d_s <= mid < d_r/2), 2 sa (d_r/2 <= mid < d_r),
@@ -8,7 +8,8 @@ obs = [F, L, R, G], each 0..3:
                    3 vn (d4 < 1/3 d_r)  -- eq. (5)'s "vn: d4 < d_r/2" read as d_r/3 (docs/sim.md)
 flat index s = ((F*4 + L)*4 + R)*4 + G  (0..255)
 
-This module does not import numba; the compiled twins live in roughnav.sim.kernels.
+Each rule is written here once, in plain Python; roughnav.sim.kernels compiles the same functions
+with numba (this module does not import numba).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ ZONE_LEVELS: tuple[str, ...] = ("da", "md", "sa", "rf")
 GOAL_LEVELS: tuple[str, ...] = ("uv", "vf", "vm", "vn")
 OBS_NAMES: tuple[str, ...] = ("F", "L", "R", "G")
 N_LEVELS = 4
-N_STATES = 256
+N_STATES = N_LEVELS**4
 
 #: decision-table code of each zone level: da -> 1 near, md -> 2 middle, sa -> 3 far, rf -> 0 out
 ZONE_CODE: tuple[int, ...] = (1, 2, 3, 0)
@@ -66,13 +67,19 @@ def discretise(zones: Sequence[float], goal_dist: float, d_s: float, d_r: float)
     )
 
 
+def flat(f: int, le: int, ri: int, g: int) -> int:
+    """s = ((F*4 + L)*4 + R)*4 + G, for levels known to be 0..3."""
+    return ((f * N_LEVELS + le) * N_LEVELS + ri) * N_LEVELS + g
+
+
 def flat_index(obs: Sequence[int]) -> int:
-    """s = ((F*4 + L)*4 + R)*4 + G."""
+    """s = ((F*4 + L)*4 + R)*4 + G of an observation [F, L, R, G]; ValueError if a level is not
+    0..3."""
     f, le, ri, g = (int(v) for v in obs)
     for v in (f, le, ri, g):
         if not 0 <= v < N_LEVELS:
             raise ValueError(f"observation levels must be 0..3, got {list(obs)}")
-    return ((f * 4 + le) * 4 + ri) * 4 + g
+    return flat(f, le, ri, g)
 
 
 def unflatten(s: int) -> np.ndarray:

@@ -25,13 +25,16 @@ from collections import deque
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import atomic_write_text, parse_yaml
+
+if TYPE_CHECKING:
+    from roughnav.sim.records import WorldRecord
 
 BUILTIN_WORLDS: tuple[str, ...] = ("simple", "complex")
 
@@ -65,14 +68,17 @@ class World:
     source: str = field(default="<memory>", compare=False)
 
     # ---- conversions ----
-    def pack(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The ``W`` tuple the kernels take: (circles (n,3), walls (m,4), arena (4,), goal (3,)),
-        all C-contiguous float64 so every world uses the same compiled specialisation."""
+    def pack(self) -> WorldRecord:
+        """The record the kernels take (:class:`roughnav.sim.records.WorldRecord`); obstacle
+        tables C-contiguous float64, so every world uses the same compiled specialisation."""
+        from roughnav.sim.records import WorldRecord
+
         circles = np.ascontiguousarray(np.asarray(self.circles, dtype=np.float64).reshape(-1, 3))
         walls = np.ascontiguousarray(np.asarray(self.walls, dtype=np.float64).reshape(-1, 4))
-        arena = np.array([0.0, 0.0, self.width, self.height], dtype=np.float64)
-        goal = np.asarray(self.goal, dtype=np.float64).copy()
-        return circles, walls, arena, goal
+        (gx, gy, gh), (sx, sy, sh) = self.goal, self.start
+        return WorldRecord(circles, walls, 0.0, 0.0, float(self.width), float(self.height),
+                           float(gx), float(gy), float(gh), float(sx), float(sy),
+                           math.radians(sh))
 
     def start_array(self) -> np.ndarray:
         """float64 (3,): start x, y, heading in radians (what the reset kernel takes)."""

@@ -7,8 +7,8 @@ from collections.abc import Mapping
 import numpy as np
 import pytest
 
-from roughnav.agents.shield import Shield, domain_mask, forbidden_table, load_rules
 from roughnav.errors import ConfigError, InputError
+from roughnav.sim.shield import Shield, domain_mask, forbidden_table, load_rules
 from roughnav.sim.state import flat_index, table_codes, unflatten
 
 
