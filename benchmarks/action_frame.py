@@ -22,9 +22,9 @@ import sys
 import numpy as np
 
 from roughnav.agents.qlearning import QLearner
-from roughnav.agents.shield import Shield
 from roughnav.experiments.config import ExperimentConfig
 from roughnav.experiments.runs import RunSpec
+from roughnav.sim.shield import Shield
 from roughnav.sim.world import load_world
 
 VARIANTS = (("goal", "action"), ("goal", "heading"), ("heading", "action"))

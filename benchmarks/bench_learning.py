@@ -23,8 +23,8 @@ import time
 import numpy as np
 
 from roughnav.agents.qlearning import QLearner
-from roughnav.agents.shield import Shield
 from roughnav.experiments.config import ExperimentConfig
+from roughnav.sim.shield import Shield
 from roughnav.sim.world import load_world
 
 GOAL_RUN = 0.5

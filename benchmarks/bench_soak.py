@@ -45,8 +45,8 @@ def rss_bytes() -> int:
 def learner_chunks(cycles: int) -> Callable[[], int]:
     """One call = one fit of ``cycles`` cycles, continuing the Q-table; returns its steps."""
     from roughnav.agents.qlearning import QLearner
-    from roughnav.agents.shield import Shield
     from roughnav.experiments.config import ExperimentConfig
+    from roughnav.sim.shield import Shield
     from roughnav.sim.world import load_world
 
     cfg = ExperimentConfig()

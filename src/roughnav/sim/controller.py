@@ -163,30 +163,31 @@ SUBSTITUTES = _substitutes()
 # ------------------------------------------------------------------------------------------------
 # compiled
 # ------------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def shield_allowed(world, params, control, robot, allowed) -> int:
     """allowed[0..4]: what the shield allows in the robot's current state; returns how many."""
     r = robot[0]
     n = 0
+    if control.shield == SHIELD_ORACLE:
+        base = K.turn_base(world, params, r.x, r.y, r.theta)
+        for a in range(N_ACTIONS):
+            allowed[a] = K.is_free(world, params, r.x, r.y, r.theta, a, base)
+            n += allowed[a]
+        return n
     for a in range(N_ACTIONS):
-        if control.shield == SHIELD_ORACLE:
-            ok = K.is_free(world, params, r.x, r.y, r.theta, a)
-        else:
-            ok = control.shield != SHIELD_TABLE or not control.forbidden[r.s, a]
-        allowed[a] = ok
-        if ok:
-            n += 1
+        allowed[a] = control.shield != SHIELD_TABLE or not control.forbidden[r.s, a]
+        n += allowed[a]
     return n
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _decide(world, params, control, robot, allowed, collided, last_move):
     """The decision in the robot's new state, after ``last_move`` (``collided`` False at reset)."""
     r = robot[0]
     n = shield_allowed(world, params, control, robot, allowed)
     if control.back_choice:  # never in the table; the oracle forbids it where it would collide
         allowed[ACTION_BACK] = control.shield != SHIELD_ORACLE or K.is_free(
-            world, params, r.x, r.y, r.theta, ACTION_BACK)
+            world, params, r.x, r.y, r.theta, ACTION_BACK, r.theta)
     # the reflex never follows a back move (that would push on into whatever stopped it)
     reflex = control.reflex and collided and last_move != ACTION_BACK
     yielded = False

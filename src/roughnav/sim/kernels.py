@@ -62,7 +62,7 @@ def wrap_angle(a: float) -> float:
     return a
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def goal_distance(world, x: float, y: float) -> float:
     """Distance from the point to the goal square (0 inside it)."""
     h = world.goal_half
@@ -105,7 +105,7 @@ def _ray_segment(ox, oy, ex, ey, ax, ay, bx, by):
 # --------------------------------------------------------------------------------------------
 # sonar
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _cone_dirs(params, theta):
     """(9, 6): axis unit vector and the two edge unit vectors of every cone."""
     ch = params.cos_half
@@ -217,7 +217,7 @@ def sonar_distances(world, params, x, y, theta, best):
     _cone_segment(best, dirs, cosb, reach, x, y, x0, y1, x0, y0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def sense_at(world, params, x, y, theta, noise, sensing):
     """Fill ``sensing.sonar`` (readings from the body surface, in [0, d_r]) and ``sensing.zones``
     (the zone minima F, L, R) for a ring facing ``theta``.
@@ -264,7 +264,7 @@ def draw_noise(params, rng, noise):
 # --------------------------------------------------------------------------------------------
 # state boxes (eqs. 4, 5) and reward (eq. 6)
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def discretise(params, robot, sensing):
     """The paper's levels F, L, R, G of the last sensing into ``sensing.levels``, and the flat
     state into ``robot.s``."""
@@ -386,7 +386,7 @@ def _sweep_segment(x, y, dx, dy, a, r, ax, ay, bx, by):
     return t
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def move(world, r, x, y, dx, dy):
     """Move the disk by (dx, dy), stopping CONTACT_GAP short of the first contact.
     Returns (new x, new y, collided)."""
@@ -401,28 +401,35 @@ def move(world, r, x, y, dx, dy):
 # --------------------------------------------------------------------------------------------
 # one move
 # --------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def move_vector(world, params, x, y, theta, move_index):
+@nb.njit(cache=True, inline="always")
+def turn_base(world, params, x, y, theta):
+    """The direction the turns of section 4.2 are measured from: the goal bearing
+    (``params.turn_from_goal``) or the heading."""
+    return math.atan2(world.goal_y - y, world.goal_x - x) if params.turn_from_goal else theta
+
+
+@nb.njit(cache=True, inline="always")
+def move_vector(world, params, x, y, theta, move_index, base):
     """The turn geometry of section 4.2: the displacement (dx, dy) and the new heading of move
-    ``move_index`` from pose (x, y, theta). Actions 0..4 turn by TURNS[a] from the goal bearing
-    (``params.turn_from_goal``) or from the heading, then go one step forward; the back move
-    (5) keeps the heading and goes one step backwards."""
+    ``move_index`` from pose (x, y, theta), with ``base`` = :func:`turn_base` of that pose.
+    Actions 0..4 turn by TURNS[a] from ``base``, then go one step forward; the back move (5)
+    keeps the heading and goes one step backwards."""
     ln = params.step
     if move_index == ACTION_BACK:
         return -ln * math.cos(theta), -ln * math.sin(theta), theta
-    base = math.atan2(world.goal_y - y, world.goal_x - x) if params.turn_from_goal else theta
     th = wrap_angle(base + TURNS[move_index])
     return ln * math.cos(th), ln * math.sin(th), th
 
 
-@nb.njit(cache=True)
-def is_free(world, params, x, y, theta, move_index) -> bool:
-    """Does the move touch nothing? (the exact swept-disk test of :func:`step`)"""
-    dx, dy, _ = move_vector(world, params, x, y, theta, move_index)
+@nb.njit(cache=True, inline="always")
+def is_free(world, params, x, y, theta, move_index, base) -> bool:
+    """Does the move touch nothing? (the exact swept-disk test of :func:`step`; ``base`` =
+    :func:`turn_base` of the pose)"""
+    dx, dy, _ = move_vector(world, params, x, y, theta, move_index, base)
     return sweep_time(world, params.radius, x, y, dx, dy) > 1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def zone_direction(world, params, x, y, heading):
     """The direction the sonar ring faces: the goal bearing when ``params.zones_face_goal`` (zones
     in the frame of the goal-relative turns), else the heading."""
@@ -431,7 +438,7 @@ def zone_direction(world, params, x, y, heading):
     return heading
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _sense(world, params, robot, noise, sensing):
     r = robot[0]
     sense_at(world, params, r.x, r.y, zone_direction(world, params, r.x, r.y, r.theta), noise,
@@ -440,7 +447,7 @@ def _sense(world, params, robot, noise, sensing):
     discretise(params, robot, sensing)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def reset(world, params, robot, x, y, heading, noise, sensing):
     """Put the robot at (x, y) facing ``heading`` (radians) and sense with the given noise."""
     r = robot[0]
@@ -450,7 +457,7 @@ def reset(world, params, robot, x, y, heading, noise, sensing):
     _sense(world, params, robot, noise, sensing)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def step(world, params, robot, move_index, noise, sensing):
     """One move with pre-drawn noise (:func:`move_vector`), then sense, discretise and reward.
     Updates ``robot`` and ``sensing`` in place. Returns (reward, collided, reached)."""
@@ -460,7 +467,8 @@ def step(world, params, robot, move_index, noise, sensing):
     x = r.x
     y = r.y
     d0 = r.goal_distance
-    dx, dy, th = move_vector(world, params, x, y, r.theta, move_index)
+    dx, dy, th = move_vector(world, params, x, y, r.theta, move_index,
+                             turn_base(world, params, x, y, r.theta))
     nx, ny, collided = move(world, params.radius, x, y, dx, dy)
     r.x = nx
     r.y = ny
