@@ -97,3 +97,22 @@ def test_shield_table_is_validated() -> None:
         Shield(np.zeros((256, 4), dtype=np.bool_))
     with pytest.raises(ConfigError):
         Shield(np.zeros((256, 5)))
+
+
+def test_the_shield_needs_neither_the_env_nor_the_kernels() -> None:
+    """Turning rules into a table is the neutral roughnav.sim.shield: building one imports
+    neither the Gymnasium env nor the simulator's kernels (the rough-set engine is imported to
+    induce the rules), and agents.shield is only its former import path."""
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from roughnav.sim.shield import Shield\n"
+            "Shield.from_source('paper')\n"
+            "import roughnav.agents.shield as old\n"
+            "assert old.Shield is Shield\n"
+            "print(sorted(m for m in ('roughnav.sim.env', 'roughnav.sim.kernels', "
+            "'roughnav.sim.controller', 'roughnav.agents.qlearning') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"

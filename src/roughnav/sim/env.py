@@ -286,28 +286,20 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
                           sim.sensing, self._allowed)
         self._forced = forced
         self._collisions += collided
-        sensing = sim.sensing
-        info = {
-            "zones": sensing.zones.copy(),
-            "sonar": sensing.sonar.copy(),
-            "goal_distance": goal,
-            "pose": np.array((x, y, theta)),
-            "action_mask": self._allowed.view(np.int8).copy(),
-            "forced": forced,
-            "action_taken": move,
-            "collision": collided,
-            "cost": 1.0 if collided else 0.0,
-            "collisions": self._collisions,
-            "is_success": reached,
-            "moved": moved,
-            "intervention": intervention,
-            "back_move": move == ACTION_BACK,
-        }
+        info = self._state_info(forced, x, y, theta, goal)
+        info["action_taken"] = move
+        info["collision"] = collided
+        info["cost"] = 1.0 if collided else 0.0
+        info["collisions"] = self._collisions
+        info["is_success"] = reached
+        info["moved"] = moved
+        info["intervention"] = intervention
+        info["back_move"] = move == ACTION_BACK
         if self.render_mode is not None:
             self._trail.append((x, y, theta))
             if self.render_mode == "human":
                 self.render()
-        return sensing.levels.copy(), r, reached, False, info
+        return sim.sensing.levels.copy(), r, reached, False, info
 
     def _state_info(self, forced: bool, x: float, y: float, theta: float,
                     goal_distance: float) -> dict[str, Any]:

@@ -80,11 +80,6 @@ class World:
                            float(gx), float(gy), float(gh), float(sx), float(sy),
                            math.radians(sh))
 
-    def start_array(self) -> np.ndarray:
-        """float64 (3,): start x, y, heading in radians (what the reset kernel takes)."""
-        x, y, h = self.start
-        return np.array([x, y, math.radians(h)], dtype=np.float64)
-
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"name": self.name}
         if self.description:
