@@ -147,6 +147,13 @@ class SimConfig:
         object.__setattr__(self, "sonar_angles_deg", tuple(float(a) for a in self.sonar_angles_deg))
 
     @property
+    def zones_face_goal(self) -> bool:
+        """The sonar ring faces the goal bearing: the zones face the direction the turns are
+        measured from (``zone_frame="action"``), and in the goal frame that is the goal bearing;
+        otherwise the ring faces the heading."""
+        return self.zone_frame == "action" and self.action_frame == "goal"
+
+    @property
     def goal_tolerance(self) -> float:
         """The effective goal tolerance (``goal_tol`` or, by default, ``d_s``)."""
         return self.d_s if self.goal_tol is None else float(self.goal_tol)
@@ -179,8 +186,7 @@ class SimConfig:
             noise_std=float(self.noise_std),
             dropout=float(self.dropout),
             turn_from_goal=self.action_frame == "goal",
-            # the zones face the direction the turns are measured from (see zone_frame)
-            zones_face_goal=self.zone_frame == "action" and self.action_frame == "goal",
+            zones_face_goal=self.zones_face_goal,
             cos_half=math.cos(half),
             sin_half=math.sin(half),
             sonar_angles=np.radians(np.asarray(self.sonar_angles_deg, dtype=np.float64)),

@@ -127,8 +127,8 @@ def _update_robot(
     r = config.robot_radius
     nose.set_xy([[x, y], [x + r * math.cos(th), y + r * math.sin(th)]])
     half = config.beam_width_deg / 2.0
-    ring = th  # the cones face where the kernels point them (config.zone_frame)
-    if config.zone_frame == "action" and config.action_frame == "goal":
+    ring = th  # the cones face where the kernels point them (SimConfig.zones_face_goal)
+    if config.zones_face_goal:
         ring = math.atan2(world.goal[1] - y, world.goal[0] - x)
     for i, w in enumerate(cones):
         a = math.degrees(ring) + config.sonar_angles_deg[i]
