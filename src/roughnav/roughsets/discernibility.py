@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,7 +46,8 @@ METHODS: dict[str, str] = {
 DEFAULT_METHOD = "pos"
 # Above this many attributes the entries go into a hash set instead of a 2^m bitmap.
 BITMAP_MAX_ATTRIBUTES = 22
-MAX_ATTRIBUTES = 63
+# Up to this many attributes an entry is one int64 word; beyond, a row of uint64 words.
+WORD_MAX_ATTRIBUTES = 63
 
 
 def check_method(method: str) -> str:
@@ -88,26 +90,62 @@ def _unique_rows(codes: np.ndarray, lab: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.ascontiguousarray(uniq[:, :-1]), np.ascontiguousarray(uniq[:, -1])
 
 
+def unique_labelled_rows(table: DecisionTable, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct (condition row, method label) pairs: every entry of the method's matrix is
+    the entry of some pair of these rows with different labels."""
+    return _unique_rows(np.asarray(table.codes, dtype=np.int64), method_labels(table, method))
+
+
 def entry_bitsets(table: DecisionTable, method: str) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """The distinct non-empty entries of the matrix over unique object pairs.
+    """The distinct non-empty entries of the matrix over unique object pairs, for up to
+    WORD_MAX_ATTRIBUTES attributes (:func:`entry_words` takes any number).
 
     Returns ``(bitmap, None)`` for up to BITMAP_MAX_ATTRIBUTES attributes (bitmap[mask] is True
     when the entry ``mask`` occurs) or ``(None, masks)`` with the distinct masks as int64.
     """
     m = len(table.conditions)
-    if m > MAX_ATTRIBUTES:
-        raise SearchLimitError(
-            f"exact discernibility needs at most {MAX_ATTRIBUTES} condition attributes, the table "
-            f"has {m}; use the greedy search"
-        )
-    lab = method_labels(table, method)
-    xu, lu = _unique_rows(np.asarray(table.codes, dtype=np.int64), lab)
+    if m > WORD_MAX_ATTRIBUTES:
+        raise ValueError(f"entry_bitsets takes at most {WORD_MAX_ATTRIBUTES} attributes")
+    xu, lu = unique_labelled_rows(table, method)
     if m <= BITMAP_MAX_ATTRIBUTES:
         bitmap = _kernels.pair_bitmap(xu, lu, m)
         bitmap[0] = False  # pairs C cannot discern (skowron on inconsistent tables) are dropped
         return bitmap, None
     masks = _kernels.pair_set(xu, lu, m)
     return None, masks[masks != 0]
+
+
+def n_words(m: int) -> int:
+    return max(1, (m + 63) // 64)
+
+
+def entry_words(table: DecisionTable, method: str) -> np.ndarray:
+    """The distinct non-empty entries as an (E, ⌈m/64⌉) uint64 array, for any number of
+    attributes (bit j of word w = condition attribute 64 w + j)."""
+    m = len(table.conditions)
+    if m <= WORD_MAX_ATTRIBUTES:
+        bitmap, masks = entry_bitsets(table, method)
+        if bitmap is not None:
+            masks = np.flatnonzero(bitmap)
+        return np.ascontiguousarray(np.asarray(masks, dtype=np.int64).view(np.uint64)[:, None])
+    xu, lu = unique_labelled_rows(table, method)
+    return _kernels.pair_words(xu, lu, n_words(m))
+
+
+def absorb_words(words: np.ndarray) -> np.ndarray:
+    """The inclusion-minimal rows (absorption law) of distinct uint64-word bitsets."""
+    return _kernels.absorb_words(np.ascontiguousarray(words, dtype=np.uint64))
+
+
+def word_indices(row: np.ndarray) -> list[int]:
+    """The set bits of one uint64-word bitset, ascending."""
+    bits = np.unpackbits(np.ascontiguousarray(row, dtype="<u8").view(np.uint8), bitorder="little")
+    return np.flatnonzero(bits).tolist()
+
+
+def word_int(row: np.ndarray) -> int:
+    """One uint64-word bitset as a Python int (bit j = attribute j)."""
+    return int.from_bytes(np.ascontiguousarray(row, dtype="<u8").tobytes(), "little")
 
 
 def _subset_closure(bitmap: np.ndarray, m: int) -> np.ndarray:
@@ -189,6 +227,113 @@ def minimal_hitting_sets_berge(
     return trans
 
 
+class HittingSets(NamedTuple):
+    """Outcome of :func:`minimal_hitting_sets_words`."""
+
+    sets: np.ndarray  # (k, ⌈m/64⌉) uint64: the minimal hitting sets found
+    complete: bool  # True: these are all of them
+    cut: str | None  # why the search stopped early: "time_limit" or "max_sets"
+    nodes: int  # search nodes visited
+
+
+def _hitting_state(edges: np.ndarray, m: int, depth: int) -> _kernels.HittingState:
+    n_edges = edges.shape[0]
+    we, wv = n_words(n_edges), edges.shape[1]
+    edges_of = np.zeros((m, we), dtype=np.uint64)
+    for f in range(n_edges):
+        for v in word_indices(edges[f]):
+            edges_of[v, f >> 6] |= np.uint64(1) << np.uint64(f & 63)
+    st = _kernels.HittingState(
+        edges_of=edges_of,
+        edge_verts=np.ascontiguousarray(edges, dtype=np.uint64),
+        cand=np.zeros((depth, wv), dtype=np.uint64),
+        uncov=np.zeros((depth, we), dtype=np.uint64),
+        crit=np.zeros((depth, depth, we), dtype=np.uint64),
+        cbits=np.zeros((depth, wv), dtype=np.uint64),
+        cpos=np.zeros(depth, dtype=np.int64),
+        chosen=np.zeros(depth, dtype=np.int64),
+        depth=np.zeros(1, dtype=np.int64),
+        out=np.zeros((1024, wv), dtype=np.uint64),
+        nout=np.zeros(1, dtype=np.int64),
+        nodes=np.zeros(1, dtype=np.int64),
+    )
+    bits = np.zeros(we * 64, dtype=bool)
+    bits[:n_edges] = True
+    st.uncov[0] = np.packbits(bits, bitorder="little").view("<u8")
+    vbits = np.zeros(wv * 64, dtype=bool)
+    vbits[:m] = True
+    st.cand[0] = np.packbits(vbits, bitorder="little").view("<u8")
+    _kernels.mmcs_open_level(st, 0)
+    return st
+
+
+def _deeper(st: _kernels.HittingState, depth: int) -> _kernels.HittingState:
+    """The same search state with room for ``depth`` levels."""
+    d0 = st.cand.shape[0]
+
+    def grow(a: np.ndarray) -> np.ndarray:
+        shape = (depth, depth, *a.shape[2:]) if a.ndim == 3 else (depth, *a.shape[1:])
+        b = np.zeros(shape, dtype=a.dtype)
+        if a.ndim == 3:
+            b[:d0, :d0] = a
+        else:
+            b[:d0] = a
+        return b
+
+    return st._replace(
+        cand=grow(st.cand),
+        uncov=grow(st.uncov),
+        crit=grow(st.crit),
+        cbits=grow(st.cbits),
+        cpos=grow(st.cpos),
+        chosen=grow(st.chosen),
+    )
+
+
+def minimal_hitting_sets_words(
+    edges: np.ndarray, m: int, *, max_sets: int | None = None, deadline: float | None = None
+) -> HittingSets:
+    """All minimal sets of vertices 0..m-1 meeting every edge (rows of uint64 words), by MMCS.
+
+    Works for any number of vertices. The search runs in compiled slices; between slices it
+    stops once more than ``max_sets`` sets are found or the clock passes ``deadline``
+    (``time.monotonic()``), returning what it found so far (each a true minimal hitting set).
+    """
+    import time
+
+    edges = np.ascontiguousarray(edges, dtype=np.uint64)
+    wv = n_words(m)
+    if edges.shape[0] == 0:
+        return HittingSets(np.zeros((1, wv), dtype=np.uint64), True, None, 0)
+    # a minimal hitting set has a distinct critical edge per member: depth <= min(m, E)
+    limit = min(m, edges.shape[0]) + 2
+    st = _hitting_state(edges, m, min(limit, 16))
+    found: list[np.ndarray] = []
+    n_found = 0
+    budget = 1024
+    while True:
+        t0 = time.monotonic()
+        status = _kernels.mmcs_run(st, budget)
+        k = int(st.nout[0])
+        if k:
+            found.append(st.out[:k].copy())
+            n_found += k
+            st.nout[0] = 0
+        sets = np.concatenate(found) if found else np.zeros((0, wv), dtype=np.uint64)
+        nodes = int(st.nodes[0])
+        if status == _kernels.MMCS_DONE:
+            return HittingSets(sets, True, None, nodes)
+        if max_sets is not None and n_found > max_sets:
+            return HittingSets(sets, False, "max_sets", nodes)
+        now = time.monotonic()
+        if deadline is not None and now > deadline:
+            return HittingSets(sets, False, "time_limit", nodes)
+        if status == _kernels.MMCS_DEEPER:
+            st = _deeper(st, min(limit, 2 * st.cand.shape[0]))
+        elif status == _kernels.MMCS_BUDGET and now - t0 < 0.02:
+            budget = min(budget * 2, 1 << 24)  # keep slices around 10-50 ms
+
+
 @dataclass(frozen=True)
 class DiscernibilityFunction:
     """A CNF over attribute names, absorbed: each clause is a disjunction of attributes."""
@@ -213,11 +358,12 @@ def mask_names(mask: int, names: Sequence[str]) -> frozenset[str]:
 
 def absorbed_clauses(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[int]:
     """The absorbed discernibility function as int bitsets (bit j = condition attribute j)."""
-    bitmap, masks = entry_bitsets(table, check_method(method))
+    check_method(method)
     m = len(table.conditions)
-    if bitmap is not None:
-        return [int(v) for v in absorb_bitmap(bitmap, m)]
-    return absorb_masks(masks)  # type: ignore[arg-type]
+    if m <= BITMAP_MAX_ATTRIBUTES:
+        bitmap, _ = entry_bitsets(table, method)
+        return [int(v) for v in absorb_bitmap(bitmap, m)]  # type: ignore[arg-type]
+    return [word_int(r) for r in absorb_words(entry_words(table, method))]
 
 
 def discernibility_function(

@@ -1,12 +1,15 @@
 """Reducts and core.
 
-* :func:`all_reducts` — every reduct, exactly: the prime implicants of the method's absorbed
-  discernibility function (minimal hitting sets of its entries), with a guard that stops an
-  explosive search with a clear :class:`SearchLimitError` instead of running for hours.
-* :func:`core` — the intersection of all reducts, computed without enumerating them:
-  a ∈ core iff C − {a} no longer preserves the method's invariant.
-* :func:`greedy_reduct` — one short reduct for large tables: forward selection by the invariant's
-  score, then backward elimination, so the result is a true reduct and not just a superset.
+* :func:`search_reducts` / :func:`all_reducts` — every reduct, exactly: the prime implicants of
+  the method's absorbed discernibility function (minimal hitting sets of its entries), for any
+  number of attributes, with guards (time, count) that stop an explosive search cleanly; the
+  first returns what was found, the core and a greedy reduct, the second raises
+  :class:`ReductSearchStopped` carrying that outcome.
+* :func:`core` — the intersection of all reducts, computed without enumerating them: a ∈ core
+  iff some discernibility entry is exactly {a}, iff C − {a} no longer preserves the invariant.
+* :func:`greedy_reduct` — one short reduct for large tables: forward selection by a quality
+  measure (dependency, gini, entropy), then backward elimination, so the result is a true reduct
+  (or ε-approximate reduct) and not just a superset.
 
 The invariant of each method (see :mod:`roughnav.roughsets.discernibility`): ``pos`` preserves
 POS_C(D), ``gd`` preserves ∂_C(x) for every x, ``skowron`` keeps every decision-conflicting pair
@@ -19,21 +22,25 @@ import os
 import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from roughnav.errors import SearchLimitError
+from roughnav.errors import ConfigError, SearchLimitError
 from roughnav.roughsets import _kernels
 from roughnav.roughsets.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
     DEFAULT_METHOD,
-    absorb_masks,
+    absorb_words,
     check_method,
     entry_bitsets,
-    mask_names,
+    entry_words,
     method_labels,
-    minimal_hitting_sets_berge,
     minimal_hitting_sets_bitmap,
+    minimal_hitting_sets_words,
+    unique_labelled_rows,
+    word_indices,
 )
 from roughnav.roughsets.table import DecisionTable
 
@@ -88,81 +95,302 @@ def _sorted_names(table: DecisionTable, cols: Sequence[int]) -> list[str]:
     return sorted(table.conditions[c] for c in cols)
 
 
+@dataclass(frozen=True)
+class ReductSearch:
+    """Outcome of the exact reduct search (:func:`search_reducts`), complete or cut short.
+
+    reducts : the reducts, sorted lists of names, shortest first, then alphabetical. All of them
+        when ``complete``; else those found before the cut — each a true reduct, but (beyond
+        BITMAP_MAX_ATTRIBUTES attributes) not necessarily the shortest.
+    core : the core (intersection of all reducts), always exact: a ∈ core iff some
+        discernibility entry is exactly {a}, which needs no enumeration.
+    complete : the search finished and ``reducts`` are all the reducts.
+    cut : None, "time_limit" or "max_reducts": what stopped the search.
+    message : one line saying what was cut (None when complete), for the command line.
+    greedy : a reduct by :func:`greedy_reduct` (same method), filled when the search was cut.
+    n_found : reducts found (the bitmap path finds all before the cut: then the exact count).
+    elapsed : seconds spent.
+    """
+
+    method: str
+    reducts: list[list[str]]
+    core: list[str]
+    complete: bool
+    cut: str | None = None
+    message: str | None = None
+    greedy: list[str] | None = None
+    n_found: int = 0
+    elapsed: float = 0.0
+
+
+class ReductSearchStopped(SearchLimitError):
+    """:func:`all_reducts` stopped early; ``outcome`` holds the partial :class:`ReductSearch`."""
+
+    def __init__(self, outcome: ReductSearch) -> None:
+        hint = "raise time_limit" if outcome.cut == "time_limit" else "raise max_reducts"
+        super().__init__(f"{outcome.message}; use the greedy search (--search greedy) or {hint}")
+        self.outcome = outcome
+
+
+def _reduct_lists(table: DecisionTable, sets: np.ndarray) -> list[list[str]]:
+    """Attribute sets (rows of uint64 words) as sorted name lists, shortest first, then
+    alphabetical — vectorised, since a search may return millions."""
+    names = np.asarray(table.conditions, dtype=object)
+    alpha = np.argsort(np.asarray(table.conditions, dtype=str), kind="stable")
+    m = len(names)
+    bits = np.unpackbits(
+        np.ascontiguousarray(sets, dtype="<u8").view(np.uint8), axis=1, bitorder="little"
+    )[:, :m].astype(bool)
+    bits = bits[:, alpha]  # columns in alphabetical order
+    sizes = bits.sum(axis=1)
+    out: list[list[str]] = []
+    for size in np.unique(sizes).tolist():
+        rows = bits[sizes == size]
+        if size == 0:
+            out.extend([] for _ in range(rows.shape[0]))
+            continue
+        ranks = np.nonzero(rows)[1].reshape(rows.shape[0], size)  # ascending within a row
+        ranks = ranks[np.lexsort(ranks.T[::-1])]
+        flat = names[alpha][ranks.reshape(-1)].tolist()
+        out.extend(flat[i : i + size] for i in range(0, len(flat), size))
+    return out
+
+
+def search_reducts(
+    table: DecisionTable,
+    method: str = DEFAULT_METHOD,
+    *,
+    max_reducts: int | None = 100_000,
+    time_limit: float | None = 60.0,
+) -> ReductSearch:
+    """Every reduct, exactly, or — when the search hits a guard — what it found until then.
+
+    The reducts are the prime implicants of the method's absorbed discernibility function
+    (minimal hitting sets of its entries). Up to BITMAP_MAX_ATTRIBUTES attributes they are found
+    over all 2^m subsets at once (bounded work, never cut by time); beyond, by the MMCS
+    depth-first search (Murakami & Uno 2014) over entries held as uint64-word bitsets, for any
+    number of attributes, run in slices so that ``time_limit`` (seconds from the call, None = no
+    limit) and ``max_reducts`` (None = no limit) stop it cleanly. It never raises on a guard:
+    see :class:`ReductSearch` for the outcome (core, a greedy reduct and what was cut).
+
+    For the command line: ``--time-limit`` and ``--max-reducts`` map to the two guards; print
+    ``outcome.message``, ``outcome.core``, ``outcome.greedy`` and ``outcome.reducts`` when
+    ``not outcome.complete``.
+    """
+    check_method(method)
+    start = time.monotonic()
+    deadline = None if time_limit is None else start + time_limit
+    m = len(table.conditions)
+    if m <= BITMAP_MAX_ATTRIBUTES:
+        bitmap, _ = entry_bitsets(table, method)
+        hits = minimal_hitting_sets_bitmap(bitmap, m)  # type: ignore[arg-type]
+        found = hits.astype(np.int64).view(np.uint64)[:, None]
+        core_cols = [a for a in range(m) if bitmap[1 << a]]  # type: ignore[index]
+        complete, cut = True, None
+    else:
+        words = entry_words(table, method)
+        core_cols = [int(a) for a in np.flatnonzero(_kernels.popcount_rows(words) == 1)]
+        core_cols = sorted({word_indices(words[i])[0] for i in core_cols})
+        hs = minimal_hitting_sets_words(
+            absorb_words(words), m, max_sets=max_reducts, deadline=deadline
+        )
+        found = hs.sets
+        complete, cut = hs.complete, ("max_reducts" if hs.cut == "max_sets" else hs.cut)
+    reds = _reduct_lists(table, found)
+    n_found = len(reds)
+    if max_reducts is not None and n_found > max_reducts:
+        complete, cut = False, "max_reducts"
+        reds = reds[:max_reducts]
+    the_core = _sorted_names(table, core_cols)
+    if complete:
+        return ReductSearch(
+            method, reds, the_core, True, n_found=n_found, elapsed=time.monotonic() - start
+        )
+    if cut == "time_limit":
+        message = (
+            f"the exact reduct search stopped at its time limit ({time_limit:g} s) after "
+            f"{n_found} reducts: the list is incomplete"
+        )
+    elif complete is False and m <= BITMAP_MAX_ATTRIBUTES:
+        message = (
+            f"the table has {n_found} reducts, more than max_reducts={max_reducts}: "
+            f"the {max_reducts} shortest are listed"
+        )
+    else:
+        message = (
+            f"the table has more than max_reducts={max_reducts} reducts: the exact search "
+            f"stopped and lists the first {len(reds)} found"
+        )
+    greedy = greedy_reduct(table, method)
+    return ReductSearch(
+        method, reds, the_core, False, cut, message, greedy, n_found, time.monotonic() - start
+    )
+
+
 def all_reducts(
     table: DecisionTable,
     method: str = DEFAULT_METHOD,
     *,
-    max_reducts: int = 100_000,
+    max_reducts: int | None = 100_000,
     time_limit: float | None = 60.0,
 ) -> list[list[str]]:
     """Every reduct, as sorted lists of attribute names, shortest first, then alphabetical.
 
-    Up to BITMAP_MAX_ATTRIBUTES attributes the search runs over all 2^m subsets at once (bounded
-    work); beyond that Berge's algorithm runs under the ``max_reducts`` / ``time_limit`` guard.
+    Raises :class:`ReductSearchStopped` (a SearchLimitError) when a guard stops the search; its
+    ``outcome`` carries the core, a greedy reduct and the reducts found (see
+    :func:`search_reducts`, which returns that outcome instead of raising).
     """
-    check_method(method)
-    m = len(table.conditions)
-    names = table.conditions
-    bitmap, masks = entry_bitsets(table, method)
-    if bitmap is not None:
-        found = [int(v) for v in minimal_hitting_sets_bitmap(bitmap, m)]
-    else:
-        deadline = None if time_limit is None else time.monotonic() + time_limit
-        found = minimal_hitting_sets_berge(
-            absorb_masks(masks),
-            max_sets=max_reducts,
-            deadline=deadline,  # type: ignore[arg-type]
-        )
-    if len(found) > max_reducts:
-        raise SearchLimitError(
-            f"the table has {len(found)} reducts, more than max_reducts={max_reducts}; "
-            "use the greedy search (--search greedy)"
-        )
-    out = [sorted(mask_names(v, names)) for v in found]
-    return sorted(out, key=lambda r: (len(r), r))
+    outcome = search_reducts(table, method, max_reducts=max_reducts, time_limit=time_limit)
+    if not outcome.complete:
+        raise ReductSearchStopped(outcome)
+    return outcome.reducts
 
 
-def core(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
-    """The core (intersection of all reducts), sorted by name."""
-    scorer = _Scorer(table, check_method(method))
-    cols = list(range(scorer.m))
+def _core_by_removal(table: DecisionTable, method: str) -> list[str]:
+    """a ∈ core iff C − {a} no longer keeps the invariant: m scorer passes over the table."""
+    scorer = _Scorer(table, method)
+    cols = np.arange(scorer.m)
     return _sorted_names(
-        table, [a for a in cols if not scorer.preserves([c for c in cols if c != a])]
+        table, [a for a in range(scorer.m) if not scorer.preserves(np.delete(cols, a))]
     )
 
 
-def greedy_reduct(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
-    """One reduct by forward selection on the invariant's score, then backward elimination.
+def _core_by_entries(table: DecisionTable, method: str) -> list[str]:
+    """a ∈ core iff some discernibility entry is exactly {a}.
 
-    Forward: from the empty set, repeatedly add the attribute that retires most objects into
-    label-pure classes (for ``skowron``: leaves fewest conflicting pairs), ties to the earlier
-    column, until the invariant holds. Backward: drop, latest-added first, every attribute whose
-    removal keeps the invariant. The invariant is monotone, so the result is minimal: a reduct.
-    Only objects in classes that still mix labels are ever revisited, which makes each step cheap
-    once the partition is fine.
+    Proof. The reducts are the minimal hitting sets of the family E of non-empty entries (the
+    method's matrix as defined in :mod:`.discernibility`; pos, gd and skowron alike). If {a} ∈ E
+    every hitting set contains a. If not, every entry e ∈ E has a member other than a, so
+    C − {a} hits E; it contains a minimal hitting set, a reduct without a. So the intersection of
+    all reducts is {a : {a} ∈ E} (E = ∅: the one reduct ∅, no singleton, empty core). Singleton
+    entries come from pairs of unique labelled rows that differ on one attribute alone.
+    """
+    xu, lu = unique_labelled_rows(table, method)
+    return _sorted_names(table, np.flatnonzero(_kernels.single_differences(xu, lu)).tolist())
+
+
+def core(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
+    """The core (intersection of all reducts), sorted by name.
+
+    Two exact ways, chosen by cost: from the discernibility entries (pairs of distinct rows, one
+    pass each, cheap for short and wide tables: 20 × 100,000 in well under a second) or by
+    removal (m passes over all n objects, cheap for long and narrow tables).
+    """
+    check_method(method)
+    n, m = table.codes.shape
+    # entries: at most n(n-1)/2 pairs, each read up to its second difference; removal: m passes
+    # over n objects, each of up to m attributes
+    if n - 1 <= 2 * m:
+        return _core_by_entries(table, method)
+    return _core_by_removal(table, method)
+
+
+QUALITIES: dict[str, str] = {
+    "dependency": "objects in label-pure classes (pairs left, for skowron): the positive region",
+    "gini": "Gini impurity of the labels over the classes, weighted by class size",
+    "entropy": "entropy (bits) of the labels over the classes, weighted by class size",
+}
+_MEASURE = {"gini": _kernels.MEASURE_GINI, "entropy": _kernels.MEASURE_ENTROPY}
+
+
+def greedy_reduct(
+    table: DecisionTable,
+    method: str = DEFAULT_METHOD,
+    *,
+    quality: str = "dependency",
+    epsilon: float = 0.0,
+) -> list[str]:
+    """One reduct (or ε-approximate reduct) by forward selection, then backward elimination.
+
+    All three measures are computed on the method's labels ℓ (:func:`method_labels`: the
+    decision for skowron, the decision or "boundary" for pos, the generalized decision for gd;
+    on a consistent table all three are the decision). For B ⊆ C let H(B) be
+
+    * ``dependency`` (the default): the number of objects in classes of U/IND(B) that mix labels
+      — n·(1 − γ_B) in ℓ; for ``skowron``, whose invariant is about pairs, the number of pairs
+      of different decision that B leaves undiscerned;
+    * ``gini``: Σ_X |X|·(1 − Σ_l p_l²) over the classes X of U/IND(B), p_l the share of label l
+      in X (R RoughSets' X.gini);
+    * ``entropy``: Σ_X |X|·(−Σ_l p_l log2 p_l) (R's X.entropy, the information gain measure);
+
+    and the quality Q(B) = H(∅) − H(B). Forward: from ∅, repeatedly add the attribute giving
+    the lowest H (ties to the earlier column) until the stop rule holds. Backward: drop,
+    latest-added first, every attribute whose removal keeps the stop rule. Stop rule:
+
+    * ``epsilon = 0``: B keeps the method's invariant. The result is a reduct, for every
+      quality measure; the measure only steers which one.
+    * ``0 < epsilon < 1``: Q(B) ≥ (1 − ε)·Q(C), up to a relative rounding tolerance of 1e-9
+      (the ε-approximate reduct of R's FS.greedy.heuristic.reduct.RST and Ślęzak 2002). H only
+      falls as B grows, so the result is minimal: no attribute can be dropped.
+
+    With the defaults the result is exactly that of earlier releases. Only objects in classes
+    that still mix labels are ever revisited, which makes each step cheap once the partition is
+    fine.
+
+    For the command line: ``--quality {dependency,gini,entropy}`` and ``--epsilon E`` map to the
+    two keywords; a bad value raises ConfigError (one line).
     """
     sc = _Scorer(table, check_method(method))
+    if quality not in QUALITIES:
+        raise ConfigError(f"unknown quality {quality!r} (choose from: {', '.join(QUALITIES)})")
+    epsilon = float(epsilon)
+    if not 0.0 <= epsilon < 1.0:
+        raise ConfigError(f"epsilon must lie in [0, 1), got {epsilon!r}")
+    n = int(sc.lab.shape[0])
+    measure = _MEASURE.get(quality, 0)
+
+    def impurity(st: tuple) -> float:  # type: ignore[type-arg]
+        retired, pairs, cls, obj, alab, k = st
+        if measure == 0:
+            return float(pairs if sc.mode == 1 else n - retired)
+        if obj.shape[0] == 0:
+            return 0.0
+        return float(_kernels.state_impurity(cls, k, alab, sc.nlab, measure))
+
     state = _kernels.start_state(sc.lab, sc.nlab, sc.mode)
     retired, pairs = int(state[0]), int(state[1])
-    chosen: list[int] = []
     # states[i]: (retired so far, pairs, active cls, obj, alab, k) after the first i chosen attributes
     states = [(retired, pairs, *state[2:])]
-    while (retired, pairs) != sc.target:
-        _, _, cls, obj, alab, k = states[-1]
-        candidates = np.asarray([a for a in range(sc.m) if a not in chosen], dtype=np.int64)
-        scorer = (
-            _kernels.score_candidates_parallel
-            if obj.shape[0] >= _kernels.PARALLEL_MIN_OBJECTS
-            else _kernels.score_candidates
+    if epsilon == 0.0:
+
+        def enough(st: tuple) -> bool:  # type: ignore[type-arg]
+            return (int(st[0]), int(st[1])) == sc.target
+    else:
+        full = _kernels.final_state(
+            sc.codes_t, sc.cards, np.arange(sc.m, dtype=np.int64), sc.lab, sc.nlab, sc.mode
         )
-        scores = scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, sc.mode, candidates)
-        a = int(candidates[int(np.argmin(scores) if sc.mode == 1 else np.argmax(scores))])
+        h_empty = impurity(states[0])
+        q_full = h_empty - impurity(full)
+        floor = (1.0 - epsilon) * q_full - 1e-9 * abs(q_full)
+
+        def enough(st: tuple) -> bool:  # type: ignore[type-arg]
+            return h_empty - impurity(st) >= floor
+
+    chosen: list[int] = []
+    remaining = np.ones(sc.m, dtype=bool)
+    while not enough(states[-1]) and remaining.any():
+        _, _, cls, obj, alab, k = states[-1]
+        candidates = np.flatnonzero(remaining).astype(np.int64)
+        big = obj.shape[0] >= _kernels.PARALLEL_MIN_OBJECTS
+        if measure == 0:
+            scorer = _kernels.score_candidates_parallel if big else _kernels.score_candidates
+            scores = scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, sc.mode, candidates)
+            best = np.argmin(scores) if sc.mode == 1 else np.argmax(scores)
+        else:
+            scorer = (
+                _kernels.impurity_candidates_parallel if big else _kernels.impurity_candidates
+            )
+            best = np.argmin(
+                scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, measure, candidates)
+            )
+        a = int(candidates[int(best)])
         r, p, *rest = _kernels.split(
             cls, k, obj, alab, sc.codes_t[a], int(sc.cards[a]), sc.nlab, sc.mode, True
         )
         retired += int(r)
         pairs = int(p) if rest[1].shape[0] else 0
         chosen.append(a)
+        remaining[a] = False
         states.append((retired, pairs, *rest))
 
     # Backward: the prefix before position i is untouched by removals after it, so each removal
@@ -172,10 +400,10 @@ def greedy_reduct(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[st
     def removable(i: int) -> bool:
         retired, pairs, cls, obj, alab, k = states[i]
         rest = np.asarray(chosen[i + 1 :], dtype=np.int64)
-        r, p, *_ = _kernels.refine_all(
+        r, p, *st = _kernels.refine_all(
             cls, k, obj, alab, pairs, sc.codes_t, sc.cards, rest, sc.nlab, sc.mode
         )
-        return (retired + int(r), int(p)) == sc.target
+        return enough((retired + int(r), int(p), *st))
 
     top = len(chosen) - 1
     if len(sc.lab) >= _kernels.PARALLEL_MIN_OBJECTS and top > 0:
@@ -200,24 +428,27 @@ def reducts(
     table: DecisionTable,
     method: str = DEFAULT_METHOD,
     search: str = "exact",
-    **guard: float,
+    **options: Any,
 ) -> list[list[str]]:
-    """All reducts (``search="exact"``) or the one greedy reduct (``search="greedy"``)."""
+    """All reducts (``search="exact"``; options max_reducts, time_limit) or the one greedy
+    reduct (``search="greedy"``; options quality, epsilon)."""
     if search == "exact":
-        return all_reducts(table, method, **guard)  # type: ignore[arg-type]
+        return all_reducts(table, method, **options)
     if search == "greedy":
-        return [greedy_reduct(table, method)]
-    from roughnav.errors import ConfigError
-
+        return [greedy_reduct(table, method, **options)]
     raise ConfigError(f"unknown search {search!r} (choose from: exact, greedy)")
 
 
 __all__ = [
     "BITMAP_MAX_ATTRIBUTES",
+    "QUALITIES",
+    "ReductSearch",
+    "ReductSearchStopped",
     "all_reducts",
     "core",
     "greedy_reduct",
     "is_reduct",
     "preserves",
     "reducts",
+    "search_reducts",
 ]
