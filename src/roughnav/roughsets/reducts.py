@@ -18,9 +18,11 @@ that C discerns.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
@@ -137,23 +139,45 @@ def _reduct_lists(table: DecisionTable, sets: np.ndarray) -> list[list[str]]:
     alphabetical — vectorised, since a search may return millions."""
     names = np.asarray(table.conditions, dtype=object)
     alpha = np.argsort(np.asarray(table.conditions, dtype=str), kind="stable")
-    m = len(names)
-    bits = np.unpackbits(
-        np.ascontiguousarray(sets, dtype="<u8").view(np.uint8), axis=1, bitorder="little"
-    )[:, :m].astype(bool)
-    bits = bits[:, alpha]  # columns in alphabetical order
-    sizes = bits.sum(axis=1)
+    m, k = len(names), sets.shape[0]
+    rank_cols, row_ids = [], []
+    chunk = max(1, (1 << 24) // max(m, 1))  # bounded memory on very wide tables
+    for s in range(0, k, chunk):
+        bits = np.unpackbits(
+            np.ascontiguousarray(sets[s : s + chunk], dtype="<u8").view(np.uint8),
+            axis=1,
+            bitorder="little",
+        )[:, :m][:, alpha]  # columns in alphabetical order
+        r, c = np.nonzero(bits)  # row-major: ranks ascend within a row
+        row_ids.append(r + s)
+        rank_cols.append(c)
+    ranks = np.concatenate(rank_cols) if rank_cols else np.zeros(0, dtype=np.int64)
+    sizes = np.bincount(np.concatenate(row_ids), minlength=k) if row_ids else np.zeros(0, int)
+    starts = np.cumsum(sizes) - sizes
+    sorted_names = names[alpha]
     out: list[list[str]] = []
-    for size in np.unique(sizes).tolist():
-        rows = bits[sizes == size]
-        if size == 0:
-            out.extend([] for _ in range(rows.shape[0]))
-            continue
-        ranks = np.nonzero(rows)[1].reshape(rows.shape[0], size)  # ascending within a row
-        ranks = ranks[np.lexsort(ranks.T[::-1])]
-        flat = names[alpha][ranks.reshape(-1)].tolist()
-        out.extend(flat[i : i + size] for i in range(0, len(flat), size))
+    with _no_gc():  # millions of small lists: the cyclic collector would rescan them all
+        for size in np.unique(sizes).tolist():
+            sel = starts[sizes == size]
+            if size == 0:
+                out.extend([] for _ in range(sel.shape[0]))
+                continue
+            block = ranks[sel[:, None] + np.arange(size)]
+            block = block[np.lexsort(block.T[::-1])]  # lexicographic = alphabetical lists
+            flat = sorted_names[block.reshape(-1)].tolist()
+            out.extend(flat[i : i + size] for i in range(0, len(flat), size))
     return out
+
+
+@contextlib.contextmanager
+def _no_gc() -> Iterator[None]:
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def search_reducts(
