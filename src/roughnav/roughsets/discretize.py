@@ -14,6 +14,10 @@ Methods (``Discretizer(method=...)``):
     D.discretize.quantiles.RST); each cut is moved down to the midpoint below the data value it
     falls on, so it lies strictly between two training values and the training values keep their
     interval; cuts that coincide are merged.
+
+Every cut lies strictly inside the training range, between two training values (between two
+adjacent floating-point numbers, where no number lies strictly between, the cut is the upper
+one).
 ``md_global``
     Supervised, all attributes together: the maximal-discernibility (MD) heuristic of Nguyen &
     Skowron (Nguyen 2001, "On efficient handling of continuous attributes in large data bases";
@@ -99,7 +103,7 @@ def quantile_cuts(x: np.ndarray, bins: int) -> np.ndarray:
     q = np.quantile(x, np.arange(1, bins) / bins)
     i = np.searchsorted(u, q, side="left")  # u[i-1] < q <= u[i]
     i = i[(i > 0) & (i < u.size)]
-    return np.unique((u[i - 1] + u[i]) / 2)
+    return np.unique(_between(u[i - 1], u[i]))
 
 
 # ---------------------------------------------------------------------- MD heuristic
@@ -114,7 +118,14 @@ def boundary_cuts(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     pure = np.ones(u.size, dtype=bool)
     pure[inv[y != first[inv]]] = False
     keep = ~(pure[:-1] & pure[1:] & (first[:-1] == first[1:]))
-    return ((u[:-1] + u[1:]) / 2)[keep]
+    return _between(u[:-1], u[1:])[keep]
+
+
+def _between(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Midpoints of lo < hi; between two adjacent floats the midpoint rounds onto one of them,
+    and then the cut is hi (x >= cut still puts lo below and hi above)."""
+    mid = lo / 2 + hi / 2  # no overflow near the largest floats
+    return np.where((mid > lo) & (mid < hi), mid, hi)
 
 
 def _group_rank(keys: np.ndarray) -> np.ndarray:
@@ -294,7 +305,7 @@ class Discretizer:
         bad = np.isinf(x) | (np.isnan(x) if self.missing == "raise" else False)
         if bad.any():
             r, c = (int(v[0]) for v in np.nonzero(bad))
-            what = "missing value (NaN)" if np.isnan(x[r, c]) else f"infinite value {x[r, c]!r}"
+            what = "missing value (NaN)" if np.isnan(x[r, c]) else f"infinite value {float(x[r, c])!r}"
             total = int(bad.sum())
             more = f" ({total} such cells)" if total > 1 else ""
             raise InputError(f"row {r + 1}, column {names[c]!r}: {what}{more}")
