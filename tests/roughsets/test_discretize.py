@@ -2,6 +2,7 @@
 
 import json
 from itertools import combinations
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -47,7 +48,10 @@ def test_cuts_sorted_strictly_inside_and_transform_monotone(data, method, bins):
         for cut in c:  # strictly inside the range: some training value on either side
             below, above = x[:, j][x[:, j] < cut], x[:, j][x[:, j] >= cut]
             assert below.size and above.size
-            assert cut < above.min() or np.nextafter(below.max(), np.inf) == above.min() == cut
+            top = x[:, j].max()
+            assert cut < top or np.nextafter(below.max(), np.inf) == top == cut  # adjacent floats
+            if method != "equal_width":  # data-driven cuts lie between two training values
+                assert cut < above.min() or np.nextafter(below.max(), np.inf) == above.min() == cut
     codes = d.transform(x)
     for j in range(x.shape[1]):
         order = np.argsort(x[:, j], kind="stable")
@@ -211,3 +215,28 @@ def test_unreadable_cuts_files(tmp_path):
     (tmp_path / "bin.json").write_bytes(b"\xff\xfe")
     with pytest.raises(InputError, match="not UTF-8"):
         Discretizer.from_json(tmp_path / "bin.json")
+
+
+# ------------------------------------------------------------- iris, and the docs' example
+def _iris():
+    """Fisher's iris (UCI), as scikit-learn ships it: 150 × 4 floats and the species."""
+    lines = (Path(__file__).parent / "data" / "iris.csv").read_text().splitlines()
+    names = lines[0].split(",")[:4]
+    rows = [ln.split(",") for ln in lines[1:]]
+    return np.array([[float(v) for v in r[:4]] for r in rows]), np.array([r[4] for r in rows]), names
+
+
+def test_docs_example_on_iris(tmp_path):
+    x, y, names = _iris()
+    doc = (Path(__file__).parents[2] / "docs" / "roughsets.md").read_text()
+    block = doc.split("### Discretisation")[1].split("```python")[1].split("```")[0]
+    block = block.replace('"cuts.json"', repr(str(tmp_path / "cuts.json")))
+    ns = {"X": x, "y": y, "names": names, "X_new": x}
+    exec(block, ns)  # the documented snippet, as written
+    d = ns["d"]
+    assert [c.size for c in d.cuts_] == [1, 2, 2, 2]
+    assert np.concatenate(d.cuts_).tolist() == pytest.approx([6.05, 2.25, 3.05, 2.45, 4.95, 1.65, 1.75])
+    assert d.interval_labels(2) == ["(-inf, 2.45)", "[2.45, 4.95)", "[4.95, inf)"]
+    raw = np.column_stack([np.unique(x[:, j], return_inverse=True)[1] for j in range(4)])
+    species = np.unique(y, return_inverse=True)[1]
+    assert is_consistent(_table(raw, species)) and is_consistent(_table(d.transform(x), species))
