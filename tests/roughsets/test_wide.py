@@ -282,3 +282,20 @@ def test_bad_quality_and_epsilon_are_config_errors(tmp_path):
     for bad in (-0.1, 1.0, math.nan):
         with pytest.raises(ConfigError, match="epsilon"):
             greedy_reduct(t, epsilon=bad)
+
+
+@pytest.mark.parametrize("m", [8, 30, 70])  # bitmap, one-word and multi-word entries
+def test_entries_in_slices(monkeypatch, m):
+    rng = np.random.default_rng(m)
+    base = rng.integers(0, 3, size=(40, 3))
+    x = base[:, rng.integers(0, 3, size=m)]
+    x[:, 0] = rng.integers(0, 2, size=40)
+    t = DecisionTable.from_arrays(x, (base[:, 0] + x[:, 0]) % 3)
+    whole = {meth: all_reducts(t, meth, time_limit=None) for meth in METHODS}
+    monkeypatch.setattr(disc, "PAIRS_PER_SLICE", 7)
+    assert {meth: all_reducts(t, meth, time_limit=None) for meth in METHODS} == whole
+    # a deadline passed while the entries are built: no reducts, but the core and a greedy one
+    out = search_reducts(t, time_limit=0.0)
+    assert not out.complete and out.cut == "time_limit" and "while building" in out.message
+    assert out.reducts == [] and out.core == _core_by_removal(t, "pos")
+    assert out.greedy in whole["pos"]

@@ -9,14 +9,16 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def pair_bitmap(x: np.ndarray, lab: np.ndarray, m: int) -> np.ndarray:
+def pair_bitmap(x: np.ndarray, lab: np.ndarray, m: int, lo: int = 0, hi: int = -1) -> np.ndarray:
     """present[mask] = True for every discernibility entry of a pair with different labels.
 
     ``x`` holds unique rows; an entry is the bitset of attributes on which the two rows differ.
+    Only the pairs (i, j), i < j, with lo <= i < hi (hi < 0: all rows) are read, so a caller can
+    build the entries in slices and watch its clock in between (as in the two kernels below).
     """
     present = np.zeros(1 << m, dtype=np.bool_)
     u = x.shape[0]
-    for i in range(u):
+    for i in range(lo, u if hi < 0 else hi):
         li = lab[i]
         for j in range(i + 1, u):
             if lab[j] != li:
@@ -29,11 +31,11 @@ def pair_bitmap(x: np.ndarray, lab: np.ndarray, m: int) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def pair_set(x: np.ndarray, lab: np.ndarray, m: int) -> np.ndarray:
+def pair_set(x: np.ndarray, lab: np.ndarray, m: int, lo: int = 0, hi: int = -1) -> np.ndarray:
     """The distinct discernibility entries (as int64 bitsets) for up to 63 attributes."""
     seen = {np.int64(-1): True}  # typed-dict seed; -1 is never an entry
     u = x.shape[0]
-    for i in range(u):
+    for i in range(lo, u if hi < 0 else hi):
         li = lab[i]
         for j in range(i + 1, u):
             if lab[j] != li:
@@ -236,7 +238,7 @@ def _hash_row(row):
 
 
 @numba.njit(cache=True)
-def pair_words(x, lab, nw):
+def pair_words(x, lab, nw, lo=0, hi=-1):
     """The distinct non-empty discernibility entries as (E, nw) uint64 rows, any width.
 
     ``x`` holds unique rows; an entry is the set of attributes on which two rows of different
@@ -247,7 +249,7 @@ def pair_words(x, lab, nw):
     n = 0
     index = numba.typed.Dict.empty(key_type=numba.types.int64, value_type=numba.types.int64)
     cur = np.zeros(nw, dtype=np.uint64)
-    for i in range(u):
+    for i in range(lo, u if hi < 0 else hi):
         li = lab[i]
         for j in range(i + 1, u):
             if lab[j] == li:

@@ -27,7 +27,7 @@ plain matrix for the label ∂_C(x). On a consistent table the three coincide.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -96,22 +96,59 @@ def unique_labelled_rows(table: DecisionTable, method: str) -> tuple[np.ndarray,
     return _unique_rows(np.asarray(table.codes, dtype=np.int64), method_labels(table, method))
 
 
-def entry_bitsets(table: DecisionTable, method: str) -> tuple[np.ndarray | None, np.ndarray | None]:
+PAIRS_PER_SLICE = 1 << 22
+
+
+class EntriesTimeout(Exception):
+    """Building the entries ran past the deadline; ``done`` is the share of pairs read."""
+
+    def __init__(self, done: float) -> None:
+        super().__init__(f"{done:.0%} of the object pairs read")
+        self.done = done
+
+
+def _in_slices(
+    u: int, deadline: float | None, run: Callable[[int, int], np.ndarray]
+) -> list[np.ndarray]:
+    """run(lo, hi) over row slices of about PAIRS_PER_SLICE pairs each, watching the deadline."""
+    import time
+
+    total = u * (u - 1) // 2
+    if total <= PAIRS_PER_SLICE:
+        return [run(0, u)]
+    out, lo, done = [], 0, 0
+    while lo < u:
+        hi = min(u, lo + max(1, PAIRS_PER_SLICE // max(1, u - lo)))
+        out.append(run(lo, hi))
+        done += (hi - lo) * (2 * u - lo - hi - 1) // 2
+        lo = hi
+        if lo < u and deadline is not None and time.monotonic() > deadline:
+            raise EntriesTimeout(done / total)
+    return out
+
+
+def entry_bitsets(
+    table: DecisionTable, method: str, deadline: float | None = None
+) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The distinct non-empty entries of the matrix over unique object pairs, for up to
     WORD_MAX_ATTRIBUTES attributes (:func:`entry_words` takes any number).
 
     Returns ``(bitmap, None)`` for up to BITMAP_MAX_ATTRIBUTES attributes (bitmap[mask] is True
     when the entry ``mask`` occurs) or ``(None, masks)`` with the distinct masks as int64.
+    Raises :class:`EntriesTimeout` past ``deadline`` (``time.monotonic()``; None: no limit).
     """
     m = len(table.conditions)
     if m > WORD_MAX_ATTRIBUTES:
         raise ValueError(f"entry_bitsets takes at most {WORD_MAX_ATTRIBUTES} attributes")
     xu, lu = unique_labelled_rows(table, method)
+    u = xu.shape[0]
     if m <= BITMAP_MAX_ATTRIBUTES:
-        bitmap = _kernels.pair_bitmap(xu, lu, m)
+        parts = _in_slices(u, deadline, lambda lo, hi: _kernels.pair_bitmap(xu, lu, m, lo, hi))
+        bitmap = np.logical_or.reduce(parts) if len(parts) > 1 else parts[0]
         bitmap[0] = False  # pairs C cannot discern (skowron on inconsistent tables) are dropped
         return bitmap, None
-    masks = _kernels.pair_set(xu, lu, m)
+    parts = _in_slices(u, deadline, lambda lo, hi: _kernels.pair_set(xu, lu, m, lo, hi))
+    masks = np.unique(np.concatenate(parts)) if len(parts) > 1 else parts[0]
     return None, masks[masks != 0]
 
 
@@ -119,17 +156,22 @@ def n_words(m: int) -> int:
     return max(1, (m + 63) // 64)
 
 
-def entry_words(table: DecisionTable, method: str) -> np.ndarray:
+def entry_words(table: DecisionTable, method: str, deadline: float | None = None) -> np.ndarray:
     """The distinct non-empty entries as an (E, ⌈m/64⌉) uint64 array, for any number of
-    attributes (bit j of word w = condition attribute 64 w + j)."""
+    attributes (bit j of word w = condition attribute 64 w + j). Raises
+    :class:`EntriesTimeout` past ``deadline``."""
     m = len(table.conditions)
     if m <= WORD_MAX_ATTRIBUTES:
-        bitmap, masks = entry_bitsets(table, method)
+        bitmap, masks = entry_bitsets(table, method, deadline)
         if bitmap is not None:
             masks = np.flatnonzero(bitmap)
         return np.ascontiguousarray(np.asarray(masks, dtype=np.int64).view(np.uint64)[:, None])
     xu, lu = unique_labelled_rows(table, method)
-    return _kernels.pair_words(xu, lu, n_words(m))
+    nw = n_words(m)
+    parts = _in_slices(
+        xu.shape[0], deadline, lambda lo, hi: _kernels.pair_words(xu, lu, nw, lo, hi)
+    )
+    return np.unique(np.concatenate(parts), axis=0) if len(parts) > 1 else parts[0]
 
 
 def absorb_words(words: np.ndarray) -> np.ndarray:

@@ -34,6 +34,7 @@ from roughnav.roughsets import _kernels
 from roughnav.roughsets.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
     DEFAULT_METHOD,
+    EntriesTimeout,
     absorb_words,
     check_method,
     entry_bitsets,
@@ -190,8 +191,9 @@ def search_reducts(
     """Every reduct, exactly, or — when the search hits a guard — what it found until then.
 
     The reducts are the prime implicants of the method's absorbed discernibility function
-    (minimal hitting sets of its entries). Up to BITMAP_MAX_ATTRIBUTES attributes they are found
-    over all 2^m subsets at once (bounded work, never cut by time); beyond, by the MMCS
+    (minimal hitting sets of its entries). The entries are built from pairs of distinct rows in
+    slices, under the time limit. Up to BITMAP_MAX_ATTRIBUTES attributes the reducts are then
+    found over all 2^m subsets at once (bounded work, not cut by time); beyond, by the MMCS
     depth-first search (Murakami & Uno 2014) over entries held as uint64-word bitsets, for any
     number of attributes, run in slices so that ``time_limit`` (seconds from the call, None = no
     limit) and ``max_reducts`` (None = no limit) stop it cleanly. It never raises on a guard:
@@ -205,21 +207,17 @@ def search_reducts(
     start = time.monotonic()
     deadline = None if time_limit is None else start + time_limit
     m = len(table.conditions)
-    if m <= BITMAP_MAX_ATTRIBUTES:
-        bitmap, _ = entry_bitsets(table, method)
-        hits = minimal_hitting_sets_bitmap(bitmap, m)  # type: ignore[arg-type]
-        found = hits.astype(np.int64).view(np.uint64)[:, None]
-        core_cols = [a for a in range(m) if bitmap[1 << a]]  # type: ignore[index]
-        complete, cut = True, None
-    else:
-        words = entry_words(table, method)
-        core_cols = [int(a) for a in np.flatnonzero(_kernels.popcount_rows(words) == 1)]
-        core_cols = sorted({word_indices(words[i])[0] for i in core_cols})
-        hs = minimal_hitting_sets_words(
-            absorb_words(words), m, max_sets=max_reducts, deadline=deadline
+    try:
+        found, core_cols, complete, cut = _exact(table, method, max_reducts, deadline)
+    except EntriesTimeout as late:
+        message = (
+            f"the exact reduct search stopped at its time limit ({time_limit:g} s) while building "
+            f"the discernibility entries ({late}): no reducts listed"
         )
-        found = hs.sets
-        complete, cut = hs.complete, ("max_reducts" if hs.cut == "max_sets" else hs.cut)
+        the_core, greedy = core(table, method), greedy_reduct(table, method)
+        return ReductSearch(
+            method, [], the_core, False, "time_limit", message, greedy, 0, time.monotonic() - start
+        )
     reds = _reduct_lists(table, found)
     n_found = len(reds)
     if max_reducts is not None and n_found > max_reducts:
@@ -235,7 +233,7 @@ def search_reducts(
             f"the exact reduct search stopped at its time limit ({time_limit:g} s) after "
             f"{n_found} reducts: the list is incomplete"
         )
-    elif complete is False and m <= BITMAP_MAX_ATTRIBUTES:
+    elif m <= BITMAP_MAX_ATTRIBUTES:
         message = (
             f"the table has {n_found} reducts, more than max_reducts={max_reducts}: "
             f"the {max_reducts} shortest are listed"
@@ -249,6 +247,25 @@ def search_reducts(
     return ReductSearch(
         method, reds, the_core, False, cut, message, greedy, n_found, time.monotonic() - start
     )
+
+
+def _exact(
+    table: DecisionTable, method: str, max_reducts: int | None, deadline: float | None
+) -> tuple[np.ndarray, list[int], bool, str | None]:
+    """(reducts as uint64-word rows, core columns, complete, cut) of the exact search."""
+    m = len(table.conditions)
+    if m <= BITMAP_MAX_ATTRIBUTES:
+        bitmap, _ = entry_bitsets(table, method, deadline)
+        hits = minimal_hitting_sets_bitmap(bitmap, m)  # type: ignore[arg-type]
+        found = hits.astype(np.int64).view(np.uint64)[:, None]
+        core_cols = [a for a in range(m) if bitmap[1 << a]]  # type: ignore[index]
+        return found, core_cols, True, None
+    words = entry_words(table, method, deadline)
+    singles = np.flatnonzero(_kernels.popcount_rows(words) == 1)
+    core_cols = sorted({word_indices(words[i])[0] for i in singles})
+    hs = minimal_hitting_sets_words(absorb_words(words), m, max_sets=max_reducts, deadline=deadline)
+    cut = "max_reducts" if hs.cut == "max_sets" else hs.cut
+    return hs.sets, core_cols, hs.complete, cut
 
 
 def all_reducts(
