@@ -105,6 +105,9 @@ def test_one_word_search_equals_berge(m, n, method, seed):
     x = (base[:, i] + c * base[:, j]) % 3
     t = DecisionTable.from_arrays(x, (base[:, 0] + rng.integers(0, 2, size=n)) % 3)
     assert all_reducts(t, method, time_limit=None) == _berge_reducts(t, method)
+    _, masks = disc.entry_bitsets(t, method)  # the function: compiled absorption = Python's
+    old = {disc.mask_names(v, t.conditions) for v in disc.absorb_masks(masks)}
+    assert set(disc.discernibility_function(t, method).clauses) == old
 
 
 @settings(max_examples=60, deadline=None)

@@ -521,20 +521,9 @@ def _impurity(t, nt, alab, nlab, measure):
 @numba.njit(cache=True, nogil=True)
 def split_impurity(cls, k, obj, alab, col, v, nlab, measure):
     """The impurity (see :func:`_impurity`) of the active classes refined by one attribute;
-    retired classes are label-pure and add 0."""
-    na = obj.shape[0]
-    remap = np.full(k * v, -1, dtype=np.int32)
-    t = np.empty(na, dtype=np.int32)
-    nt = 0
-    for i in range(na):
-        key = cls[i] * v + col[obj[i]]
-        r = remap[key]
-        if r < 0:
-            r = nt
-            remap[key] = nt
-            nt += 1
-        t[i] = r
-    return _impurity(t, nt, alab, nlab, measure)
+    the classes that refinement makes label-pure add 0, so only the mixed ones are summed."""
+    _, _, ncls, _, nalab, nk = split(cls, k, obj, alab, col, v, nlab, 0, True)
+    return _impurity(ncls, nk, nalab, nlab, measure)
 
 
 @numba.njit(cache=True, nogil=True)
