@@ -4,4 +4,10 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from roughnav.sim import registration as _registration  # noqa: F401  (registers Nav-*-v0 with gymnasium)
+# before any module with numba kernels loads: a read-only install without a writable home must
+# still find a cache folder
+from roughnav import cachedirs as _cachedirs
+
+_cachedirs.configure()
+
+from roughnav.sim import registration as _registration  # noqa: E402, F401  (registers Nav-*-v0 with gymnasium)
