@@ -3,12 +3,13 @@ statistics; local worker processes or Ray."""
 
 from __future__ import annotations
 
-import sys
+import os
+from pathlib import Path
 from typing import Any
 
 import click
 
-from roughnav.errors import ConfigError
+from roughnav.errors import ConfigError, OutputError
 
 
 def experiment_config(config_file: str | None, **options: Any) -> Any:
@@ -25,11 +26,13 @@ def experiment_config(config_file: str | None, **options: Any) -> Any:
 
 @click.command("reproduce")
 @click.option("--seeds", type=click.IntRange(1, 10_000), default=None,
-              help="Number of seeds (0 .. N-1).  [default: 20]")
+              help="Number of seeds (0 .. N-1); more seeds extend a finished folder.  "
+                   "[default: 20]")
 @click.option("--out", type=click.Path(file_okay=False), default="results/reproduce",
               show_default=True, help="Output folder; rerun the same command to resume.")
 @click.option("--workers", type=click.IntRange(1, 4096), default=None,
-              help="Parallel workers (processes or Ray CPUs).  [default: all cores]")
+              help="Parallel workers (processes or Ray CPUs), at most one per run still to do."
+                   "  [default: all cores]")
 @click.option("--backend", type=click.Choice(["local", "ray"]), default="local",
               show_default=True, help="Local worker processes, or Ray tasks.")
 @click.option("--address", default=None,
@@ -45,7 +48,7 @@ def experiment_config(config_file: str | None, **options: Any) -> Any:
               help="Cycles in the complex world.  [default: 300]")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
               help="YAML overrides of the configuration (docs/experiments.md).")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--quiet", is_flag=True, help="No progress bars (nor Ray's start-up line).")
 def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str,
                   address: str | None, methods: str | None, rules: str | None,
                   domain: str | None, simple_cycles: int | None, complex_cycles: int | None,
@@ -53,14 +56,25 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
     """Run the paper's protocol (simple world 150 cycles; complex world 300 cycles from scratch
     and continued from the simple-world Q-table; every method; every seed) and write figures,
     summary.json and report.md to OUT."""
+    from roughnav.cli import interrupted
+
+    cores = os.cpu_count() or 1
+    if workers is not None and workers > cores and address is None:
+        click.echo(f"roughnav: warning: --workers {workers} is more than the {cores} cores of "
+                   "this machine; the runs will share them", err=True)
     try:
         summary = _reproduce(seeds, out, workers, backend, address, methods, rules, domain,
                              simple_cycles, complex_cycles, config_file, quiet)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         # every finished run is on disk (written atomically the moment it finished)
-        click.echo(f"roughnav: interrupted; finished runs are kept in {out}: run the same "
-                   "command again to resume", err=True)
-        sys.exit(130)
+        interrupted(err, f"finished runs are kept in {out}: run the same command again to "
+                    "resume")
+    except OutputError as err:
+        if err.errno is None or not (Path(out) / "config.json").is_file():
+            raise
+        # a full disk, a file-size limit: what finished is on disk, written whole
+        raise OutputError(f"{err}; the finished runs are kept in {out}: run the same command "
+                          "again to resume", errno=err.errno) from None
     for name, c in summary["claims"].items():
         verdict = "holds" if c["holds"] else "does not hold"
         detail = "" if c.get("p_value") is None else \

@@ -3,8 +3,6 @@ the random policy."""
 
 from __future__ import annotations
 
-import sys
-
 import click
 
 from roughnav.cli.reproduce import experiment_config
@@ -38,11 +36,12 @@ def train_cmd(world: str, method: str, rules: str | None, domain: str | None, cy
 
         cfg = experiment_config(config_file, rules=rules, shield_domain=domain)
         res = train(world, method, cycles, seed, out, cfg=cfg, q_init=q_init)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:  # Ctrl-C, SIGTERM, SIGHUP
+        from roughnav.cli import interrupted
+
         # a train run is one run: it is saved whole when it finishes, or not at all
-        click.echo(f"roughnav: interrupted; the run was not finished: run the same command "
-                   f"again to run it into {out}", err=True)
-        sys.exit(130)
+        interrupted(err, f"the run was not finished: run the same command again to run it "
+                    f"into {out}")
     m = res.metrics
     last = min(20, m.n_cycles)
     if res.resumed:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
-import signal
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
@@ -21,6 +20,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from roughnav import signals
 from roughnav.errors import ConfigError, RoughnavError
 from roughnav.experiments.runs import RunContext, RunResult, RunSpec, execute_run
 
@@ -76,13 +76,15 @@ class SerialBackend:
         pass
 
 
-def _worker_main(conn: Connection, ctx: RunContext) -> None:
+def _worker_main(conn: Connection, ctx: RunContext, driver: int) -> None:
     """A local worker: receive ``(job id, spec, q_init)``, send back ``(job id, ok, result or
-    exception)``, until told to stop (None) or the driver is gone (the pipe closes)."""
+    exception)``, until told to stop (None) or the driver is gone (the pipe closes, or the
+    process ``driver`` dies: then the worker ends at once, even in the middle of a run)."""
+    # Ctrl-C reaches the whole process group; the driver handles it and stops the workers
+    signals.worker_signals()
+    signals.die_with_parent(driver)
     # one thread per worker process: the parallelism is across processes
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    # Ctrl-C reaches the whole process group; the driver handles it and stops the workers
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
     while True:
         try:
             msg = conn.recv()
@@ -131,9 +133,11 @@ class LocalBackend:
     Not a ``ProcessPoolExecutor``: that one's result queue is read by a background thread, and a
     worker stopped in the middle of sending a result (Ctrl-C, terminate) leaves that thread
     blocked for ever, so the program hangs at exit. Here the driver does all the reading itself,
-    each worker has its own pipe, and stopping means terminating the workers and dropping
-    their pipes: Ctrl-C stops at once, and the runs in flight are simply run again on resume.
-    The context (worlds, configs, shield) goes to each worker once, at start."""
+    each worker has its own pipe, and stopping means killing the workers and dropping their
+    pipes: Ctrl-C (SIGTERM, SIGHUP) stops at once, and the runs in flight are simply run again on
+    resume. A worker also ends by itself when the driver dies, however it dies
+    (:func:`roughnav.signals.die_with_parent`): no orphan keeps computing. The context (worlds,
+    configs, shield) goes to each worker once, at start."""
 
     def __init__(self, ctx: RunContext, workers: int) -> None:
         mp = multiprocessing.get_context("spawn")
@@ -142,26 +146,22 @@ class LocalBackend:
         self._busy: dict[int, _Job] = {}  # worker index -> its job
         self._queue: list[_Job] = []
         self._jobs = 0
-        # SIGINT blocked while the workers start: they inherit the mask, so a Ctrl-C that
-        # reaches the process group while a worker is still importing cannot print its
-        # traceback; here it is delivered (as KeyboardInterrupt) once the mask is restored
-        masked = hasattr(signal, "pthread_sigmask")
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if masked else None
+        # a Ctrl-C (or SIGTERM, SIGHUP) that arrives while the workers start is delivered here
+        # when they all have started (so that abort() knows every one of them), and never in a
+        # worker that is still importing (it would print a traceback)
         try:
-            for _ in range(workers):
-                parent, child = mp.Pipe()
-                proc = mp.Process(target=_worker_main, args=(child, ctx), daemon=True,
-                                  name="roughnav-worker")
-                proc.start()
-                child.close()
-                self._procs.append(proc)
-                self._conns.append(parent)
+            with signals.starting_workers():
+                for _ in range(workers):
+                    parent, child = mp.Pipe()
+                    proc = mp.Process(target=_worker_main, args=(child, ctx, os.getpid()),
+                                      daemon=True, name="roughnav-worker")
+                    proc.start()
+                    child.close()
+                    self._procs.append(proc)
+                    self._conns.append(parent)
         except BaseException:
             self.abort()
             raise
-        finally:
-            if old is not None:
-                signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
     def _dispatch(self) -> None:
         for i in range(len(self._procs)):
@@ -225,10 +225,11 @@ class LocalBackend:
 
     def abort(self) -> None:
         """Stop at once (after Ctrl-C or an error): the runs in flight are lost, the finished
-        ones are on disk already."""
+        ones are on disk already. SIGKILL: a worker holds nothing to save, and one still
+        starting has SIGTERM blocked."""
         for proc in self._procs:
             if proc.is_alive():
-                proc.terminate()
+                proc.kill()
         for proc in self._procs:
             proc.join(timeout=10)
         for conn in self._conns:
@@ -240,7 +241,13 @@ class RayBackend:
     """Ray tasks on a local Ray (started here) or an existing cluster (``address``)."""
 
     def __init__(self, ctx: RunContext, address: str | None = None,
-                 workers: int | None = None) -> None:
+                 workers: int | None = None, quiet: bool = False) -> None:
+        import logging
+
+        if address:
+            hostport = parse_address(address)
+            if hostport is not None:
+                check_reachable(address, *hostport)
         try:
             import ray
         except ImportError:
@@ -249,16 +256,21 @@ class RayBackend:
         self.ray = ray
         self._started = False
         if not ray.is_initialized():
-            kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+            kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
+                                      "logging_level": logging.WARNING if quiet else logging.INFO}
             if address:
-                _check_reachable(address)
                 kwargs["address"] = address
             elif workers:
                 kwargs["num_cpus"] = workers
             try:
                 ray.init(**kwargs)
-            except ConnectionError as err:
-                raise ConfigError(f"cannot connect to Ray at {address!r}: {err}") from None
+            except Exception as err:  # ConnectionError, ValueError, RuntimeError, ...
+                text = " ".join(str(err).split())[:200] or err.__class__.__name__
+                what = f"connect to Ray at {address!r}" if address else "start a local Ray"
+                raise ConfigError(f"cannot {what}: {text}") from None
+            finally:
+                # ray.init replaces the SIGTERM handler (and its C++ core prints a stack dump)
+                signals.reinstall()
             self._started = True
         self._ctx_ref = ray.put(ctx)
         self._remote = ray.remote(num_cpus=1)(execute_run)
@@ -285,26 +297,60 @@ class RayBackend:
         self.close()  # run_all has cancelled the tasks in flight (force=True)
 
 
-def _check_reachable(address: str, timeout: float = 5.0) -> None:
-    """Fail fast with one line when a host:port address does not answer (Ray itself retries
-    for minutes). ``auto`` and addresses without a port are left to Ray."""
+def parse_address(address: str) -> tuple[str, int] | None:
+    """(host, port) of ``HOST:PORT`` or ``ray://HOST:PORT``; None for ``auto`` and ``local``
+    (Ray's own). ConfigError for anything else."""
+    a = address.strip()
+    if a in ("auto", "local"):
+        return None
+    rest = a.removeprefix("ray://")
+    host, sep, port = rest.rpartition(":")
+    host = host.removeprefix("[").removesuffix("]")  # [::1]:6379
+    if not sep or not host or "/" in host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ConfigError(f"must be auto, HOST:PORT or ray://HOST:PORT, with a port from 1 to "
+                          f"65535 (got {address!r})", where="--address")
+    return host, int(port)
+
+
+# an HTTP/2 client's first bytes (the connection preface and an empty SETTINGS frame): Ray's
+# servers speak gRPC, over HTTP/2, and answer with a SETTINGS frame of their own
+_H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+_H2_SETTINGS = 4
+
+
+def check_reachable(address: str, host: str, port: int, timeout: float = 5.0) -> None:
+    """Fail fast, in one line, when nothing answers at ``host:port`` or what answers is not a
+    gRPC server (Ray itself retries for minutes either way). With TLS (``RAY_USE_TLS``) only the
+    connection is checked."""
     import socket
 
-    hostport = address.split("://", 1)[-1]
-    host, sep, port = hostport.rpartition(":")
-    if not sep or not port.isdigit():
-        return
     try:
-        socket.create_connection((host, int(port)), timeout=timeout).close()
+        sock = socket.create_connection((host, port), timeout=timeout)
     except OSError as err:
         raise ConfigError(f"cannot reach a Ray cluster at {address!r} "
                           f"({err.strerror or err.__class__.__name__})") from None
+    with sock:
+        if os.environ.get("RAY_USE_TLS", "0").lower() not in ("0", "", "false"):
+            return
+        header = b""
+        try:
+            sock.sendall(_H2_PREFACE)
+            while len(header) < 9:
+                chunk = sock.recv(9 - len(header))
+                if not chunk:
+                    break
+                header += chunk
+        except OSError:  # a timeout, or the connection reset
+            pass
+        if len(header) < 9 or header[3] != _H2_SETTINGS:
+            raise ConfigError(f"{address!r} answers, but not as a Ray cluster (no gRPC handshake "
+                              f"within {timeout:g} s); check the address and port")
 
 
 def make_backend(name: str, ctx: RunContext, workers: int | None = None,
-                 address: str | None = None) -> Backend:
+                 address: str | None = None, quiet: bool = False) -> Backend:
     if name == "ray":
-        return RayBackend(ctx, address, workers)
+        return RayBackend(ctx, address, workers, quiet)
     if name != "local":
         raise ConfigError(f"unknown backend {name!r} (choose from: {', '.join(BACKENDS)})")
     n = workers or os.cpu_count() or 1

@@ -1,0 +1,97 @@
+"""Signals (issue 12, point 2): SIGTERM and SIGHUP end a command like SIGINT, with one line and
+exit status 143 / 129, local workers and Ray alike; the workers (and multiprocessing's resource
+tracker) die with the driver however it dies, SIGKILL included; a Ctrl-C that lands while the
+workers start prints no traceback.
+
+Each case runs the real command under tests/resilience/harness.py, which signals it at the
+chosen moment and reports every process the command started that outlived it (the harness is
+their subreaper, so nothing escapes to the machine's init unseen). The runs are long (10^6
+cycles in the complex world): a worker left behind would still be computing when the harness
+looks.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.resilience.sandbox import ROOT, WAIT
+
+LONG = ["reproduce", "--seeds", "1", "--methods", "qlearning", "--simple-cycles", "3",
+        "--complex-cycles", "1000000", "--quiet"]
+RESUME = "run the same command again to resume"
+
+
+def signalled(sig: str, when: str, target: str, out: Path, args: list[str]) -> dict:  # type: ignore[type-arg]
+    res = subprocess.run([sys.executable, "-m", "tests.resilience.harness", sig, when, target,
+                          str(out), "--", *args], cwd=ROOT, capture_output=True, text=True,
+                         timeout=3 * WAIT, check=False)
+    assert res.returncode == 0, res.stderr[-3000:]
+    report = json.loads(res.stdout)
+    assert "error" not in report, report
+    return report  # type: ignore[no-any-return]
+
+
+def assert_one_line(report: dict, code: int, *fragments: str) -> None:  # type: ignore[type-arg]
+    err = report["stderr"]
+    assert report["code"] == code, report
+    assert err.count("\n") == 1 and err.startswith("roughnav: ") and "Traceback" not in err, err
+    for f in fragments:
+        assert f in err, err
+
+
+@pytest.mark.parametrize("sig, code, word", [("SIGTERM", 143, "terminated by SIGTERM"),
+                                             ("SIGHUP", 129, "terminated by SIGHUP")])
+def test_sigterm_and_sighup_end_like_sigint(sig: str, code: int, word: str,
+                                            tmp_path: Path) -> None:
+    """Sent to the driver only (as ``kill PID`` does): the driver stops its workers itself."""
+    out = tmp_path / "out"
+    report = signalled(sig, "runfile", "driver", out, [*LONG, "--workers", "2"])
+    assert report["started"] >= 3, report  # two workers and the resource tracker
+    assert_one_line(report, code, f"roughnav: {word}; finished runs are kept in {out}", RESUME)
+    assert report["left"] == {}, report
+
+
+def test_workers_die_with_a_killed_driver(tmp_path: Path) -> None:
+    """SIGKILL gives the driver no chance to stop anything: the workers go by themselves."""
+    report = signalled("SIGKILL", "runfile", "driver", tmp_path / "out",
+                       [*LONG, "--workers", "2"])
+    assert report["code"] == -9 and report["started"] >= 3, report
+    assert report["left"] == {}, report
+
+
+def test_sigterm_with_ray(tmp_path: Path) -> None:
+    """Once a C++ stack dump: ray.init's handlers are replaced by roughnav's again. --quiet
+    hides Ray's start-up line too, so the one line is all there is."""
+    out = tmp_path / "out"
+    report = signalled("SIGTERM", "runfile", "driver", out,
+                       [*LONG, "--workers", "2", "--backend", "ray"])
+    assert_one_line(report, 143, f"roughnav: terminated by SIGTERM; finished runs are kept in "
+                                 f"{out}", RESUME)
+    assert report["left"] == {}, report
+
+
+def test_train_ends_on_sigterm_in_one_line(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    report = signalled("SIGTERM", "config", "driver", out,
+                       ["train", "--world", "complex", "--method", "qlearning", "--cycles", "5000"])
+    assert_one_line(report, 143, "roughnav: terminated by SIGTERM; the run was not finished")
+    assert not (out / "q_table.npz").exists()
+
+
+def test_ctrl_c_while_the_workers_start(tmp_path: Path) -> None:
+    """Once a KeyboardInterrupt traceback from a worker still importing, 2 times in 10: now the
+    workers are born with the stop signals blocked. Ctrl-C reaches the whole process group; it
+    lands at a random moment of the workers' start (their imports take a second or two)."""
+    rng = random.Random(12)
+    for i in range(5):
+        delay = rng.uniform(0.0, 1.2)
+        report = signalled("SIGINT", f"workers+{delay:.3f}", "group", tmp_path / f"out{i}",
+                           [*LONG, "--workers", "2"])
+        assert_one_line(report, 130, "roughnav: interrupted")
+        assert report["left"] == {}, (delay, report)
