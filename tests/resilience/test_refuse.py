@@ -49,7 +49,6 @@ def reproduced(tmp_path_factory) -> Path:
 
 @pytest.mark.parametrize("change", [
     ["--complex-cycles", "4"],
-    ["--seeds", "2"],
     ["--methods", "qlearning,random"],
     ["--domain", "values"],
 ])

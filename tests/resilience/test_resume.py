@@ -271,7 +271,7 @@ def test_train_killed_while_saving_reruns_to_identical_outputs(train_reference: 
     shutil.copytree(train_reference, out)
     (out / "q_table.npz").unlink()
     (out / "metrics.csv").write_text("half a file\n")  # even a file that is not what it was
-    (out / ".q_table.k3j9x0ab.npz").write_bytes(b"PK\x03\x04 half written")
+    (out / ".roughnav-tmp-q_table.npz.k3j9x0ab.npz").write_bytes(b"PK\x03\x04 half written")
     res = _run(TRAIN, out)
     assert res.returncode == 0, res.stderr.decode()
     assert_same_outputs(out, train_reference)

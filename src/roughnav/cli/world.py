@@ -9,6 +9,7 @@ import click
 from roughnav.errors import ConfigError
 
 _IMAGE_SUFFIXES = (".png", ".svg", ".pdf")
+_CELL = 0.05  # m, is_solvable's grid
 
 
 @click.group("world")
@@ -27,13 +28,18 @@ def world_cmd() -> None:
 def show_cmd(world: str, out: str | None) -> None:
     """Summarise WORLD (a built-in name: simple, complex; or a YAML file) and optionally draw it."""
     from roughnav.sim.config import SimConfig
-    from roughnav.sim.world import is_solvable, load_world
+    from roughnav.sim.world import grid, is_solvable, load_world
 
     if out is not None and Path(out).suffix.lower() not in _IMAGE_SUFFIXES:
         raise ConfigError(f"must end in {', '.join(_IMAGE_SUFFIXES)} (got {out!r})", where="--out")
     cfg = SimConfig()
     w = load_world(world, robot_radius=cfg.robot_radius)
-    solvable = is_solvable(w, cfg.robot_radius, cfg.goal_tolerance)
+    solvable = is_solvable(w, cfg.robot_radius, cfg.goal_tolerance, _CELL)
+    xs, ys = grid(w, _CELL)
+    cell = max(w.width / len(xs), w.height / len(ys))
+    answer = "yes" if solvable else "no"
+    if not solvable and cell > _CELL * 1.001:  # "no" on a coarse grid may miss a passage
+        answer = f"unknown (an arena this large is checked on a {cell:.3g} m grid, too coarse to tell)"
     click.echo(
         f"world {w.name}: arena {w.width:g} x {w.height:g} m, {len(w.circles)} circles, "
         f"{len(w.walls)} walls"
@@ -42,7 +48,7 @@ def show_cmd(world: str, out: str | None) -> None:
         f"  start ({w.start[0]:g}, {w.start[1]:g}) heading {w.start[2]:g} deg; goal square "
         f"at ({w.goal[0]:g}, {w.goal[1]:g}) half-size {w.goal[2]:g}"
     )
-    click.echo(f"  solvable for robot radius {cfg.robot_radius:g}: {'yes' if solvable else 'no'}")
+    click.echo(f"  solvable for robot radius {cfg.robot_radius:g}: {answer}")
     if out is not None:
         from roughnav.sim.render import save_world_png
 
@@ -52,7 +58,10 @@ def show_cmd(world: str, out: str | None) -> None:
 
 @world_cmd.command("random")
 @click.option(
-    "--seed", type=int, required=True, help="Seed of the generator (same seed, same world)."
+    "--seed",
+    type=click.IntRange(min=0),
+    required=True,
+    help="Seed of the generator, 0 or more (same seed, same world).",
 )
 @click.option(
     "--circles",

@@ -10,13 +10,12 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field, fields, replace
-from pathlib import Path
 from typing import Any
 
 from roughnav.agents.qlearning import METHODS, QLearningConfig
 from roughnav.agents.shield import DOMAINS
 from roughnav.errors import ConfigError, InputError, check_keys
-from roughnav.fileio import parse_yaml
+from roughnav.fileio import parse_yaml, read_text
 
 STARTS: tuple[str, ...] = ("scratch", "transfer")
 
@@ -155,20 +154,8 @@ def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     """A YAML (or JSON) mapping of configuration overrides, read with the safe loader.
     InputError naming the file for anything that is not one: unreadable, not UTF-8, not YAML,
     not a mapping, NaN or infinite numbers, too large, too deeply nested or aliased."""
-    p = Path(path)
     where = str(path)
-    try:
-        if p.stat().st_size > MAX_CONFIG_BYTES:
-            raise InputError(f"larger than {MAX_CONFIG_BYTES >> 20} MiB; not a configuration "
-                             "file", where=where)
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file not found", where=where) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, not a configuration file", where=where) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError(f"cannot read as UTF-8 text ({err.__class__.__name__})",
-                         where=where) from None
+    text = read_text(path, MAX_CONFIG_BYTES, "configuration file")
     data = parse_yaml(text, where)
     if data is None:
         return {}

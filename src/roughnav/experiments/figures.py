@@ -20,6 +20,20 @@ LABELS = {"qlearning": "tabular Q-learning", "hybrid": "hybrid (rough-set shield
           "oracle": "oracle one-step shield", "random": "random policy"}
 # PNG metadata without the software version, so the same data give the same bytes
 _META = {"Software": None}
+#: a curve of more cycles is drawn as the means of this many consecutive groups of cycles (a
+#: figure is ~700 pixels wide: more points only cost time, and make matplotlib's legend slow)
+MAX_POINTS = 1000
+
+
+def downsample(curves: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """The cycle numbers (from 1) and the curves (runs x cycles); beyond ``max_points`` cycles,
+    each run's mean over consecutive, near-equal groups of cycles, at the groups' centres."""
+    n = curves.shape[1]
+    if n <= max_points:
+        return np.arange(1, n + 1), curves
+    edges = np.linspace(0, n, max_points + 1).round().astype(np.int64)
+    means = np.add.reduceat(curves, edges[:-1], axis=1) / np.diff(edges)
+    return (edges[:-1] + 1 + edges[1:]) / 2.0, means
 
 
 def _save(fig: Figure, path: Path) -> None:
@@ -41,20 +55,24 @@ def trajectory_figure(world: Any, result: RunResult, title: str, robot_radius: f
 
 def curve_figure(runs: Mapping[str, Sequence[RunResult]], metric: str, ylabel: str, title: str,
                  path: Path) -> None:
-    """Mean over seeds per cycle with a 95% bootstrap band, one line per method."""
+    """Mean over seeds per cycle (per group of cycles beyond :data:`MAX_POINTS`) with a 95%
+    bootstrap band, one line per method."""
     fig = Figure(figsize=(6.4, 4.0))
     ax = fig.add_subplot(111)
+    grouped = 0
     for method, rs in runs.items():
         if metric == "accumulated_collisions":
             curves = np.array([r.metrics.accumulated_collisions for r in rs], dtype=float)
         else:
             curves = np.array([getattr(r.metrics, metric) for r in rs], dtype=float)
+        x, curves = downsample(curves)
+        grouped = max(grouped, round(rs[0].spec.cycles / len(x)))
         mean, lo, hi = mean_band(curves, seed=0)
-        x = np.arange(1, curves.shape[1] + 1)
         color = COLORS.get(method)
         ax.plot(x, mean, color=color, lw=1.5, label=f"{LABELS.get(method, method)} (n={len(rs)})")
         ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
-    ax.set_xlabel("learning cycle")
+    ax.set_xlabel("learning cycle" if grouped <= 1 else
+                  f"learning cycle (means of about {grouped} cycles)")
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)

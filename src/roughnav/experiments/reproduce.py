@@ -6,17 +6,27 @@ finished run is written atomically to ``runs/<world>/<start>/<method>/seedNNN.np
 arrives; that file is the record that the run is done, so the same command run again (after a
 crash or Ctrl-C) only runs what is missing, and the analysis always reads the files back, making
 a resumed folder's summary identical to an uninterrupted one's.
+
+The seeds are not part of a folder's configuration: each seed's runs are independent of the
+others, so the same command with more seeds extends a finished folder (only the new seeds run),
+and summary.json and report.md describe the seeds of the last command. provenance.json records
+the seeds of every session.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
+import os
+import stat
 import sys
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from roughnav.agents.shield import Shield
+from roughnav.errors import InputError
 from roughnav.experiments.analysis import summarize
 from roughnav.experiments.backends import Task, make_backend, run_all
 from roughnav.experiments.config import ExperimentConfig
@@ -31,7 +41,7 @@ from roughnav.experiments.runs import (
     save_result,
 )
 from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
-from roughnav.fileio import atomic_write_json, atomic_write_text
+from roughnav.fileio import atomic_write_json, atomic_write_text, make_folders
 
 RECORDED_CYCLES = 5  # paths kept per run for the trajectory figures
 
@@ -47,7 +57,8 @@ def shield_info(shield: Shield | None) -> dict[str, Any] | None:
 def build_context(cfg: ExperimentConfig) -> tuple[RunContext, dict[str, Any]]:
     """Resolve worlds and the shield in the driver; return the context and the complete
     configuration record (with the worlds' contents and the shield's fingerprint, so a changed
-    world file or rule file is a different configuration)."""
+    world file or rule file is a different configuration; without the number of seeds, which
+    only says how many of the independent runs are asked for)."""
     from roughnav.sim.world import load_world
 
     sim = cfg.sim_config()
@@ -57,6 +68,7 @@ def build_context(cfg: ExperimentConfig) -> tuple[RunContext, dict[str, Any]]:
               if "hybrid" in cfg.methods else None)
     ctx = RunContext(worlds, cfg.learner, sim, shield, RECORDED_CYCLES)
     record = cfg.to_dict()
+    del record["seeds"]
     record["worlds"] = {k: w.to_dict() for k, w in worlds.items()}
     record["shield"] = shield_info(shield)
     return ctx, record
@@ -85,12 +97,12 @@ def warm_up(ctx: RunContext) -> None:
 class _Bar:
     """click's progress bar on stderr, or nothing."""
 
-    def __init__(self, total: int, done: int, enabled: bool) -> None:
+    def __init__(self, total: int, done: int, enabled: bool, label: str) -> None:
         self.bar = None
         if enabled:
             import click
 
-            self.bar = click.progressbar(length=total, label="runs", file=sys.stderr,
+            self.bar = click.progressbar(length=total, label=label, file=sys.stderr,
                                          show_pos=True, show_eta=True)
             self.bar.__enter__()
             self.bar.update(done)
@@ -104,34 +116,77 @@ class _Bar:
             self.bar.__exit__(None, None, None)
 
 
+def folder_id(record: dict[str, Any]) -> str:
+    """The fingerprint of a folder's configuration, which its run files carry."""
+    return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
+
+
+def own_path(out: Path, rel: Path, folder: bool = False) -> Path | None:
+    """``out/rel`` if it exists as roughnav left it (a regular file, or a folder if ``folder``),
+    None if it does not exist yet. ``InputError`` if something else is in its place or on the
+    way to it: a symbolic link, a file where a folder belongs, a folder where a file does."""
+    here = out
+    for i, part in enumerate(rel.parts):
+        here = here / part
+        try:
+            st = os.lstat(here)
+        except FileNotFoundError:
+            return None
+        except OSError as err:
+            raise InputError(f"cannot be read ({err.strerror})", where=str(here)) from None
+        if stat.S_ISLNK(st.st_mode):
+            raise InputError("is a symbolic link; roughnav does not follow links in its output "
+                             "folder: remove it", where=str(here))
+        if i < len(rel.parts) - 1 or folder:
+            if not stat.S_ISDIR(st.st_mode):
+                raise InputError("is not a folder, where roughnav keeps its outputs: remove it",
+                                 where=str(here))
+        elif not stat.S_ISREG(st.st_mode):
+            raise InputError("is not a regular file, where this run's result file belongs: "
+                             "remove it to run the run again", where=str(here))
+    return here
+
+
 def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
               workers: int | None = None, address: str | None = None, progress: bool = True,
               on_run: Callable[[RunResult], None] | None = None) -> dict[str, Any]:
-    """Run (or finish) the protocol into ``out`` and write summary.json, report.md, figures.
-    Returns the summary."""
+    """Run (or finish, or extend with more seeds) the protocol into ``out`` and write
+    summary.json, report.md and the figures. Returns the summary. ``workers`` is capped at the
+    number of runs still to do."""
     out = Path(out)
     ctx, record = build_context(cfg)
+    fid = folder_id(record)
     tasks = plan(cfg)
     results: dict[str, RunResult] = {}
+
+    def load(spec: RunSpec) -> RunResult | None:
+        path = own_path(out, spec.relpath())
+        return None if path is None else load_result(path, spec, fid, ctx.sim.max_steps)
+
     # refuse a folder of another configuration and read the finished runs before writing
-    # anything (a corrupt run file is reported with the folder untouched)
+    # anything (a corrupt run file, a planted link, are reported with the folder untouched)
     if check_folder(out, "reproduce", record):
+        own_path(out, Path("figures"), folder=True)
         for t in tasks:
-            path = out / t.spec.relpath()
-            if path.is_file():
-                results[t.spec.key] = load_result(path, t.spec)
+            r = load(t.spec)
+            if r is not None:
+                results[t.spec.key] = r
     todo = [t for t in tasks if t.spec.key not in results]
+    if backend == "local" or address is None:  # a cluster's size is the cluster's
+        workers = min(workers or os.cpu_count() or 1, max(len(todo), 1))
     # connect before writing anything: an unreachable cluster leaves no folder behind
-    runner = make_backend(backend, ctx, workers, address) if todo else None
+    runner = make_backend(backend, ctx, workers, address, quiet=not progress) if todo else None
     try:
         with folder_lock(out):
             prepare_folder(out, "reproduce", record, list(range(cfg.seeds)))
             if runner is not None:
                 warm_up(ctx)
-                bar = _Bar(len(tasks), len(results), progress)
+                bar = _Bar(len(tasks), len(results), progress, "runs")
 
                 def store(result: RunResult) -> None:
-                    save_result(out / result.spec.relpath(), result)
+                    path = make_folders(out, result.spec.relpath().parent) / \
+                        result.spec.relpath().name
+                    save_result(path, result, fid)
                     results[result.spec.key] = result
                     bar.update()
                     if on_run is not None:
@@ -143,7 +198,7 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
                     bar.close()
                 runner.close()
                 runner = None
-            summary = _analyse(out, ctx, cfg, tasks, record)
+            summary = _analyse(out, ctx, cfg, tasks, record, load, progress)
     except BaseException:
         # Ctrl-C or an error: stop the runs in flight now; the finished ones are on disk
         if runner is not None:
@@ -153,26 +208,39 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
 
 
 def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task],
-             record: dict[str, Any]) -> dict[str, Any]:
-    """summary.json, figures and report.md from the run files, read back from disk the same way
-    whether or not the folder was resumed (so a resumed folder's outputs equal an uninterrupted
-    one's)."""
+             record: dict[str, Any], load: Callable[[RunSpec], RunResult | None],
+             progress: bool) -> dict[str, Any]:
+    """summary.json, report.md and the figures from the run files, read back from disk the same
+    way whether or not the folder was resumed (so a resumed folder's outputs equal an
+    uninterrupted one's). The figures come last: they take the longest."""
     by_condition: dict[str, list[RunResult]] = {}
     for t in tasks:
-        by_condition.setdefault(t.spec.condition, []).append(
-            load_result(out / t.spec.relpath(), t.spec))
+        r = load(t.spec)
+        if r is None:
+            raise InputError("has disappeared; run the same command again",
+                             where=str(out / t.spec.relpath()))
+        by_condition.setdefault(t.spec.condition, []).append(r)
     summary = summarize(by_condition, cfg.seeds, cfg.last,
                         None if ctx.shield is None else ctx.shield.forbidden)
-    figures = write_figures(out, ctx, by_condition, cfg)
+    figures = figure_plan(ctx, by_condition)
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "report.md",
-                      render_report(summary, record, figures, record["shield"]))
+                      render_report(summary, record, list(figures), record["shield"]))
+    make_folders(out, "figures")
+    bar = _Bar(len(figures), 0, progress, "figures")
+    try:
+        for name, draw in figures.items():
+            draw(out / name)
+            bar.update()
+    finally:
+        bar.close()
     return summary
 
 
-def write_figures(out: Path, ctx: RunContext, runs: dict[str, list[RunResult]],
-                  cfg: ExperimentConfig) -> list[str]:
-    names: list[str] = []
+def figure_plan(ctx: RunContext,
+                runs: dict[str, list[RunResult]]) -> dict[str, Callable[[Path], None]]:
+    """The figures, by their path in the folder, each with the function that draws it there."""
+    plan_: dict[str, Callable[[Path], None]] = {}
     groups: dict[str, dict[str, list[RunResult]]] = {}
     for cond, rs in runs.items():
         world, start, method = cond.split("/")
@@ -181,21 +249,15 @@ def write_figures(out: Path, ctx: RunContext, runs: dict[str, list[RunResult]],
         world, start = ws.split("/")
         tag = f"{world}_{start}"
         for method, rs in by_method.items():
-            name = f"figures/trajectories_{tag}_{method}.png"
             first = rs[0]
-            trajectory_figure(ctx.worlds[world], first,
-                              f"{method}, {world} world ({start}), seed {first.spec.seed}: "
-                              f"cycles {', '.join(str(c + 1) for c in sorted(first.trajectories))}",
-                              ctx.sim.robot_radius, out / name)
-            names.append(name)
-        name = f"figures/learning_{tag}.png"
-        curve_figure(by_method, "steps", "steps per cycle",
-                     f"Learning curves, {world} world ({start}): mean and 95% band", out / name)
-        names.append(name)
-        name = f"figures/collisions_{tag}.png"
-        curve_figure(by_method, "accumulated_collisions", "accumulated collisions",
-                     f"Accumulated collisions, {world} world ({start}) (cf. Figure 6)",
-                     out / name)
-        names.append(name)
-    return names
-
+            title = (f"{method}, {world} world ({start}), seed {first.spec.seed}: cycles "
+                     f"{', '.join(str(c + 1) for c in sorted(first.trajectories))}")
+            plan_[f"figures/trajectories_{tag}_{method}.png"] = partial(
+                trajectory_figure, ctx.worlds[world], first, title, ctx.sim.robot_radius)
+        plan_[f"figures/learning_{tag}.png"] = partial(
+            curve_figure, by_method, "steps", "steps per cycle",
+            f"Learning curves, {world} world ({start}): mean and 95% band")
+        plan_[f"figures/collisions_{tag}.png"] = partial(
+            curve_figure, by_method, "accumulated_collisions", "accumulated collisions",
+            f"Accumulated collisions, {world} world ({start}) (cf. Figure 6)")
+    return plan_

@@ -9,6 +9,8 @@ configs): nothing is read from files on the worker, so a Ray cluster needs no sh
 
 from __future__ import annotations
 
+import errno
+import os
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,7 +31,7 @@ from roughnav.agents.shield import Shield
 from roughnav.errors import InputError, RoughnavError
 from roughnav.fileio import atomic_path
 
-RESULT_FORMAT = 1
+RESULT_FORMAT = 2
 
 
 @dataclass(frozen=True)
@@ -99,14 +101,21 @@ def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None
 
 
 # ------------------------------------------------------------------------------------------------
-# result files: npz without object arrays, written atomically
+# result files: npz without object arrays, written atomically; each records which run it is (and
+# of which folder's configuration), and loading checks that and every value's range
 # ------------------------------------------------------------------------------------------------
-def save_result(path: Path, result: RunResult) -> None:
+def save_result(path: Path, result: RunResult, folder_id: str = "") -> None:
+    """Write ``result`` to ``path``; ``folder_id`` is the fingerprint of the configuration of the
+    folder it belongs to (checked by :func:`load_result`)."""
     cycles = sorted(result.trajectories)
     paths = [result.trajectories[c] for c in cycles]
     lengths = np.array([len(p) for p in paths], dtype=np.int64)
     arrays: dict[str, np.ndarray] = {
         "format": np.array(RESULT_FORMAT),
+        "run": np.array(result.spec.key),
+        "cycles": np.array(result.spec.cycles, dtype=np.int64),
+        "schedule_offset": np.array(result.spec.schedule_offset, dtype=np.int64),
+        "folder": np.array(folder_id),
         "q_table": result.q_table,
         "collision_table": result.collision_table,
         "traj_cycles": np.array(cycles, dtype=np.int64),
@@ -119,19 +128,71 @@ def save_result(path: Path, result: RunResult) -> None:
         np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
 
 
-def load_result(path: Path, spec: RunSpec) -> RunResult:
-    """Read a result file back; InputError naming the file if it is not a valid one for spec."""
+def _scalar(data: dict[str, np.ndarray], key: str, kind: str) -> Any:
+    v = data[key]
+    if v.shape != () or v.dtype.kind not in kind:
+        raise ValueError(key)
+    return v.item()
+
+
+def _check_metrics(m: CycleMetrics, max_steps: int | None) -> None:
+    """Every value where the learning loop can put it (a file edited or damaged by hand is not
+    taken into summary.json)."""
+    ints = {"steps": m.steps, "collisions": m.collisions, "interventions": m.interventions,
+            "back_moves": m.back_moves}
+    for name, col in ints.items():
+        if col.dtype.kind not in "iu" or col.ndim != 1:
+            raise ValueError(f"{name}: not integers")
+    if m.reached.dtype != np.bool_:
+        raise ValueError("reached: not booleans")
+    for name, col in (("return", m.returns), ("path_length", m.path_length)):
+        if col.dtype.kind != "f" or not np.isfinite(col).all():
+            raise ValueError(f"{name}: not finite numbers")
+    if (m.steps < 0).any() or (max_steps is not None and (m.steps > max_steps).any()):
+        raise ValueError(f"steps outside 0 .. {max_steps if max_steps is not None else 'max'}")
+    for name in ("collisions", "interventions", "back_moves"):
+        col = ints[name]
+        if (col < 0).any() or (col > m.steps).any():
+            raise ValueError(f"{name}: outside 0 .. steps of the cycle")
+    if (m.path_length < 0).any():
+        raise ValueError("path_length: negative")
+
+
+def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
+                max_steps: int | None = None) -> RunResult:
+    """Read a result file back; InputError naming the file if it is not a valid one for
+    ``spec`` (and, when given, for the folder ``folder_id`` and runs of at most ``max_steps``
+    steps per cycle). Never opened through a symbolic link."""
+    where = str(path)
     try:
-        with np.load(path, allow_pickle=False) as z:
+        fh = open(os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0)), "rb")  # noqa: SIM115
+    except OSError as err:
+        if err.errno == errno.ELOOP:
+            raise InputError("is a symbolic link; roughnav does not follow links in its output "
+                             "folder: delete it to run the run again", where=where) from None
+        raise InputError(f"cannot be read ({err.strerror}); delete it to run it again",
+                         where=where) from None
+    try:
+        with fh, np.load(fh, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
     except Exception as err:  # zip/npy errors have many types; all mean "not a result file"
         raise InputError(f"not a readable result file ({err.__class__.__name__}); delete it to "
-                         "run it again", where=str(path)) from None
+                         "run it again", where=where) from None
     try:
-        if int(data["format"]) != RESULT_FORMAT:
-            raise ValueError("format")
+        if _scalar(data, "format", "iu") != RESULT_FORMAT:
+            raise ValueError(f"format is not {RESULT_FORMAT}")
+        run = _scalar(data, "run", "U")
+        if run != spec.key:
+            raise InputError(f"holds the run {run[:80]!r}, not {spec.key!r}; delete it to run it "
+                             "again", where=where)
+        if (_scalar(data, "cycles", "iu"), _scalar(data, "schedule_offset", "iu")) != \
+                (spec.cycles, spec.schedule_offset):
+            raise ValueError("cycles")
+        if folder_id is not None and _scalar(data, "folder", "U") != folder_id:
+            raise InputError("belongs to an output folder of another configuration; delete it to "
+                             "run it again", where=where)
         q = data["q_table"]
-        if q.shape != (N_STATES, N_COLUMNS) or not np.isfinite(q).all():
+        if q.shape != (N_STATES, N_COLUMNS) or q.dtype.kind != "f" or not np.isfinite(q).all():
             raise ValueError("q_table")
         collision_table = data["collision_table"]
         if collision_table.shape != (N_STATES, N_COLUMNS) or collision_table.dtype.kind != "i":
@@ -139,16 +200,23 @@ def load_result(path: Path, spec: RunSpec) -> RunResult:
         metrics = CycleMetrics.from_dict({k: data[f"m_{k}"] for k in METRIC_NAMES})
         if any(len(v) != spec.cycles for v in metrics.as_dict().values()):
             raise ValueError("cycles")
+        _check_metrics(metrics, max_steps)
+        if (collision_table < 0).any() or int(collision_table.sum()) != int(metrics.collisions.sum()):
+            raise ValueError("collision_table does not add up to the collisions")
         lengths = data["traj_lengths"]
         xy = data["traj_xy"]
-        if xy.ndim != 2 or xy.shape[1] != 2 or int(lengths.sum()) != xy.shape[0]:
+        cycles = data["traj_cycles"]
+        if xy.ndim != 2 or xy.shape[1] != 2 or lengths.ndim != 1 or (lengths < 0).any() or \
+                int(lengths.sum()) != xy.shape[0] or cycles.shape != lengths.shape or \
+                not np.isfinite(xy).all() or ((cycles < 0) | (cycles >= spec.cycles)).any():
             raise ValueError("trajectories")
         bounds = np.concatenate(([0], np.cumsum(lengths)))
-        traj = {int(c): xy[bounds[i]: bounds[i + 1]]
-                for i, c in enumerate(data["traj_cycles"])}
+        traj = {int(c): xy[bounds[i]: bounds[i + 1]] for i, c in enumerate(cycles)}
+    except InputError:
+        raise
     except (KeyError, ValueError, TypeError) as err:
         raise InputError(f"malformed result file ({err}); delete it to run it again",
-                         where=str(path)) from None
+                         where=where) from None
     return RunResult(spec, q, metrics, traj, collision_table)
 
 

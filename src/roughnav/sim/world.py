@@ -31,9 +31,16 @@ import numpy as np
 import yaml
 
 from roughnav.errors import ConfigError, InputError
-from roughnav.fileio import atomic_write_text, parse_yaml
+from roughnav.fileio import atomic_write_text, parse_yaml, read_text
 
 BUILTIN_WORLDS: tuple[str, ...] = ("simple", "complex")
+
+#: A world file is a few kB (10,000 obstacles fit in ~300 kB); larger files are not world files.
+MAX_WORLD_BYTES = 1 << 20
+#: circles plus walls in one world: every step of the robot and every picture pays for each
+MAX_OBSTACLES = 10_000
+#: the largest grid the solvability check builds; a larger arena gets coarser cells
+MAX_GRID_CELLS = 250_000
 
 #: Robot radius assumed when a world is validated without a SimConfig (SimConfig's default).
 DEFAULT_ROBOT_RADIUS = 0.2
@@ -201,6 +208,12 @@ def _parse(data: Any, source: str, robot_radius: float) -> World:
             raise err(kind, "must be a list")
         return [record(v, f"{kind}[{i}]", kind) for i, v in enumerate(raw)]
 
+    n_obstacles = sum(len(data[k]) for k in ("circles", "walls")
+                      if isinstance(data.get(k), list))
+    if n_obstacles > MAX_OBSTACLES:
+        raise err("circles, walls", f"{n_obstacles:_} obstacles; a world holds at most "
+                                    f"{MAX_OBSTACLES:_}")
+
     circles = items("circles")
     for i, (_, _, r) in enumerate(circles):
         if r <= 0:
@@ -255,14 +268,11 @@ def _read_world_text(name_or_path: str | os.PathLike[str]) -> tuple[str, str]:
     if s in BUILTIN_WORLDS and not path.exists():
         ref = resources.files("roughnav") / "data" / "worlds" / f"{s}.yaml"
         return ref.read_text(encoding="utf-8"), f"<builtin {s}>"
-    if not path.is_file():
+    if not path.exists():
         raise InputError(
             f"no such world file (built-in worlds: {', '.join(BUILTIN_WORLDS)})", where=s
         )
-    try:
-        return path.read_text(encoding="utf-8"), s
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read: {exc.__class__.__name__}", where=s) from None
+    return read_text(path, MAX_WORLD_BYTES, "world file"), s
 
 
 def save_world(world: World, path: str | os.PathLike[str]) -> None:
@@ -273,22 +283,35 @@ def save_world(world: World, path: str | os.PathLike[str]) -> None:
 # ---------------------------------------------------------------------------------------------
 # solvability and random worlds
 # ---------------------------------------------------------------------------------------------
-def clearance_grid(world: World, cell: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Clearance (distance to the nearest obstacle or side) at the centres of a grid of square
-    cells of size ``cell``. Returns (clearance[ny, nx], xs, ys)."""
-    nx = max(math.ceil(world.width / cell), 1)
-    ny = max(math.ceil(world.height / cell), 1)
-    xs = (np.arange(nx) + 0.5) * (world.width / nx)
-    ys = (np.arange(ny) + 0.5) * (world.height / ny)
+def grid(world: World, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """The centres (xs, ys) of a grid of cells of size ``cell`` over the arena, or of larger
+    cells when the arena would need more than :data:`MAX_GRID_CELLS` of them."""
+    cell = max(cell, math.sqrt(world.width * world.height / MAX_GRID_CELLS))
+    nx = min(max(math.ceil(world.width / cell), 1), MAX_GRID_CELLS)
+    ny = min(max(math.ceil(world.height / cell), 1), max(MAX_GRID_CELLS // nx, 1))
+    return (np.arange(nx) + 0.5) * (world.width / nx), (np.arange(ny) + 0.5) * (world.height / ny)
+
+
+def free_grid(world: World, xs: np.ndarray, ys: np.ndarray, margin: float) -> np.ndarray:
+    """free[i, j]: is the clearance (distance to the nearest obstacle or side) at the point
+    (xs[j], ys[i]) above ``margin``? Each obstacle only visits the points within ``margin`` of
+    it, so the cost is bounded by the grid and the obstacles' sizes, not their product."""
     X, Y = np.meshgrid(xs, ys)
-    clear = np.minimum.reduce([X, Y, world.width - X, world.height - Y])
+    free = np.minimum.reduce([X, Y, world.width - X, world.height - Y]) > margin
+
+    def box(x0: float, x1: float, y0: float, y1: float) -> tuple[slice, slice]:
+        return (slice(np.searchsorted(ys, y0 - margin), np.searchsorted(ys, y1 + margin, "right")),
+                slice(np.searchsorted(xs, x0 - margin), np.searchsorted(xs, x1 + margin, "right")))
+
     for cx, cy, r in world.circles:
-        clear = np.minimum(clear, np.hypot(X - cx, Y - cy) - r)
+        b = box(cx - r, cx + r, cy - r, cy + r)
+        free[b] &= np.hypot(X[b] - cx, Y[b] - cy) - r > margin
     for x1, y1, x2, y2 in world.walls:
+        b = box(min(x1, x2), max(x1, x2), min(y1, y2), max(y1, y2))
         dx, dy = x2 - x1, y2 - y1
-        t = np.clip(((X - x1) * dx + (Y - y1) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
-        clear = np.minimum(clear, np.hypot(X - (x1 + t * dx), Y - (y1 + t * dy)))
-    return clear, xs, ys
+        t = np.clip(((X[b] - x1) * dx + (Y[b] - y1) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
+        free[b] &= np.hypot(X[b] - (x1 + t * dx), Y[b] - (y1 + t * dy)) > margin
+    return free
 
 
 def is_solvable(world: World, robot_radius: float, goal_tol: float, cell: float = 0.05) -> bool:
@@ -296,14 +319,15 @@ def is_solvable(world: World, robot_radius: float, goal_tol: float, cell: float 
     closer than ``goal_tol`` to the goal square) without touching anything.
 
     Breadth-first search on a 4-connected grid whose cells are free when the clearance at their
-    centre exceeds robot_radius + cell/2. Any point of the straight move between two neighbouring
-    centres is within cell/2 of one of them and clearance is 1-Lipschitz, so every grid path is a
+    centre exceeds robot_radius + h/2, h the cell size (``cell``, coarser in arenas too large for
+    :data:`MAX_GRID_CELLS` cells). Any point of the straight move between two neighbouring
+    centres is within h/2 of one of them and clearance is 1-Lipschitz, so every grid path is a
     collision-free continuous path: "solvable" is never a false positive (it may be a false
-    negative for passages narrower than the cell).
+    negative for passages narrower than a cell).
     """
-    clear, xs, ys = clearance_grid(world, cell)
+    xs, ys = grid(world, cell)
     h = max(world.width / len(xs), world.height / len(ys))
-    free = clear > robot_radius + h / 2.0
+    free = free_grid(world, xs, ys, robot_radius + h / 2.0)
     gx, gy, gh = world.goal
     X, Y = np.meshgrid(xs, ys)
     ddx = np.maximum(np.abs(X - gx) - gh, 0.0)
