@@ -3,6 +3,7 @@ statistics; local worker processes or Ray."""
 
 from __future__ import annotations
 
+import errno
 import os
 from pathlib import Path
 from typing import Any
@@ -10,6 +11,9 @@ from typing import Any
 import click
 
 from roughnav.errors import ConfigError, OutputError
+
+# a full disk, an exhausted quota, a file-size limit
+_FULL = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG}
 
 
 def experiment_config(config_file: str | None, **options: Any) -> Any:
@@ -70,11 +74,11 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
         interrupted(err, f"finished runs are kept in {out}: run the same command again to "
                     "resume")
     except OutputError as err:
-        if err.errno is None or not (Path(out) / "config.json").is_file():
+        if err.errno not in _FULL or not (Path(out) / "config.json").is_file():
             raise
-        # a full disk, a file-size limit: what finished is on disk, written whole
-        raise OutputError(f"{err}; the finished runs are kept in {out}: run the same command "
-                          "again to resume", errno=err.errno) from None
+        # what finished is on disk, written whole
+        raise OutputError(f"{err}; the finished runs are kept in {out}: make room and run the "
+                          "same command again to resume", errno=err.errno) from None
     for name, c in summary["claims"].items():
         verdict = "holds" if c["holds"] else "does not hold"
         detail = "" if c.get("p_value") is None else \
