@@ -40,13 +40,17 @@ CASES: dict[str, dict[str, Any]] = {
 }
 
 
+#: a run file's bookkeeping (its format and which run of which folder it holds), not numbers
+BOOKKEEPING = frozenset({"format", "run", "cycles", "schedule_offset", "folder"})
+
+
 def run_digests(out: Path) -> dict[str, str]:
-    """SHA-256 of every run file's arrays, by run key (``world/start/method/seedNNN``)."""
+    """SHA-256 of every run file's numeric arrays, by run key (``world/start/method/seedNNN``)."""
     digests = {}
     for path in sorted(out.glob("runs/*/*/*/*.npz")):
         h = hashlib.sha256()
         with np.load(path, allow_pickle=False) as z:
-            for name in sorted(z.files):
+            for name in sorted(set(z.files) - BOOKKEEPING):
                 a = z[name]
                 h.update(name.encode() + str(a.dtype).encode() + str(a.shape).encode())
                 h.update(np.ascontiguousarray(a).tobytes())

@@ -56,11 +56,12 @@ def train_cmd(world: str, method: str, rules: str | None, domain: str | None, cy
                     progress=progress)
         if bar is not None:
             bar.render_finish()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:  # Ctrl-C, SIGTERM, SIGHUP
+        from roughnav.cli import interrupted
+
         # a train run is one run: it is saved whole when it finishes, or not at all
-        click.echo(f"roughnav: interrupted; the run was not finished: run the same command "
-                   f"again to run it into {out}", err=True)
-        sys.exit(130)
+        interrupted(err, f"the run was not finished: run the same command again to run it "
+                    f"into {out}")
     m = res.metrics
     last = min(20, m.n_cycles)
     if res.resumed:

@@ -10,13 +10,12 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field, fields, replace
-from pathlib import Path
 from typing import Any
 
 from roughnav.agents.qlearning import METHODS, QLearningConfig
-from roughnav.agents.shield import DOMAINS
 from roughnav.errors import ConfigError, InputError, check_keys
-from roughnav.fileio import parse_yaml
+from roughnav.fileio import parse_yaml, read_text
+from roughnav.sim.shield import DOMAINS
 
 STARTS: tuple[str, ...] = ("scratch", "transfer")
 
@@ -48,7 +47,7 @@ class ExperimentConfig:
         methods: which of ``qlearning``, ``hybrid``, ``oracle``, ``random`` to run.
         rules: the hybrid's rule source: ``paper``, ``table3``, a rule JSON or a table CSV.
         shield_domain: where the rules apply: ``rules``, ``values`` or ``rows``
-            (:mod:`roughnav.agents.shield`).
+            (:mod:`roughnav.sim.shield`).
         transfer_schedule: in the complex world continued from the simple-world Q-table, the
             exploration schedule ``restart``s at cycle 0 or ``continue``s where it stopped.
         last: the final window (cycles) for "steps per cycle" and "success rate" (paper: 20).
@@ -155,20 +154,8 @@ def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     """A YAML (or JSON) mapping of configuration overrides, read with the safe loader.
     InputError naming the file for anything that is not one: unreadable, not UTF-8, not YAML,
     not a mapping, NaN or infinite numbers, too large, too deeply nested or aliased."""
-    p = Path(path)
     where = str(path)
-    try:
-        if p.stat().st_size > MAX_CONFIG_BYTES:
-            raise InputError(f"larger than {MAX_CONFIG_BYTES >> 20} MiB; not a configuration "
-                             "file", where=where)
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file not found", where=where) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, not a configuration file", where=where) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError(f"cannot read as UTF-8 text ({err.__class__.__name__})",
-                         where=where) from None
+    text = read_text(path, MAX_CONFIG_BYTES, "configuration file")
     data = parse_yaml(text, where)
     if data is None:
         return {}
