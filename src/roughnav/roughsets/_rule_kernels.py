@@ -1,0 +1,596 @@
+"""Compiled inner loops of rule induction (numba, cached on disk).
+
+Three passes, each a plain loop over integer arrays (see :mod:`roughnav.roughsets.rules` for the
+algorithm they implement):
+
+* :func:`local_rules` — per fact, the bitsets of attributes that discern its pattern from every
+  pattern that would violate the rule, and the minimal hitting sets of those bitsets (the
+  object's local reducts), in ascending bitset order;
+* :func:`group_rows` — equal rule conditions found by hashing, so that each distinct condition
+  becomes one candidate, numbered by first appearance;
+* :func:`greedy_cover` — the lazy greedy set cover of the facts and the removal of redundant picks,
+  on covers stored as sorted lists of fact numbers.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+# Up to this many attributes the hitting sets of a fact are found on a 2^m bitmap (cheap, bounded
+# work); beyond it from the absorbed bitsets by MMCS (fast when, as in real data, a few short
+# bitsets absorb the others). Both give the same sets; the choice is only speed.
+BITMAP_MAX_POSITIONS = 16
+# Up to this many attributes distinct bitsets are found through a 2^m-bit map, beyond by sorting.
+DEDUP_MAX_POSITIONS = 26
+# Rule induction works on int64 bitsets of attribute positions.
+MAX_POSITIONS = 63
+
+
+class FactBlock(NamedTuple):
+    """Facts of one class and the patterns that would violate their rules, on the searched
+    attributes: ``violators[i]`` is the i-th attribute's column over the violators, ``rows[f]``
+    the f-th fact's own codes."""
+
+    violators: np.ndarray  # (r, n_violators) integer codes
+    rows: np.ndarray  # (n_facts, r) integer codes
+
+
+@numba.njit(cache=True, nogil=True)
+def _popcount(v: np.int64) -> int:
+    c = 0
+    while v:
+        v &= v - 1
+        c += 1
+    return c
+
+
+_U1 = np.uint64(1)
+# word masks of the bit positions whose bit i is 0, i = 0..5
+_LOW = np.array(
+    [
+        0x5555555555555555,
+        0x3333333333333333,
+        0x0F0F0F0F0F0F0F0F,
+        0x00FF00FF00FF00FF,
+        0x0000FFFF0000FFFF,
+        0x00000000FFFFFFFF,
+    ],
+    dtype=np.uint64,
+)
+
+
+@numba.njit(cache=True, nogil=True)
+def _bitrev(x: np.uint64) -> np.uint64:
+    for i in range(6):
+        sh = np.uint64(1 << i)
+        x = ((x >> sh) & _LOW[i]) | ((x & _LOW[i]) << sh)
+    return x
+
+
+@numba.njit(cache=True, nogil=True)
+def _popcount64(x: np.uint64) -> int:
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return int((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
+@numba.njit(cache=True, nogil=True)
+def _bitmap_minimal_sets(viol: np.ndarray, nv: int, r: int, sub: np.ndarray, hits: np.ndarray):
+    """All minimal B meeting every bitset ``viol[:nv]``, ascending, on a packed 2^r-bit map
+    (``sub``, ``hits``: scratch words). None when a bitset is empty (nothing separates).
+
+    closure[S] = some bitset fits in S (zeta transform over subsets); B meets every bitset iff
+    none fits in its complement; B is minimal iff no B − {i} does.
+    """
+    nw = 1 if r <= 6 else 1 << (r - 6)
+    sub[:nw] = 0
+    for t in range(nv):
+        m = viol[t]
+        sub[m >> 6] |= _U1 << np.uint64(m & 63)
+    if sub[0] & _U1:
+        return None
+    for i in range(min(r, 6)):
+        sh = np.uint64(1 << i)
+        for w in range(nw):
+            x = sub[w]
+            sub[w] = x | ((x & _LOW[i]) << sh)
+    for i in range(6, r):
+        step = 1 << (i - 6)
+        for base in range(0, nw, 2 * step):
+            for j in range(base, base + step):
+                sub[j + step] |= sub[j]
+    # hits[s] = not closure[full ^ s]: complementing the index reverses the map
+    if r >= 6:
+        for w in range(nw):
+            hits[w] = ~_bitrev(sub[nw - 1 - w])
+    else:
+        size = 1 << r
+        hits[0] = (~(_bitrev(sub[0]) >> np.uint64(64 - size))) & ((_U1 << np.uint64(size)) - _U1)
+    # minimal: hits, and no hits one attribute below (sub is reused)
+    for w in range(nw):
+        sub[w] = hits[w]
+    for i in range(min(r, 6)):
+        sh = np.uint64(1 << i)
+        for w in range(nw):
+            sub[w] &= ~((hits[w] & _LOW[i]) << sh)
+    for i in range(6, r):
+        step = 1 << (i - 6)
+        for base in range(0, nw, 2 * step):
+            for j in range(base, base + step):
+                sub[j + step] &= ~hits[j]
+    n = 0
+    for w in range(nw):
+        n += _popcount64(sub[w])
+    out = np.empty(n, dtype=np.int64)
+    k = 0
+    for w in range(nw):
+        x = sub[w]
+        while x:
+            low = x & (~x + _U1)
+            out[k] = w * 64 + _popcount64(low - _U1)
+            k += 1
+            x ^= low
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _absorbed(masks: np.ndarray) -> np.ndarray:
+    """The inclusion-minimal bitsets of distinct ``masks`` (in order of size)."""
+    n = masks.shape[0]
+    start = np.zeros(MAX_POSITIONS + 2, dtype=np.int64)  # counting sort by size
+    for i in range(n):
+        start[_popcount(masks[i]) + 1] += 1
+    for b in range(MAX_POSITIONS + 1):
+        start[b + 1] += start[b]
+    v = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        p = _popcount(masks[i])
+        v[start[p]] = masks[i]
+        start[p] += 1
+    kept = np.empty(n, dtype=np.int64)
+    nk = 0
+    for t in range(n):
+        x = v[t]
+        absorbed = False
+        for j in range(nk):
+            if kept[j] & x == kept[j]:
+                absorbed = True
+                break
+        if not absorbed:
+            kept[nk] = x
+            nk += 1
+    return kept[:nk]
+
+
+@numba.njit(cache=True, nogil=True)
+def _mmcs_minimal_sets(clauses: np.ndarray) -> np.ndarray:
+    """Minimal hitting sets of ``clauses`` (bitsets, at most 63 elements), ascending.
+
+    MMCS (Murakami & Uno 2014, "Efficient algorithms for dualizing large-scale hypergraphs"):
+    depth-first, each step branching on the elements of the uncovered clause with the fewest
+    candidates; a set is extended only while each of its elements still has a clause that it
+    alone hits (so every set reached is minimal, and each is reached once). Iterative, with
+    the per-depth state in arrays.
+    """
+    n_c = clauses.shape[0]
+    W = (n_c + 63) // 64
+    R = MAX_POSITIONS + 1
+    occ = np.zeros((R, W), dtype=np.uint64)
+    allel = np.int64(0)
+    for j in range(n_c):
+        c = clauses[j]
+        allel |= c
+        for e in range(R - 1):
+            if c >> e & 1:
+                occ[e, j >> 6] |= np.uint64(1) << np.uint64(j & 63)
+    maxd = _popcount(allel) + 1
+    U = np.zeros((maxd + 1, W), dtype=np.uint64)
+    CR = np.zeros((maxd + 1, maxd + 1, W), dtype=np.uint64)
+    S = np.zeros(maxd + 1, dtype=np.int64)
+    CAND = np.zeros(maxd + 1, dtype=np.int64)
+    Crem = np.zeros(maxd + 1, dtype=np.int64)
+    cloc = np.zeros(maxd + 1, dtype=np.int64)
+    out = np.empty(64, dtype=np.int64)
+    no = 0
+    for j in range(n_c):
+        U[0, j >> 6] |= np.uint64(1) << np.uint64(j & 63)
+    CAND[0] = allel
+    d = 0
+    cur = np.int64(0)  # S as a bitset
+    entering = True
+    while True:
+        if entering:
+            empty = True
+            for w in range(W):
+                if U[d, w]:
+                    empty = False
+                    break
+            if empty:
+                if no == out.shape[0]:
+                    grown = np.empty(2 * no, dtype=np.int64)
+                    grown[:no] = out
+                    out = grown
+                out[no] = cur
+                no += 1
+                Crem[d] = 0
+            else:
+                best = 1 << 30
+                bc = np.int64(0)
+                cand = CAND[d]
+                for w in range(W):
+                    x = U[d, w]
+                    while x:
+                        low = x & (~x + np.uint64(1))
+                        j = w * 64 + _popcount(np.int64(low - np.uint64(1)))
+                        x ^= low
+                        p = _popcount(clauses[j] & cand)
+                        if p < best:
+                            best = p
+                            bc = clauses[j] & cand
+                Crem[d] = bc
+                cloc[d] = cand & ~bc
+            entering = False
+        if Crem[d] == 0:
+            if d == 0:
+                break
+            d -= 1
+            e = S[d]
+            cur ^= np.int64(1) << e
+            cloc[d] |= np.int64(1) << e
+            continue
+        low = Crem[d] & -Crem[d]
+        e = _popcount(low - 1)
+        Crem[d] ^= low
+        # state for d + 1
+        ok = True
+        for w in range(W):
+            U[d + 1, w] = U[d, w] & ~occ[e, w]
+        for i in range(d):
+            nz = False
+            for w in range(W):
+                v = CR[d, i, w] & ~occ[e, w]
+                CR[d + 1, i, w] = v
+                if v:
+                    nz = True
+            if not nz:
+                ok = False
+                break
+        if not ok:
+            cloc[d] |= low
+            continue
+        for w in range(W):
+            CR[d + 1, d, w] = U[d, w] & occ[e, w]
+        S[d] = e
+        cur |= low
+        CAND[d + 1] = cloc[d]
+        d += 1
+        entering = True
+    return np.sort(out[:no])
+
+
+@numba.njit(cache=True, nogil=True)
+def local_rules(block: FactBlock, masks_only: bool):
+    """Local reducts of the facts of ``block``.
+
+    Returns ``(count, sets, separable)``: for fact f, ``count[f]`` minimal hitting sets of its
+    discernibility bitsets (attribute-position bitsets, ascending) follow in ``sets``;
+    ``separable[f]`` is 0 when some violator agrees with the fact on every attribute (then
+    ``count[f]`` is 0). A fact without violators has the one empty set. With ``masks_only`` the
+    distinct discernibility bitsets are returned instead (for the caller's own search; a fact
+    without violators then has none).
+    """
+    r, nv = block.violators.shape
+    nf = block.rows.shape[0]
+    count = np.zeros(nf, dtype=np.int64)
+    separable = np.ones(nf, dtype=np.uint8)
+    cap = 1024
+    sets = np.empty(cap, dtype=np.int64)
+    used = 0
+    viol = np.empty(nv, dtype=np.int64)
+    acc = np.empty(nv if r <= 31 else 0, dtype=np.int32)
+    small = r <= BITMAP_MAX_POSITIONS and not masks_only
+    nw = (1 if r <= 6 else 1 << (r - 6)) if small else 1
+    sub = np.zeros(nw, dtype=np.uint64)
+    hits = np.zeros(nw, dtype=np.uint64)
+    dedup = np.zeros((1 << (r - 6)) if (not small and 6 < r <= DEDUP_MAX_POSITIONS) else 1, dtype=np.uint64)
+    for i in range(nf):
+        x = block.rows[i]
+        if r <= 31:  # narrow words: twice the comparisons per vector instruction
+            acc[:] = 0
+            for a in range(r):
+                col = block.violators[a]
+                xa = x[a]
+                for q in range(nv):
+                    acc[q] |= np.int32(col[q] != xa) << a
+            for q in range(nv):
+                viol[q] = acc[q]
+        else:
+            viol[:] = 0
+            for a in range(r):
+                col = block.violators[a]
+                xa = x[a]
+                bit = np.int64(1) << a
+                for q in range(nv):
+                    viol[q] |= bit * (col[q] != xa)
+        if nv == 0:
+            if masks_only:
+                continue
+            found = np.zeros(1, dtype=np.int64)
+        elif small:
+            res = _bitmap_minimal_sets(viol, nv, r, sub, hits)
+            if res is None:
+                separable[i] = 0
+                continue
+            found = res
+        else:
+            inseparable = False
+            if dedup.shape[0] > 1:  # distinct bitsets through a bitmap, cleared after use
+                nd_ = 0
+                for t in range(nv):
+                    m = viol[t]
+                    if m == 0:
+                        inseparable = True
+                        break
+                    w = m >> 6
+                    bit = _U1 << np.uint64(m & 63)
+                    if not dedup[w] & bit:
+                        dedup[w] |= bit
+                        viol[nd_] = m
+                        nd_ += 1
+                for t in range(nd_):
+                    dedup[viol[t] >> 6] = 0
+                distinct = viol[:nd_]
+            else:
+                distinct = np.unique(viol)
+                inseparable = distinct[0] == 0
+            if inseparable:
+                separable[i] = 0
+                continue
+            found = distinct if masks_only else _mmcs_minimal_sets(_absorbed(distinct))
+        nn = found.shape[0]
+        if used + nn > cap:
+            while used + nn > cap:
+                cap *= 2
+            grown = np.empty(cap, dtype=np.int64)
+            grown[:used] = sets[:used]
+            sets = grown
+        sets[used : used + nn] = found
+        used += nn
+        count[i] = nn
+    return count, sets[:used], separable
+
+
+@numba.njit(cache=True)
+def group_rows(keys: np.ndarray) -> tuple[np.ndarray, int]:
+    """Group equal rows of ``keys`` (n × w ints): ``(group of each row, number of groups)``, the
+    groups numbered by the first row holding them."""
+    n, w = keys.shape
+    h = np.empty(n, dtype=np.uint64)
+    for i in range(n):
+        x = np.uint64(1469598103934665603)
+        for j in range(w):
+            x ^= np.uint64(keys[i, j] + 2)
+            x *= np.uint64(1099511628211)
+        h[i] = x
+    order = np.argsort(h, kind="mergesort")
+    group = np.full(n, -1, dtype=np.int64)
+    # within a run of equal hashes, compare rows against the run's representatives
+    i = 0
+    while i < n:
+        j = i
+        while j + 1 < n and h[order[j + 1]] == h[order[i]]:
+            j += 1
+        for s in range(i, j + 1):
+            rs = order[s]
+            if group[rs] >= 0:
+                continue
+            group[rs] = rs  # provisional: the row itself represents its group
+            for t in range(s + 1, j + 1):
+                rt = order[t]
+                if group[rt] >= 0:
+                    continue
+                same = True
+                for c in range(w):
+                    if keys[rs, c] != keys[rt, c]:
+                        same = False
+                        break
+                if same:
+                    group[rt] = rs
+        i = j + 1
+    # representatives are the first (smallest) row of their group (mergesort keeps row order);
+    # renumber by first appearance
+    number = np.full(n, -1, dtype=np.int64)
+    ng = 0
+    for i in range(n):
+        rep = group[i]
+        if number[rep] < 0:
+            number[rep] = ng
+            ng += 1
+        group[i] = number[rep]
+    return group, ng
+
+
+@numba.njit(cache=True)
+def _sift_down(heap: np.ndarray, n: int, pos: int) -> None:
+    item = heap[pos]
+    while True:
+        child = 2 * pos + 1
+        if child >= n:
+            break
+        if child + 1 < n and heap[child + 1] < heap[child]:
+            child += 1
+        if heap[child] < item:
+            heap[pos] = heap[child]
+            pos = child
+        else:
+            break
+    heap[pos] = item
+
+
+@numba.njit(cache=True)
+def _sift_up(heap: np.ndarray, pos: int) -> None:
+    item = heap[pos]
+    while pos > 0:
+        parent = (pos - 1) // 2
+        if item < heap[parent]:
+            heap[pos] = heap[parent]
+            pos = parent
+        else:
+            break
+    heap[pos] = item
+
+
+GAIN_SHIFT = 38  # heap key: (max_gain − gain) << 38 | length << 32 | option
+
+
+@numba.njit(cache=True)
+def greedy_cover(start: np.ndarray, members: np.ndarray, length: np.ndarray, n_facts: int):
+    """Lazy greedy set cover of facts 0..n_facts-1 by the options, then removal of picks that the
+    other picks make redundant, latest pick first.
+
+    Option k covers ``members[start[k]:start[k+1]]``. Keys are (−gain, length, k), so ties prefer
+    fewer conditions, then the earlier option; a popped option whose true gain fell behind the
+    best remaining key is queued again with its true gain. Returns the kept options in pick order.
+    """
+    n_opt = start.shape[0] - 1
+    top = np.int64(1) << (63 - GAIN_SHIFT)
+    heap = np.empty(n_opt, dtype=np.int64)
+    for k in range(n_opt):
+        gain = start[k + 1] - start[k]
+        heap[k] = ((top - gain) << GAIN_SHIFT) | (length[k] << 32) | k
+    n = n_opt
+    for pos in range(n // 2 - 1, -1, -1):
+        _sift_down(heap, n, pos)
+    covered = np.zeros(n_facts, dtype=np.uint8)
+    left = n_facts
+    chosen = np.empty(n_opt, dtype=np.int64)
+    nc = 0
+    while left > 0 and n > 0:
+        key = heap[0]
+        n -= 1
+        if n > 0:
+            heap[0] = heap[n]
+            _sift_down(heap, n, 0)
+        k = key & 0xFFFFFFFF
+        gain = 0
+        for t in range(start[k], start[k + 1]):
+            gain += 1 - covered[members[t]]
+        if gain == 0:
+            continue
+        if n > 0 and gain < top - (heap[0] >> GAIN_SHIFT):
+            heap[n] = ((top - gain) << GAIN_SHIFT) | (length[k] << 32) | k
+            _sift_up(heap, n)
+            n += 1
+            continue
+        chosen[nc] = k
+        nc += 1
+        for t in range(start[k], start[k + 1]):
+            if covered[members[t]] == 0:
+                covered[members[t]] = 1
+                left -= 1
+    times = np.zeros(n_facts, dtype=np.int64)
+    for i in range(nc):
+        k = chosen[i]
+        for t in range(start[k], start[k + 1]):
+            times[members[t]] += 1
+    keep = np.ones(nc, dtype=np.uint8)
+    for i in range(nc - 1, -1, -1):
+        k = chosen[i]
+        redundant = True
+        for t in range(start[k], start[k + 1]):
+            if times[members[t]] < 2:
+                redundant = False
+                break
+        if redundant:
+            keep[i] = 0
+            for t in range(start[k], start[k + 1]):
+                times[members[t]] -= 1
+    out = np.empty(nc, dtype=np.int64)
+    m = 0
+    for i in range(nc):
+        if keep[i]:
+            out[m] = chosen[i]
+            m += 1
+    return out[:m]
+
+
+@numba.njit(cache=True)
+def matching_patterns(codes: np.ndarray, cond_cols: np.ndarray, cond_vals: np.ndarray) -> np.ndarray:
+    """Numbers of the rows of ``codes`` (n × m) that satisfy every condition col = val."""
+    n = codes.shape[0]
+    out = np.empty(n, dtype=np.int64)
+    k = 0
+    for q in range(n):
+        ok = True
+        for t in range(cond_cols.shape[0]):
+            if codes[q, cond_cols[t]] != cond_vals[t]:
+                ok = False
+                break
+        if ok:
+            out[k] = q
+            k += 1
+    return out[:k]
+
+
+@numba.njit(cache=True)
+def condition_keys(uniq, pattern, sets, regime, cols0, cols1, word, shift):
+    """Each rule's conditions packed into two words: column c's code + 1 at bit ``shift[c]`` of
+    word ``word[c]`` (0 where the rule has no condition on c). Rule j is the set ``sets[j]`` of
+    positions in ``cols0`` (regime 0) or ``cols1`` (regime 1) on pattern ``pattern[j]``."""
+    n = sets.shape[0]
+    keys = np.zeros((n, 2), dtype=np.uint64)
+    for j in range(n):
+        cols = cols0 if regime[j] == 0 else cols1
+        s = sets[j]
+        p = pattern[j]
+        for k in range(cols.shape[0]):
+            if s >> k & 1:
+                c = cols[k]
+                keys[j, word[c]] |= np.uint64(uniq[p, c] + 1) << np.uint64(shift[c])
+    return keys
+
+
+@numba.njit(cache=True)
+def condition_rows(uniq, pattern, sets, regime, cols0, cols1):
+    """Each rule as a row over all columns: the pattern's code where it has a condition, else −1
+    (for tables whose codes do not pack into two words)."""
+    n = sets.shape[0]
+    rows = np.full((n, uniq.shape[1]), -1, dtype=np.int32)
+    for j in range(n):
+        cols = cols0 if regime[j] == 0 else cols1
+        s = sets[j]
+        p = pattern[j]
+        for k in range(cols.shape[0]):
+            if s >> k & 1:
+                rows[j, cols[k]] = uniq[p, cols[k]]
+    return rows
+
+
+@numba.njit(cache=True)
+def popcounts(sets: np.ndarray) -> np.ndarray:
+    """The number of attributes in each bitset."""
+    out = np.empty(sets.shape[0], dtype=np.int64)
+    for i in range(sets.shape[0]):
+        out[i] = _popcount(sets[i])
+    return out
+
+
+@numba.njit(cache=True)
+def counting_order(bins: np.ndarray, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stable counting sort of ``bins`` (values 0..n_bins-1): (start of each bin, order)."""
+    start = np.zeros(n_bins + 1, dtype=np.int64)
+    for b in bins:
+        start[b + 1] += 1
+    for b in range(n_bins):
+        start[b + 1] += start[b]
+    pos = start[:-1].copy()
+    order = np.empty(bins.shape[0], dtype=np.int64)
+    for i in range(bins.shape[0]):
+        b = bins[i]
+        order[pos[b]] = i
+        pos[b] += 1
+    return start, order
