@@ -96,7 +96,8 @@ def _rules_from_table_csv(path: Path) -> tuple[Any, Any]:
     from roughnav.roughsets import DecisionTable, all_reducts, induce_rules
     from roughnav.sim.state import TABLE_ATTRIBUTES
 
-    table = DecisionTable.from_csv(path, decision="D")
+    # '#' lines are comments here, as in the packaged paper tables (not in general CSV files)
+    table = DecisionTable.from_csv(path, decision="D", comment="#")
     extra = [a for a in table.conditions if a not in TABLE_ATTRIBUTES and a != "U"]
     if extra:
         raise InputError(f"{path}: unknown condition column {extra[0]!r} (the shield's "

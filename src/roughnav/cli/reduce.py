@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import json
+import sys
+import threading
+import time
+from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import click
+import numpy as np
 
 from roughnav.errors import ConfigError
 from roughnav.roughsets import (
@@ -22,8 +27,81 @@ from roughnav.roughsets import (
     positive_region,
 )
 from roughnav.roughsets.discernibility import METHODS
+from roughnav.roughsets.io import LABEL_MODES
 from roughnav.roughsets.reducts import all_reducts
-from roughnav.roughsets.rules import KINDS, _label_key
+from roughnav.roughsets.rules import KINDS, _label_key, write_json_list
+
+#: Above this many objects rules are induced only when --rules names a kind.
+RULES_MAX_OBJECTS = 100_000
+#: Rows of the reduced table listed in --json (its size is always given) and in the text.
+JSON_TABLE_ROWS = 10_000
+TEXT_TABLE_ROWS = 50
+TEXT_RULES = 100
+TEXT_DOMAIN = 20
+#: A progress bar appears once a command has run this long.
+PROGRESS_AFTER_S = 1.0
+
+
+class _Progress:
+    """One bar on stderr over the command's stages, shown only on a terminal and only once the
+    command has run past a second (a background thread redraws it while a stage runs)."""
+
+    def __init__(self, stages: int, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.units = 1000
+        self.total = stages * self.units
+        self.stage, self.label, self.detail, self.frac = -1, "", "", 0.0
+        self.t0 = time.monotonic()
+        self.bar: Any = None
+        self.lock = threading.Lock()
+        self.done = threading.Event()
+        self.thread: threading.Thread | None = None
+
+    def __enter__(self) -> _Progress:
+        if self.enabled:
+            self.thread = threading.Thread(target=self._tick, daemon=True)
+            self.thread.start()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.done.set()
+        if self.thread is not None:
+            self.thread.join()
+        with self.lock:
+            if self.bar is not None:
+                self.bar.render_finish()
+                self.bar = None
+
+    def _tick(self) -> None:
+        while not self.done.wait(0.25):
+            with self.lock:
+                self._draw()
+
+    def _draw(self) -> None:
+        if not self.enabled or time.monotonic() - self.t0 < PROGRESS_AFTER_S:
+            return
+        if self.bar is None:
+            self.bar = click.progressbar(
+                length=self.total, file=sys.stderr, show_eta=False, show_percent=True,
+                item_show_func=lambda _: f"{self.label}{self.detail}",
+            )
+            self.bar.render_progress()
+        target = int(max(self.stage, 0) * self.units + self.frac * self.units)
+        if target > self.bar.pos:
+            self.bar.update(target - self.bar.pos)
+        else:
+            self.bar.render_progress()
+
+    def next(self, label: str) -> None:
+        with self.lock:
+            self.stage, self.label, self.detail, self.frac = self.stage + 1, label, "", 0.0
+            self._draw()
+
+    def sub(self, done: int, total: int, what: str) -> None:
+        with self.lock:
+            self.frac = min(1.0, done / max(1, total))
+            self.detail = f" {done:,}/{total:,} {what}"
+            self._draw()
 
 
 def _fmt_table(header: list[str], rows: list[list[Any]], indent: str = "  ") -> str:
@@ -41,10 +119,10 @@ def _names(xs: list[str]) -> str:
     return "{" + ", ".join(xs) + "}" if xs else "∅"
 
 
-def _rule_rows(rules: RuleSet) -> tuple[list[str], list[list[Any]]]:
+def _rule_rows(rules: RuleSet, limit: int) -> tuple[list[str], list[list[Any]]]:
     header = ["#", *rules.attributes, f"⇒ {rules.decision}", "support"]
     rows = []
-    for k, r in enumerate(rules.rules, start=1):
+    for k, r in enumerate(rules.rules[:limit], start=1):
         cond = r.condition_dict
         ds = sorted(r.decisions, key=_label_key)
         rows.append(
@@ -53,8 +131,34 @@ def _rule_rows(rules: RuleSet) -> tuple[list[str], list[list[Any]]]:
     return header, rows
 
 
-def _rule_json(rules: RuleSet) -> list[dict[str, Any]]:
-    return rules.to_dict()["rules"]
+def _reduced_table(dt: DecisionTable, chosen: list[str], limit: int) -> tuple[list[dict], int]:
+    """The table on ``chosen`` with duplicates merged: (the first ``limit`` rows with their
+    counts, ordered by decision then the chosen attributes' labels; the number of rows)."""
+    cols = dt.index_of(chosen)
+    # codes follow each column's label order, so sorting codes sorts labels
+    keys = np.column_stack([np.asarray(dt.dcodes)[:, None], np.asarray(dt.codes)[:, cols]])
+    rows, counts = np.unique(keys, axis=0, return_counts=True)
+    out = []
+    for row, count in zip(rows[:limit].tolist(), counts[:limit].tolist(), strict=True):
+        rec = {a: dt.labels[c][v] for a, c, v in zip(chosen, cols, row[1:], strict=True)}
+        rec[dt.decision] = dt.dlabels[row[0]]
+        out.append((rec, int(count)))
+    return out, int(rows.shape[0])
+
+
+def _json_out(out: IO[str], items: Iterable[tuple[str, Any]]) -> None:
+    """One JSON object, key by key; a value that is an iterator is streamed as a list."""
+    out.write("{")
+    first = True
+    for key, value in items:
+        out.write(("\n" if first else ",\n") + f"  {json.dumps(key)}: ")
+        first = False
+        if isinstance(value, Iterator):
+            write_json_list(out, value, indent=2)
+        else:
+            text = json.dumps(value, indent=2)
+            out.write(text.replace("\n", "\n  "))
+    out.write("\n}\n")
 
 
 @click.command("reduce")
@@ -84,11 +188,11 @@ def _rule_json(rules: RuleSet) -> list[dict[str, Any]]:
 @click.option(
     "--rules",
     "kind",
-    type=click.Choice(list(KINDS)),
-    default="possible",
-    show_default=True,
+    type=click.Choice([*KINDS, "none"]),
+    default=None,
     help="possible: set-valued 'in every matching state, D=a occurs' (the forbidden-action "
-    "reading); certain: Pawlak's rules for the positive region; generalized: 'D ∈ ∂'.",
+    "reading); certain: Pawlak's rules for the positive region; generalized: 'D ∈ ∂'; none: "
+    f"skip rule induction.  [default: possible; none above {RULES_MAX_OBJECTS:,} objects]",
 )
 @click.option(
     "--cover",
@@ -96,6 +200,27 @@ def _rule_json(rules: RuleSet) -> list[dict[str, Any]]:
     default="minimal",
     show_default=True,
     help="Keep a small covering subset of the minimal rules, or all of them.",
+)
+@click.option(
+    "--na",
+    "na",
+    multiple=True,
+    metavar="TOKEN",
+    help="A cell text that means 'missing' (repeatable; the empty cell always does). "
+    "'none', 'NA', 'null', '?' are ordinary labels unless listed here.",
+)
+@click.option(
+    "--labels",
+    type=click.Choice(list(LABEL_MODES)),
+    default="strings",
+    show_default=True,
+    help="strings: labels are the file's text (01, 1 and 1.0 differ; a column of canonical "
+    "integers is read as integers); numbers: read every all-numeric column as numbers.",
+)
+@click.option(
+    "--comment",
+    metavar="PREFIX",
+    help="Lines starting with PREFIX are comments (default: no comment lines).",
 )
 @click.option(
     "--json", "as_json", is_flag=True, help="Print exactly one JSON object instead of text."
@@ -106,6 +231,7 @@ def _rule_json(rules: RuleSet) -> list[dict[str, Any]]:
     type=click.Path(dir_okay=False, path_type=Path),
     help="Also save the rules as a JSON rule file (usable by `roughnav train --rules FILE`).",
 )
+@click.option("--quiet", is_flag=True, help="No progress bar.")
 def reduce_cmd(
     table: Path | None,
     paper: bool,
@@ -113,56 +239,91 @@ def reduce_cmd(
     conditions: str | None,
     method: str,
     search: str,
-    kind: str,
+    kind: str | None,
     cover: str,
+    na: tuple[str, ...],
+    labels: str,
+    comment: str | None,
     as_json: bool,
     out: Path | None,
+    quiet: bool,
 ) -> None:
     """Reduce a decision table: consistency, core, reducts, reduced table and minimal rules.
 
     \b
-    TABLE is a CSV file with a header row; values are discrete labels (ints or strings).
-    Rules are induced on the first reduct (shortest, then alphabetical) and apply only to the
-    value combinations the table shows on their attributes (the paper consults its table only
-    "if the current state belongs to the condition attributes of the decision table").
+    TABLE is a CSV file with a header row, a Parquet file or a Feather/Arrow file; values are
+    discrete labels (the file's text, or integers). Rules are induced on the first reduct
+    (shortest, then alphabetical; `rules_reduct` in --json) and apply only to the value
+    combinations the table shows on their attributes (the paper consults its table only "if
+    the current state belongs to the condition attributes of the decision table").
     \b
     Examples:
       roughnav reduce --paper
       roughnav reduce data.csv --decision D --method gd --json
+      roughnav reduce big.parquet -d class --search greedy --rules none
+      roughnav reduce lenses.csv -d class --na '?' --rules certain --out rules.json
     """
     if paper == (table is not None):
-        raise ConfigError("give either a TABLE.csv or --paper")
-    if paper:
-        from roughnav.roughsets.paper import CONDITIONS, DECISION, paper_table
+        raise ConfigError("give either a TABLE file or --paper")
+    if out is not None and kind == "none":
+        raise ConfigError("--out saves the rules: drop --rules none")
+    stages = 6
+    with _Progress(stages, enabled=not quiet) as bar:
+        bar.next("reading")
+        if paper:
+            from roughnav.roughsets.paper import DECISION, paper_table
 
-        if decision not in (None, DECISION) or conditions is not None:
-            raise ConfigError("--paper uses the packaged table; drop --decision/--conditions")
-        dt = paper_table()
-        conds = list(CONDITIONS)
-        name = "paper Table 1"
-    else:
-        conds = [c.strip() for c in conditions.split(",")] if conditions else None
-        if conds is not None and any(not c for c in conds):
-            raise ConfigError("--conditions has an empty name")
-        dt = DecisionTable.from_csv(table, decision=decision, conditions=conds)  # type: ignore[arg-type]
-        name = str(table)
-
-    cons = is_consistent(dt)
-    pos = positive_region(dt)
-    gamma = dependency(dt)
-    reds = all_reducts(dt, method) if search == "exact" else [greedy_reduct(dt, method)]
-    the_core = core(dt, method)
-    chosen = reds[0]
-    rules = induce_rules(dt, kind, chosen, cover=cover)
-    check = check_rules(rules, dt)
-    if out is not None:
-        rules.to_json(out)
-
-    merged = sorted(
-        dt.merged_rows(chosen),
-        key=lambda rc: (_label_key(rc[0][dt.decision]), [_label_key(rc[0][a]) for a in chosen]),
-    )
-    comparison = None
+            if decision not in (None, DECISION) or conditions is not None:
+                raise ConfigError("--paper uses the packaged table; drop --decision/--conditions")
+            dt = paper_table()
+            name = "paper Table 1"
+        else:
+            conds = [c.strip() for c in conditions.split(",")] if conditions else None
+            if conds is not None and any(not c for c in conds):
+                raise ConfigError("--conditions has an empty name")
+            dt = DecisionTable.from_file(
+                table,  # type: ignore[arg-type]
+                decision=decision,
+                conditions=conds,
+                na={"", *na},
+                labels=labels,
+                comment=comment,
+                progress=lambda d, t: bar.sub(d, t, "columns"),
+            )
+            name = str(table)
+        skipped = None
+        if kind is None:
+            if dt.n_objects > RULES_MAX_OBJECTS:
+                skipped = (
+                    f"the table has {dt.n_objects:,} objects, over {RULES_MAX_OBJECTS:,}: rules "
+                    "were skipped (ask for them with --rules possible, certain or generalized)"
+                )
+                kind = "none"
+            else:
+                kind = "possible"
+        bar.next("positive region")
+        cons = is_consistent(dt)
+        pos = positive_region(dt)
+        gamma = dependency(dt)
+        bar.next("reducts")
+        reds = all_reducts(dt, method) if search == "exact" else [greedy_reduct(dt, method)]
+        dfun = str(discernibility_function(dt, method)) if search == "exact" else None
+        bar.next("core")
+        the_core = core(dt, method)
+        chosen = reds[0]
+        rules = check = None
+        bar.next("rules")
+        if kind != "none":
+            rules = induce_rules(
+                dt, kind, chosen, cover=cover, progress=lambda d, t: bar.sub(d, t, "facts")
+            )
+            check = check_rules(rules, dt)
+        bar.next("writing")
+        if out is not None and rules is not None:
+            rules.to_json(out)
+        limit = JSON_TABLE_ROWS if as_json else TEXT_TABLE_ROWS
+        merged, n_merged = _reduced_table(dt, chosen, limit)
+    comparison = t3 = t3check = None
     if paper:
         from roughnav.roughsets.paper import paper_table3, table3_comparison
 
@@ -171,40 +332,45 @@ def reduce_cmd(
         comparison = table3_comparison(rules) if kind == "possible" else None
 
     if as_json:
-        obj: dict[str, Any] = {
-            "table": name,
-            "objects": dt.n_objects,
-            "conditions": list(dt.conditions),
-            "decision": dt.decision,
-            "consistent": cons,
-            "positive_region_size": int(pos.size),
-            "dependency": gamma,
-            "method": method,
-            "search": search,
-            "core": sorted(the_core),
-            "reducts": sorted(sorted(r) for r in reds),
-            "discernibility_function": str(discernibility_function(dt, method))
-            if search == "exact"
-            else None,
-            "reduced_table": [dict(r, count=c) for r, c in merged],
-            "rule_kind": kind,
-            "rule_attributes": list(rules.attributes),
-            "rules": _rule_json(rules),
-            "rules_sound": check.sound,
-            "rules_complete": check.complete,
-        }
+        items: list[tuple[str, Any]] = [
+            ("table", name),
+            ("objects", dt.n_objects),
+            ("conditions", list(dt.conditions)),
+            ("decision", dt.decision),
+            ("consistent", cons),
+            ("positive_region_size", int(pos.size)),
+            ("dependency", gamma),
+            ("method", method),
+            ("search", search),
+            ("core", sorted(the_core)),
+            ("reducts", sorted(sorted(r) for r in reds)),
+            ("discernibility_function", dfun),
+            ("reduced_table_size", n_merged),
+            ("reduced_table", iter(dict(r, count=c) for r, c in merged)),
+            ("reduced_table_truncated", n_merged > len(merged)),
+            ("rule_kind", None if rules is None else kind),
+            ("rules_reduct", None if rules is None else list(chosen)),
+            ("rule_attributes", None if rules is None else list(rules.attributes)),
+            ("rules", None if rules is None else rules.rule_dicts()),
+            ("rules_sound", None if check is None else check.sound),
+            ("rules_complete", None if check is None else check.complete),
+        ]
+        if skipped is not None:
+            items.append(("rules_skipped", skipped))
         if paper:
-            obj["paper_table3"] = {
-                "rules": _rule_json(t3),
+            assert t3 is not None and t3check is not None
+            p3: dict[str, Any] = {
+                "rules": list(t3.rule_dicts()),
                 "sound": t3check.sound,
                 "complete": t3check.complete,
             }
             if comparison is not None:
-                obj["paper_table3"]["comparison"] = [
+                p3["comparison"] = [
                     {"row": c["row"], "sound": c["sound"], "stated_by": c["ours"], "why": c["why"]}
                     for c in comparison
                 ]
-        click.echo(json.dumps(obj, indent=2))
+            items.append(("paper_table3", p3))
+        _json_out(sys.stdout, items)
         return
 
     echo = click.echo
@@ -214,8 +380,8 @@ def reduce_cmd(
     echo(f"  positive region POS_C(D): {pos.size} objects; dependency γ_C(D) = {gamma:.3f}")
     echo("")
     echo(click.style(f"Attribute reduction — method {method}: {METHODS[method]}", bold=True))
-    if search == "exact":
-        echo(f"  discernibility function: {discernibility_function(dt, method)}")
+    if dfun is not None:
+        echo(f"  discernibility function: {dfun}")
     echo(f"  core: {_names(the_core)}")
     label = "reducts" if search == "exact" else "greedy reduct"
     echo(
@@ -228,7 +394,7 @@ def reduce_cmd(
     echo("")
     echo(
         click.style(
-            f"Reduced table on {_names(chosen)}: {len(merged)} objects after merging duplicates",
+            f"Reduced table on {_names(chosen)}: {n_merged} objects after merging duplicates",
             bold=True,
         )
     )
@@ -241,27 +407,42 @@ def reduce_cmd(
             ],
         )
     )
+    if n_merged > len(merged):
+        echo(f"  … {n_merged - len(merged):,} more rows (--json lists {JSON_TABLE_ROWS:,})")
     echo("")
+    if rules is None or check is None:
+        echo(click.style("Minimal rules: " + (skipped or "not asked for (--rules none)"), bold=True))
+        return
     meaning = {
         "possible": "each listed decision occurs in every matching state (for the paper: is forbidden)",
         "certain": "every matching object has this decision",
         "generalized": "the decision of a matching object lies in the set",
     }[kind]
-    echo(click.style(f"Minimal rules ({kind}: {meaning}); '_' = omitted", bold=True))
-    header, rows = _rule_rows(rules)
+    echo(
+        click.style(
+            f"Minimal rules on reduct {_names(chosen)} ({kind}: {meaning}); '_' = omitted",
+            bold=True,
+        )
+    )
+    header, rows = _rule_rows(rules, TEXT_RULES)
     echo(_fmt_table(header, rows))
+    if len(rules) > TEXT_RULES:
+        echo(f"  … {len(rules) - TEXT_RULES:,} more rules ({len(rules):,} in all; --out FILE saves them)")
     echo(
         f"  sound: {'yes' if check.sound else 'NO'}; covers every fact of the table: "
         f"{'yes' if check.complete else 'NO'}"
     )
     if rules.domain is not None:
         dom = sorted(rules.domain, key=lambda t: [_label_key(v) for v in t])
+        more = f", … {len(dom) - TEXT_DOMAIN:,} more" if len(dom) > TEXT_DOMAIN else ""
         echo(
             f"  applies only where ({', '.join(rules.domain_attributes)}) ∈ {{"
-            + ", ".join("(" + ", ".join(map(str, t)) + ")" for t in dom)
+            + ", ".join("(" + ", ".join(map(str, t)) + ")" for t in dom[:TEXT_DOMAIN])
+            + more
             + "}"
         )
     if paper:
+        assert t3 is not None and t3check is not None
         echo("")
         echo(click.style("The paper's Table 3 beside our rules", bold=True))
         echo(

@@ -29,7 +29,7 @@ def _data(name: str):  # type: ignore[no-untyped-def]
 def paper_table() -> DecisionTable:
     """Table 1: the initial, inconsistent obstacle-avoidance decision table (40 objects)."""
     with resources.as_file(_data("paper_table1.csv")) as path:
-        table = DecisionTable.from_csv(path, decision=DECISION, conditions=CONDITIONS)
+        table = DecisionTable.from_csv(path, decision=DECISION, conditions=CONDITIONS, comment="#")
     return table
 
 

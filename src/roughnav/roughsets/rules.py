@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import ConfigError, InputError, SearchLimitError
-from roughnav.fileio import atomic_write_json
+from roughnav.fileio import atomic_open
 from roughnav.roughsets import _rule_kernels as K
 from roughnav.roughsets.concepts import generalized_decision_ids, positive_region_mask
 from roughnav.roughsets.discernibility import (
@@ -143,35 +143,61 @@ class RuleSet:
     forbidden = decisions
 
     # ------------------------------------------------------------------ files
-    def to_dict(self) -> dict[str, Any]:
+    def _header(self) -> dict[str, Any]:
         return {
             "format": FORMAT,
             "version": 1,
             "kind": self.kind,
             "decision": self.decision,
             "attributes": list(self.attributes),
-            "domain": None
-            if self.domain is None
-            else {
-                "attributes": list(self.domain_attributes),
-                "values": [
-                    list(t) for t in sorted(self.domain, key=lambda t: [_label_key(v) for v in t])
-                ],
-            },
-            "rules": [
-                {
-                    "if": dict(r.conditions),
-                    "then": sorted(r.decisions, key=_label_key)
-                    if self.kind != "certain"
-                    else next(iter(r.decisions)),
-                    "support": r.support,
-                }
-                for r in self.rules
-            ],
         }
 
+    def _domain_values(self) -> list[tuple[Label, ...]] | None:
+        if self.domain is None:
+            return None
+        return sorted(self.domain, key=lambda t: [_label_key(v) for v in t])
+
+    def rule_dicts(self) -> Iterable[dict[str, Any]]:
+        """The rules as the JSON file lists them, one at a time."""
+        for r in self.rules:
+            yield {
+                "if": dict(r.conditions),
+                "then": sorted(r.decisions, key=_label_key)
+                if self.kind != "certain"
+                else next(iter(r.decisions)),
+                "support": r.support,
+            }
+
+    def to_dict(self) -> dict[str, Any]:
+        values = self._domain_values()
+        return {
+            **self._header(),
+            "domain": None
+            if values is None
+            else {"attributes": list(self.domain_attributes), "values": [list(t) for t in values]},
+            "rules": list(self.rule_dicts()),
+        }
+
+    def write_json(self, fh: Any) -> None:
+        """Write the rule file to an open text file piece by piece (a large rule set is never
+        held as one string)."""
+        head = json.dumps(self._header(), indent=2)[:-2]  # without the closing "\n}"
+        fh.write(head + ",\n")
+        values = self._domain_values()
+        if values is None:
+            fh.write('  "domain": null,\n')
+        else:
+            fh.write('  "domain": {\n    "attributes": ')
+            fh.write(json.dumps(list(self.domain_attributes)) + ',\n    "values": ')
+            write_json_list(fh, (list(t) for t in values), indent=4)
+            fh.write("\n  },\n")
+        fh.write('  "rules": ')
+        write_json_list(fh, self.rule_dicts(), indent=2)
+        fh.write("\n}\n")
+
     def to_json(self, path: str | os.PathLike[str]) -> None:
-        atomic_write_json(path, self.to_dict())
+        with atomic_open(path, "w", encoding="utf-8") as fh:
+            self.write_json(fh)
 
     @classmethod
     def from_dict(cls, data: Any, *, source: str = "rules") -> RuleSet:
@@ -195,6 +221,16 @@ class RuleSet:
         except RecursionError:
             raise InputError(f"{name}: JSON nested too deeply") from None
         return _parse_ruleset(data, name)
+
+
+def write_json_list(fh: Any, items: Iterable[Any], indent: int) -> None:
+    """``[...]`` of JSON items, one item per line at ``indent`` + 2 spaces, written as they come."""
+    pad = " " * (indent + 2)
+    first = True
+    for item in items:
+        fh.write(("[\n" if first else ",\n") + pad + json.dumps(item))
+        first = False
+    fh.write("[]" if first else "\n" + " " * indent + "]")
 
 
 def _is_label(v: Any) -> bool:

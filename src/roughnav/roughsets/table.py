@@ -1,8 +1,10 @@
 """Decision tables S = (U, C ∪ D, V, f): validated, label-encoded, immutable.
 
 Values are discrete labels (ints or strings). Internally every attribute's labels are coded
-0..k-1 in sorted label order, so the algorithms work on a small integer matrix while results are
-reported with the original names and labels.
+0..k-1 in sorted label order (integers numerically, text by code point), so the algorithms work
+on a small integer matrix while results are reported with the original names and labels.
+Files and data frames are read by :mod:`roughnav.roughsets.io` (labels are the file's strings;
+see there for the rules).
 """
 
 from __future__ import annotations
@@ -11,18 +13,18 @@ import csv
 import functools
 import math
 import os
-from collections.abc import Hashable, Iterable, Mapping, Sequence
+import re
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from roughnav.errors import InputError
+from roughnav.roughsets import io as tio
 
 Label = Hashable
-
-_MISSING_STRINGS = frozenset({"", "na", "nan", "null", "none", "?"})
+_DECIMAL = re.compile(tio._DECIMAL)
 
 
 def _sort_key(label: Label) -> tuple[int, Any]:
@@ -30,15 +32,15 @@ def _sort_key(label: Label) -> tuple[int, Any]:
     return (0, label) if isinstance(label, int) else (1, str(label))
 
 
-def _clean_cell(value: Any, column: str, row: int, where: str) -> Label:
-    """Turn one raw cell into a discrete label, or raise naming the place."""
+def _clean_cell(value: Any, column: str, row: int, where: str, na: set[str], labels: str) -> Label | None:
+    """One Python cell of a column that mixes types: a label, or None for a missing value."""
 
     def bad(problem: str) -> InputError:
         return InputError(f"{where}row {row}, column {column!r}: {problem}")
 
     discretise = "attribute values must be discrete labels; discretise the column first"
     if value is None:
-        raise bad("missing value")
+        return None
     if isinstance(value, bool | np.bool_):
         return int(value)
     if isinstance(value, int | np.integer):
@@ -46,42 +48,69 @@ def _clean_cell(value: Any, column: str, row: int, where: str) -> Label:
     if isinstance(value, float | np.floating):
         f = float(value)
         if math.isnan(f):
-            raise bad("missing value (NaN)")
+            return None
         if math.isinf(f) or not f.is_integer():
             raise bad(f"continuous value {f!r}: {discretise}")
         return int(f)
     if isinstance(value, str):
-        text = value.strip()
-        if text.lower() in _MISSING_STRINGS:
-            raise bad(f"missing value ({value!r})")
-        try:
-            return int(text)
-        except ValueError:
-            pass
-        try:
-            f = float(text)
-        except ValueError:
-            return text
-        if math.isnan(f):
-            raise bad(f"missing value ({value!r})")
-        if math.isinf(f) or not f.is_integer():
-            raise bad(f"continuous value {text!r}: {discretise}")
-        return int(f)
+        text = value.strip(" \t\r")
+        if text in na:
+            return None
+        if _DECIMAL.match(text):
+            if labels == "numbers":
+                f = float(text)
+                if not f.is_integer():
+                    raise bad(f"continuous value {text!r}: {discretise}")
+                return int(f) if ("." in text or "e" in text.lower()) else int(text)
+            if re.fullmatch(r"-?\d+", text) and str(int(text)) == text:  # canonical: lossless
+                return int(text)
+        return text
     raise bad(f"unsupported value type {type(value).__name__}")
 
 
-def _clean_column(col: list[Any], column: str, where: str) -> list[Label]:
-    """Clean a whole column; a vectorised path for plain integer columns, else cell by cell."""
-    try:
-        arr = np.asarray(col)
-        if arr.dtype.kind in "iu":
-            return arr.astype(np.int64).tolist()
-        if arr.dtype.kind == "U" and arr.size:
-            ints = arr.astype(np.int64)  # raises on anything but integer text
-            return ints.tolist()
-    except (ValueError, TypeError, OverflowError):
-        pass
-    return [_clean_cell(v, column, r, where) for r, v in enumerate(col, start=1)]
+def _python_column(col: list[Any], column: str, where: str, na: set[str], labels: str) -> tio.Column:
+    """A column of mixed Python values, cell by cell (ints before strings in the label order)."""
+    cells = [_clean_cell(v, column, r, where, na, labels) for r, v in enumerate(col, start=1)]
+    present = sorted({c for c in cells if c is not None}, key=_sort_key)
+    lookup = {lab: k for k, lab in enumerate(present)}
+    codes = np.fromiter((-1 if c is None else lookup[c] for c in cells), dtype=np.int64, count=len(cells))
+    first = next((v for v, c in zip(col, cells, strict=True) if c is None), None)
+    missing = None if (codes >= 0).all() else ("NaN" if isinstance(first, float) else repr(first)
+                                                if not isinstance(first, str) else first)
+    return tio.Column(column, codes, tuple(present), missing)
+
+
+def _select(
+    columns: Sequence[str], decision: str | None, conditions: Sequence[str] | None, where: str
+) -> tuple[list[str], str]:
+    """Validate the column names and the choice of decision and conditions."""
+    tio._check_names(columns, where)
+    seen = set(columns)
+    if decision is None:
+        decision = columns[-1]
+    if decision not in seen:
+        raise InputError(
+            f"{where}decision column {decision!r} not found (columns: {', '.join(columns)})"
+        )
+    if conditions is None:
+        conds = [c for c in columns if c != decision]
+    else:
+        conds = [str(c).strip() for c in conditions]
+        dup = {c for c in conds if conds.count(c) > 1}
+        if dup:
+            raise InputError(f"{where}condition attribute {sorted(dup)[0]!r} listed twice")
+        for c in conds:
+            if c not in seen:
+                raise InputError(
+                    f"{where}condition column {c!r} not found (columns: {', '.join(columns)})"
+                )
+        if decision in conds:
+            raise InputError(
+                f"{where}attribute {decision!r} cannot be both a condition and the decision"
+            )
+    if not conds:
+        raise InputError(f"{where}the table has no condition attributes")
+    return conds, decision
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,10 +147,14 @@ class DecisionTable:
         conditions: Sequence[str] | None = None,
         *,
         source: str | None = None,
+        na: Iterable[str] = tio.DEFAULT_NA,
+        labels: str = "strings",
     ) -> DecisionTable:
         """Rows as sequences (with ``columns``) or as mappings (column -> value).
 
-        ``decision`` defaults to the last column; ``conditions`` to all other columns.
+        ``decision`` defaults to the last column; ``conditions`` to all other columns. Text
+        cells follow the same label rules as files (:mod:`roughnav.roughsets.io`); ``None``,
+        NaN and the ``na`` tokens are missing values, which are refused.
         """
         where = f"{source}: " if source else ""
         rows = list(rows)
@@ -131,45 +164,11 @@ class DecisionTable:
             else:
                 raise InputError(f"{where}column names are required for rows given as sequences")
         columns = [str(c).strip() for c in columns]
-        if not columns:
-            raise InputError(f"{where}the table has no columns")
-        for i, c in enumerate(columns):
-            if c == "":
-                raise InputError(f"{where}column {i + 1} has an empty name")
-        seen: set[str] = set()
-        for c in columns:
-            if c in seen:
-                raise InputError(f"{where}duplicate column {c!r}")
-            seen.add(c)
-        if decision is None:
-            decision = columns[-1]
-        if decision not in seen:
-            raise InputError(
-                f"{where}decision column {decision!r} not found (columns: {', '.join(columns)})"
-            )
-        if conditions is None:
-            conditions = [c for c in columns if c != decision]
-        else:
-            conditions = [str(c).strip() for c in conditions]
-            dup = {c for c in conditions if conditions.count(c) > 1}
-            if dup:
-                raise InputError(f"{where}condition attribute {sorted(dup)[0]!r} listed twice")
-            for c in conditions:
-                if c not in seen:
-                    raise InputError(
-                        f"{where}condition column {c!r} not found (columns: {', '.join(columns)})"
-                    )
-            if decision in conditions:
-                raise InputError(
-                    f"{where}attribute {decision!r} cannot be both a condition and the decision"
-                )
-        if not conditions:
-            raise InputError(f"{where}the table has no condition attributes")
+        conds, decision = _select(columns, decision, conditions, where)
         if not rows:
             raise InputError(f"{where}the table is empty (no objects)")
-
         index = {c: i for i, c in enumerate(columns)}
-        wanted = [*conditions, decision]
+        wanted = [*conds, decision]
         raw: list[list[Any]] = [[] for _ in wanted]
         for r, row in enumerate(rows, start=1):
             if isinstance(row, Mapping):
@@ -182,8 +181,16 @@ class DecisionTable:
                     )
                 for j, c in enumerate(wanted):
                     raw[j].append(row[index[c]])
-        cells = [_clean_column(col, c, where) for col, c in zip(raw, wanted, strict=True)]
-        return cls._from_columns(conditions, decision, cells, source)
+        na_set = set(na)
+        cols = []
+        for col, c in zip(raw, wanted, strict=True):
+            arr = tio.python_column(col)
+            if arr is None:
+                cols.append(_python_column(col, c, where, na_set, labels))
+            else:
+                cols.append(tio.encode(arr, c, na=na_set, labels=labels, where=where,
+                                       place=lambda i: f"row {i + 1}"))
+        return cls._from_encoded(conds, decision, cols, source, where, lambda i: f"row {i + 1}", na_set)
 
     @classmethod
     def from_arrays(
@@ -222,34 +229,84 @@ class DecisionTable:
         return cls(tuple(names), decision, codes_, coded[-1], tuple(labels[:-1]), labels[-1])
 
     @classmethod
-    def _from_columns(
+    def _from_encoded(
         cls,
         conditions: Sequence[str],
         decision: str,
-        cells: list[list[Label]],
+        cols: list[tio.Column],
         source: str | None,
+        where: str,
+        place: Callable[[int], str],
+        na: Iterable[str],
     ) -> DecisionTable:
-        n = len(cells[0])
-        coded = []
-        all_labels = []
-        for col in cells:
-            labels = sorted(set(col), key=_sort_key)
-            lookup = {lab: k for k, lab in enumerate(labels)}
-            coded.append(np.fromiter((lookup[v] for v in col), dtype=np.int64, count=n))
-            all_labels.append(tuple(labels))
-        codes = np.ascontiguousarray(np.stack(coded[:-1], axis=1))
+        for col in cols:
+            if col.missing is not None or (col.codes < 0).any():
+                raise tio.missing_error(col, where, place, na)
+        n = cols[0].codes.shape[0]
+        codes = np.empty((n, len(cols) - 1), dtype=np.int64)
+        for j, col in enumerate(cols[:-1]):
+            codes[:, j] = col.codes
         codes.setflags(write=False)
-        dcodes = coded[-1]
+        dcodes = np.ascontiguousarray(cols[-1].codes, dtype=np.int64)
         dcodes.setflags(write=False)
         return cls(
             conditions=tuple(conditions),
             decision=decision,
             codes=codes,
             dcodes=dcodes,
-            labels=tuple(all_labels[:-1]),
-            dlabels=all_labels[-1],
+            labels=tuple(col.labels for col in cols[:-1]),
+            dlabels=cols[-1].labels,
             source=source,
         )
+
+    @classmethod
+    def _from_source(
+        cls,
+        src: tio.Source,
+        decision: str | None,
+        conditions: Sequence[str] | None,
+        na: Iterable[str],
+        labels: str,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> DecisionTable:
+        where = f"{src.name}: "
+        conds, decision = _select(src.columns, decision, conditions, where)
+        if not src.arrays or len(src.arrays[0]) == 0:
+            raise InputError(f"{where}the table is empty (no objects)")
+        index = {c: i for i, c in enumerate(src.columns)}
+        wanted = [*conds, decision]
+        na_set = set(na)
+        cols = []
+        for k, c in enumerate(wanted):
+            cols.append(tio.encode(src.arrays[index[c]], c, na=na_set, labels=labels, where=where,
+                                   place=src.place))
+            if progress is not None:
+                progress(k + 1, len(wanted))
+        return cls._from_encoded(conds, decision, cols, src.name, where, src.place, na_set)
+
+    @classmethod
+    def from_file(
+        cls,
+        path: str | os.PathLike[str],
+        decision: str | None = None,
+        conditions: Sequence[str] | None = None,
+        *,
+        na: Iterable[str] = tio.DEFAULT_NA,
+        labels: str = "strings",
+        comment: str | None = None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> DecisionTable:
+        """Read a table file: CSV with a header row (comma, semicolon or tab separated), Parquet
+        (``.parquet``) or Feather/Arrow IPC (``.feather``, ``.arrow``); the format is told by
+        the file's first bytes, else its suffix.
+
+        ``na``: the cells that mean "missing" (default: the empty cell only); ``labels``:
+        "strings" (the file's text; canonical integers as ints) or "numbers" (every all-numeric
+        column as numbers); ``comment``: a prefix marking comment lines (default: none).
+        ``progress(done, total)`` is called as columns are encoded.
+        """
+        src = tio.read_source(path, comment=comment)
+        return cls._from_source(src, decision, conditions, na, labels, progress)
 
     @classmethod
     def from_csv(
@@ -257,45 +314,13 @@ class DecisionTable:
         path: str | os.PathLike[str],
         decision: str | None = None,
         conditions: Sequence[str] | None = None,
+        *,
+        na: Iterable[str] = tio.DEFAULT_NA,
+        labels: str = "strings",
+        comment: str | None = None,
     ) -> DecisionTable:
-        """Read a CSV file with a header row (comma, semicolon or tab separated)."""
-        p = Path(path)
-        name = str(path)
-        try:
-            raw = p.read_bytes()
-        except FileNotFoundError:
-            raise InputError(f"{name}: file not found") from None
-        except IsADirectoryError:
-            raise InputError(f"{name}: is a directory, not a CSV file") from None
-        except OSError as err:
-            raise InputError(f"{name}: cannot read ({err.strerror})") from None
-        if b"\x00" in raw:
-            raise InputError(f"{name}: not a text CSV file (contains NUL bytes)")
-        try:
-            text = raw.decode("utf-8-sig")
-        except UnicodeDecodeError as err:
-            raise InputError(f"{name}: not UTF-8 text (byte {err.start})") from None
-        lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-        if not lines:
-            raise InputError(f"{name}: empty file (no header row)")
-        try:
-            dialect = csv.Sniffer().sniff(lines[0], delimiters=",;\t")
-            delimiter = dialect.delimiter
-        except csv.Error:
-            delimiter = ","
-        try:
-            records = list(csv.reader(lines, delimiter=delimiter, strict=True))
-        except csv.Error as err:
-            raise InputError(f"{name}: malformed CSV ({err})") from None
-        header, body = records[0], records[1:]
-        for r, rec in enumerate(body, start=2):
-            if len(rec) != len(header):
-                raise InputError(
-                    f"{name}: line {r} has {len(rec)} fields, the header has {len(header)}"
-                )
-        return cls.from_rows(
-            body, columns=header, decision=decision, conditions=conditions, source=name
-        )
+        """Read a CSV file with a header row (the same as :meth:`from_file`)."""
+        return cls.from_file(path, decision, conditions, na=na, labels=labels, comment=comment)
 
     @classmethod
     def from_dataframe(
@@ -303,15 +328,36 @@ class DecisionTable:
         df: Any,
         decision: str | None = None,
         conditions: Sequence[str] | None = None,
+        *,
+        na: Iterable[str] = tio.DEFAULT_NA,
+        labels: str = "strings",
     ) -> DecisionTable:
-        """From a pandas DataFrame (pandas is not a dependency; any object with ``columns`` and
-        ``itertuples`` works)."""
+        """From a pandas or polars DataFrame or a pyarrow Table (neither pandas nor polars is a
+        dependency), column by column through Arrow; any other object with ``columns`` and
+        ``itertuples`` is read row by row."""
+        src = tio.frame_source(df)
+        if src is not None:
+            return cls._from_source(src, decision, conditions, na, labels)
         try:
             columns = [str(c) for c in df.columns]
             rows = [tuple(r) for r in df.itertuples(index=False, name=None)]
         except AttributeError:
-            raise InputError("from_dataframe needs a pandas DataFrame") from None
-        return cls.from_rows(rows, columns=columns, decision=decision, conditions=conditions)
+            raise InputError("from_dataframe needs a pandas or polars DataFrame") from None
+        return cls.from_rows(rows, columns=columns, decision=decision, conditions=conditions,
+                             na=na, labels=labels)
+
+    def to_csv(self, path: str | os.PathLike[str]) -> None:
+        """Write the table as CSV (header row; labels as text) so that :meth:`from_csv` reads it
+        back unchanged; written to a temporary name and renamed."""
+        from roughnav.fileio import atomic_open
+
+        with atomic_open(path, "w", encoding="utf-8", newline="") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow([*self.conditions, self.decision])
+            cols = [np.asarray(lab, dtype=object)[self.codes[:, j]] for j, lab in enumerate(self.labels)]
+            dec = np.asarray(self.dlabels, dtype=object)[self.dcodes]
+            for i in range(self.n_objects):
+                w.writerow([*(c[i] for c in cols), dec[i]])
 
     # ---------------------------------------------------------------- views
     @functools.cached_property
