@@ -5,7 +5,9 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -29,20 +31,21 @@ def run(args, capsys):
         ("a,b,d\n", "empty (no objects)"),
         ("a,a,d\n1,2,3\n", "duplicate column 'a'"),
         ("a,b,d\n1,,0\n", "missing value"),
-        ("a,b,d\n1,NaN,0\n", "missing value"),
+        ("a,b,d\n1,?,0\n", "missing value"),
         ("a,b,d\n1,0.5,0\n", "continuous value"),
         ("a,b,d\n1,2\n", "line 2 has 2 fields"),
-        ("a,b,d\n1,inf,0\n", "continuous value"),
+        ("a,b,d\n1,1e400,0\n", "continuous value"),
+        ("a,b,d\n1,2\n\n1,2,3\n", "line 2 has 2 fields"),
     ],
 )
 def test_bad_csv_is_one_clean_line(tmp_path, capsys, text, needle):
     p = tmp_path / "t.csv"
     p.write_text(text)
     with pytest.raises(InputError) as err:
-        DecisionTable.from_csv(p, decision="d")
+        DecisionTable.from_csv(p, decision="d", na=["", "?"])
     assert needle in str(err.value)
     assert str(p) in str(err.value)
-    code, out, errtxt = run(["reduce", str(p), "--decision", "d"], capsys)
+    code, out, errtxt = run(["reduce", str(p), "--decision", "d", "--na", "", "--na", "?"], capsys)
     assert code == 2
     assert out == ""
     assert errtxt.count("\n") == 1 and errtxt.startswith("roughnav: error: ")
@@ -175,3 +178,69 @@ def test_console_script_runs():
         [sys.executable, "-m", "roughnav", "--help"], capture_output=True, text=True
     )
     assert res.returncode == 0 and "reduce" in res.stdout
+
+
+def test_rules_none_and_the_big_table_skip(tmp_path, capsys, monkeypatch):
+    import roughnav.cli.reduce as red
+
+    p = tmp_path / "t.csv"
+    rng = np.random.default_rng(0)
+    rows = rng.integers(0, 3, size=(60, 4))
+    p.write_text("a,b,c,d\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    code, out, _ = run(["reduce", str(p), "--rules", "none", "--json"], capsys)
+    obj = json.loads(out)
+    assert code == 0 and obj["rules"] is None and obj["rules_reduct"] is None
+    assert "rules_skipped" not in obj
+    monkeypatch.setattr(red, "RULES_MAX_OBJECTS", 50)
+    code, out, _ = run(["reduce", str(p), "--search", "greedy"], capsys)
+    assert code == 0 and "over 50: rules were skipped (ask for them with --rules possible" in out
+    code, out, _ = run(["reduce", str(p), "--json"], capsys)
+    assert json.loads(out)["rules"] is None and "--rules" in json.loads(out)["rules_skipped"]
+    code, out, _ = run(["reduce", str(p), "--json", "--rules", "certain"], capsys)
+    obj = json.loads(out)
+    assert obj["rules"] and obj["rules_reduct"] == obj["reducts"][0] and obj["rule_kind"] == "certain"
+    code, _, err = run(["reduce", str(p), "--rules", "none", "--out", str(tmp_path / "r.json")],
+                       capsys)
+    assert code == 2 and "--out saves the rules" in err
+
+
+def test_large_outputs_are_streamed_and_truncated(tmp_path, capsys, monkeypatch):
+    import roughnav.cli.reduce as red
+
+    rng = np.random.default_rng(1)
+    rows = np.column_stack([rng.integers(0, 4, size=(400, 6)), rng.integers(0, 3, size=400)])
+    p = tmp_path / "t.csv"
+    p.write_text("a,b,c,e,f,g,d\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    monkeypatch.setattr(red, "JSON_TABLE_ROWS", 30)
+    out_file = tmp_path / "r.json"
+    code, out, _ = run(["reduce", str(p), "--search", "greedy", "--json", "--cover", "all",
+                        "--out", str(out_file)], capsys)
+    obj = json.loads(out)
+    assert code == 0 and len(obj["reduced_table"]) == 30 and obj["reduced_table_truncated"]
+    assert obj["reduced_table_size"] > 30
+    saved = RuleSet.from_json(out_file)
+    assert len(saved) == len(obj["rules"]) > red.TEXT_RULES
+    assert saved.to_dict()["rules"] == obj["rules"]
+    code, out, _ = run(["reduce", str(p), "--search", "greedy", "--cover", "all"], capsys)
+    assert "more rules (" in out and "more rows (--json lists 30)" in out
+
+
+def test_paper_table_through_the_command_line_to_the_shield(tmp_path, capsys):
+    """`roughnav reduce table1.csv --out r.json`, then the shield from r.json: the same forbidden
+    table as the paper's rules (integer labels all the way)."""
+    import numpy.testing as npt
+
+    from roughnav.agents.shield import Shield
+    from roughnav.roughsets.paper import paper_table
+
+    table1 = tmp_path / "table1.csv"
+    paper_table().to_csv(table1)
+    packaged = Path(__file__).parents[2] / "src" / "roughnav" / "data" / "paper_table1.csv"
+    expected = Shield.from_source("paper").forbidden
+    conds = ["-c", "Disgoal,Disleft,Disright,Disahead"]  # the packaged file also numbers rows (U)
+    for args in ([str(table1)], [str(packaged), "--comment", "#", *conds]):
+        rules = tmp_path / "r.json"
+        code, _, _ = run(["reduce", *args, "-d", "D", "--out", str(rules)], capsys)
+        assert code == 0
+        npt.assert_array_equal(Shield.from_source(str(rules)).forbidden, expected)
+        npt.assert_array_equal(Shield.from_source(str(table1)).forbidden, expected)

@@ -1,0 +1,101 @@
+"""The compiled rule induction gives exactly the rules of the previous implementation
+(tests/roughsets/reference_rules.py): the same minimal rules, the same covers, in the same order,
+with the same supports and domains — on the paper's table, the textbook tables and random ones."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from roughnav.errors import SearchLimitError
+from roughnav.roughsets import DecisionTable, all_reducts, greedy_reduct, induce_rules
+from roughnav.roughsets import _rule_kernels as K
+from roughnav.roughsets.paper import paper_table
+from tests.roughsets.reference_rules import reference_induce_rules
+from tests.roughsets.test_properties import tables
+from tests.roughsets.test_textbook import FLU, FLU_COLS, WALK
+
+KINDS = ("possible", "certain", "generalized")
+
+
+def assert_same(t, kind, attrs, cover="minimal"):
+    ours = induce_rules(t, kind, attrs, cover=cover)
+    ref = reference_induce_rules(t, kind, attrs, cover=cover)
+    assert ours.to_dict() == ref.to_dict()
+    assert [r.support for r in ours] == [r.support for r in ref]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("cover", ["minimal", "all"])
+def test_paper_table(kind, cover):
+    t = paper_table()
+    for attrs in (None, all_reducts(t)[0], ["Disleft"], ["Disahead", "Disgoal"]):
+        assert_same(t, kind, attrs, cover)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_textbook_tables(kind):
+    flu = DecisionTable.from_rows(FLU, FLU_COLS, decision="Flu")
+    walk = DecisionTable.from_rows(WALK, ["Age", "LEMS", "Walk"], decision="Walk")
+    for t in (flu, walk):
+        for method in ("pos", "gd", "skowron"):
+            for attrs in (None, *all_reducts(t, method)):
+                assert_same(t, kind, attrs)
+                assert_same(t, kind, attrs, "all")
+
+
+@settings(max_examples=60)
+@given(tables(max_rows=30, max_attrs=6), st.sampled_from(KINDS), st.sampled_from(["pos", "gd"]),
+       st.sampled_from(["minimal", "all"]))
+def test_random_tables(t, kind, method, cover):
+    assert_same(t, kind, all_reducts(t, method)[0], cover)
+    assert_same(t, kind, None, cover)
+
+
+@pytest.mark.parametrize(("n", "m", "values"), [(70, 17, 2), (40, 24, 2)])
+def test_wide_tables_take_the_other_paths(n, m, values):
+    # 17 attributes: hitting sets by MMCS instead of the bitmap; 24: Berge's order, as before
+    rng = np.random.default_rng(m)
+    x = rng.integers(0, values, size=(n, m))
+    x[:, 5:] = x[:, :1]  # correlated columns keep the number of minimal rules small
+    x[::3, 7:] ^= 1
+    d = (x[:, 0] + x[:, 1] + rng.integers(0, 2, size=n)) % 3
+    t = DecisionTable.from_arrays(x, d)
+    for kind in KINDS:
+        assert_same(t, kind, None)
+        assert_same(t, kind, greedy_reduct(t))
+
+
+@settings(max_examples=200)
+@given(st.lists(st.integers(1, (1 << 18) - 1), min_size=1, max_size=40, unique=True))
+def test_mmcs_and_bitmap_find_the_same_hitting_sets(masks):
+    clauses = np.asarray(masks, dtype=np.int64)
+    r = 18
+    sub = np.zeros(1 << (r - 6), dtype=np.uint64)
+    hits = np.zeros_like(sub)
+    bitmap = K._bitmap_minimal_sets(clauses, clauses.size, r, sub, hits)
+    mmcs = K._mmcs_minimal_sets(K._absorbed(clauses))
+    assert bitmap.tolist() == mmcs.tolist()
+    # brute force on the smallest cases
+    if max(masks) < 1 << 10:
+        hs = [b for b in range(1 << 10) if all(b & c for c in masks)]
+        minimal = [b for b in hs if not any(o != b and o & b == o for o in hs)]
+        assert mmcs.tolist() == minimal
+
+
+def test_limits_stop_cleanly_with_one_line():
+    rng = np.random.default_rng(0)
+    t = DecisionTable.from_arrays(rng.integers(0, 4, size=(300, 10)), rng.integers(0, 3, size=300))
+    with pytest.raises(SearchLimitError, match="300 distinct rows, more than max_patterns=100") as e:
+        induce_rules(t, "possible", max_patterns=100)
+    assert "\n" not in str(e.value) and "--rules none" in str(e.value)
+    with pytest.raises(SearchLimitError, match="more than 50 candidate rules") as e:
+        induce_rules(t, "possible", max_candidates=50)
+    assert "\n" not in str(e.value)
+
+
+def test_progress_reports_every_fact():
+    t = paper_table()
+    seen = []
+    induce_rules(t, "possible", progress=lambda done, total: seen.append((done, total)))
+    assert seen and seen[-1][0] == seen[-1][1] and all(a <= b for a, b in seen)
