@@ -8,12 +8,15 @@ that later changes there cannot move the reference. Used only by the tests, whic
 from __future__ import annotations
 
 import heapq
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
-from roughnav.roughsets.rules import Rule, RuleSet, _label_key
-from roughnav.roughsets.table import DecisionTable
+from roughnav.errors import InputError
+from roughnav.roughsets.concepts import positive_region_mask
+from roughnav.roughsets.rules import Rule, RuleCheck, RuleSet, _label_key
+from roughnav.roughsets.table import DecisionTable, Label
 
 BITMAP_MAX_ATTRIBUTES = 22
 
@@ -248,3 +251,70 @@ def _greedy_cover(options, covers, universe):
         if covers[k] & ~others == 0:
             chosen.remove(k)
     return chosen
+
+
+def reference_check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
+    """Does every rule hold on the table (sound), and is every fact stated by some rule?
+
+    Facts: ``possible``: (x, a) for a ∈ ∂_C(x); ``certain``: (x, d(x)) for x ∈ POS_C(D);
+    ``generalized``: x with its ∂_C(x).
+    """
+    all_cols = list(range(len(table.conditions)))
+    n, nd = table.n_objects, len(table.dlabels)
+    gid, gsets = generalized_decision_ids(table.codes, table.dcodes, nd, all_cols)
+    gd = np.zeros((n, nd), dtype=bool)
+    for g, members in enumerate(gsets):
+        gd[np.ix_(gid == g, list(members))] = True
+    pos = positive_region_mask(table, all_cols)
+    col = {a: j for j, a in enumerate(table.conditions)}
+
+    def where(conditions: Iterable[tuple[str, Any]]) -> np.ndarray:
+        m = np.ones(n, dtype=bool)
+        for a, v in conditions:
+            if a not in col:
+                raise InputError(f"rules use attribute {a!r}, which the table does not have")
+            code = table.code_of(col[a], v)
+            m &= False if code is None else table.codes[:, col[a]] == code
+        return m
+
+    inside = np.ones(n, dtype=bool)
+    if rules.domain is not None:
+        keys = [tuple(table.value(i, col[a]) for a in rules.domain_attributes) for i in range(n)]
+        inside = np.fromiter((k in rules.domain for k in keys), dtype=bool, count=n)
+    stated = np.zeros((n, nd), dtype=bool)
+    exact = np.zeros(n, dtype=bool)  # generalized: some rule states exactly ∂_C(x)
+    violations = []
+    for k, r in enumerate(rules.rules):
+        hit = where(r.conditions) & inside
+        dec = np.zeros(nd, dtype=bool)
+        unknown = False
+        for v in r.decisions:
+            if v in table.dlabels:
+                dec[table.dlabels.index(v)] = True
+            else:
+                unknown = True
+        if unknown:  # a decision the table never shows: asserted nowhere truthfully
+            ok = np.zeros(n, dtype=bool)
+        elif rules.kind == "possible":
+            ok = ~np.any(dec & ~gd, axis=1)
+        elif rules.kind == "certain":
+            ok = dec[table.dcodes] & (dec.sum() == 1)
+        else:
+            ok = np.all(gd == dec, axis=1)
+        violations.extend((k, int(i)) for i in np.flatnonzero(hit & ~ok))
+        stated[hit] |= dec
+        if rules.kind == "generalized":
+            exact |= hit & ok
+    uncovered: list[tuple[int, Label]] = []
+    if rules.kind == "possible":
+        for i, a in zip(*np.nonzero(gd & ~stated), strict=True):
+            uncovered.append((int(i), table.dlabels[a]))
+    elif rules.kind == "certain":
+        for i in np.flatnonzero(pos & ~stated[np.arange(n), table.dcodes]):
+            uncovered.append((int(i), table.dlabels[table.dcodes[i]]))
+    else:
+        for i in np.flatnonzero(~exact):
+            uncovered.append((int(i), tuple(table.dlabels[a] for a in np.flatnonzero(gd[i]))))
+    return RuleCheck(not violations, not uncovered, tuple(violations), tuple(uncovered))
+
+

@@ -99,3 +99,23 @@ def test_progress_reports_every_fact():
     seen = []
     induce_rules(t, "possible", progress=lambda done, total: seen.append((done, total)))
     assert seen and seen[-1][0] == seen[-1][1] and all(a <= b for a, b in seen)
+
+
+@settings(max_examples=60)
+@given(tables(max_rows=25, max_attrs=4), st.sampled_from(KINDS), st.data())
+def test_check_rules_agrees_with_the_old_checker(t, kind, data):
+    from roughnav.roughsets import check_rules
+    from roughnav.roughsets.rules import Rule, RuleSet
+    from tests.roughsets.reference_rules import reference_check_rules
+
+    good = induce_rules(t, kind, all_reducts(t)[0])
+    # and a rule set with random (often unsound, incomplete) rules
+    conds = st.lists(st.tuples(st.sampled_from(t.conditions), st.integers(0, 3)), max_size=2,
+                     unique_by=lambda c: c[0])
+    decs = st.frozensets(st.integers(0, 3), min_size=1, max_size=1 if kind == "certain" else 3)
+    raw = data.draw(st.lists(st.tuples(conds, decs), max_size=4))
+    order = {a: i for i, a in enumerate(t.conditions)}
+    rules = [Rule(tuple(sorted(c, key=lambda x: order[x[0]])), d) for c, d in raw]
+    odd = RuleSet(rules, good.attributes, good.decision, kind, good.domain, good.domain_attributes)
+    for rs in (good, odd):
+        assert check_rules(rs, t) == reference_check_rules(rs, t)

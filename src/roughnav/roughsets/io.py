@@ -20,7 +20,6 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
-import math
 import os
 import stat
 from collections.abc import Callable, Iterable, Sequence
@@ -345,7 +344,7 @@ def encode(
     if pa.types.is_dictionary(t):
         inner = encode(arr.dictionary, name, na=na, labels=labels, where=where,
                        place=lambda i: f"category {i + 1}")
-        idx = arr.indices.fill_null(-1).to_numpy(zero_copy_only=False).astype(np.int64)
+        idx = _ints(arr.indices)
         codes = np.where(idx >= 0, inner.codes[np.maximum(idx, 0)], -1) if n else idx
         missing = "null" if arr.null_count else inner.missing if (codes < 0).any() else None
         return Column(name, codes, inner.labels, missing)
@@ -358,7 +357,7 @@ def encode(
         arr = pc.cast(arr, pa.int8())
         t = arr.type
     if pa.types.is_floating(t):
-        values = arr.fill_null(math.nan).to_numpy(zero_copy_only=False)
+        values = arr.to_numpy(zero_copy_only=False).astype(np.float64)  # nulls come as NaN
         nan = np.isnan(values)
         frac = ~nan & ((values != np.floor(values)) | ~np.isfinite(values))
         if frac.any():
@@ -374,7 +373,7 @@ def encode(
         t = arr.type
     if pa.types.is_integer(t):
         enc = arr.dictionary_encode()
-        idx = enc.indices.fill_null(-1).to_numpy(zero_copy_only=False).astype(np.int64)
+        idx = _ints(enc.indices)
         vals = enc.dictionary.to_numpy(zero_copy_only=False).astype(np.int64)
         order = np.argsort(vals, kind="stable")
         rank = np.empty(order.size, dtype=np.int64)
@@ -386,6 +385,16 @@ def encode(
                      "integers or integral numbers")
 
 
+def _ints(arr: Any) -> np.ndarray:
+    """An Arrow integer array as int64, nulls as −1 (pyarrow's fill_null would import pandas)."""
+    if arr.null_count == 0:
+        return arr.to_numpy(zero_copy_only=False).astype(np.int64, copy=False)
+    valid = ~arr.is_null().to_numpy(zero_copy_only=False)
+    out = np.full(len(arr), -1, dtype=np.int64)
+    out[valid] = arr.drop_null().to_numpy(zero_copy_only=False)
+    return out
+
+
 def _encode_text(arr: Any, name: str, na: set[str], labels: str,
                  bad: Callable[[int, str], InputError]) -> Column:
     pa = _pa()
@@ -393,7 +402,7 @@ def _encode_text(arr: Any, name: str, na: set[str], labels: str,
 
     n = len(arr)
     enc = arr.dictionary_encode()
-    idx = enc.indices.fill_null(-1).to_numpy(zero_copy_only=False).astype(np.int64)
+    idx = _ints(enc.indices)
     d = enc.dictionary
     trimmed = pc.utf8_trim(d, characters=" \t\r")
     if len(d) and not pc.all(pc.equal(trimmed, d)).as_py():  # stripping merged some entries

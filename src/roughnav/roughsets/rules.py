@@ -42,7 +42,6 @@ import numpy as np
 from roughnav.errors import ConfigError, InputError, SearchLimitError
 from roughnav.fileio import atomic_open
 from roughnav.roughsets import _rule_kernels as K
-from roughnav.roughsets.concepts import generalized_decision_ids, positive_region_mask
 from roughnav.roughsets.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
     absorb_masks,
@@ -742,35 +741,52 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
     """Does every rule hold on the table (sound), and is every fact stated by some rule?
 
     Facts: ``possible``: (x, a) for a ∈ ∂_C(x); ``certain``: (x, d(x)) for x ∈ POS_C(D);
-    ``generalized``: x with its ∂_C(x).
+    ``generalized``: x with its ∂_C(x). Worked out on the distinct rows, then reported per object.
     """
-    all_cols = list(range(len(table.conditions)))
-    n, nd = table.n_objects, len(table.dlabels)
-    gid, gsets = generalized_decision_ids(table.codes, table.dcodes, nd, all_cols)
-    gd = np.zeros((n, nd), dtype=bool)
+    nd = len(table.dlabels)
+    uniq, _, _, inv = _patterns(np.asarray(table.codes, dtype=np.int64))
+    n_pat = uniq.shape[0]
+    pat_g, gsets = _pattern_gd(inv, np.asarray(table.dcodes), n_pat, nd)
+    has = np.zeros((len(gsets), nd), dtype=bool)
     for g, members in enumerate(gsets):
-        gd[np.ix_(gid == g, list(members))] = True
-    pos = positive_region_mask(table, all_cols)
+        has[g, list(members)] = True
+    gd = has[pat_g]  # (n_pat, nd): ∂_C of each distinct row
     col = {a: j for j, a in enumerate(table.conditions)}
 
-    def where(conditions: Iterable[tuple[str, Any]]) -> np.ndarray:
-        m = np.ones(n, dtype=bool)
+    def codes_of(conditions: Iterable[tuple[str, Any]]) -> tuple[np.ndarray, np.ndarray] | None:
+        cc, cv = [], []
         for a, v in conditions:
             if a not in col:
                 raise InputError(f"rules use attribute {a!r}, which the table does not have")
             code = table.code_of(col[a], v)
-            m &= False if code is None else table.codes[:, col[a]] == code
-        return m
+            if code is None:
+                return None  # a value the table never shows: matches nothing
+            cc.append(col[a])
+            cv.append(code)
+        return np.asarray(cc, dtype=np.int64), np.asarray(cv, dtype=np.int64)
 
-    inside = np.ones(n, dtype=bool)
+    inside = np.ones(n_pat, dtype=bool)
     if rules.domain is not None:
-        keys = [tuple(table.value(i, col[a]) for a in rules.domain_attributes) for i in range(n)]
-        inside = np.fromiter((k in rules.domain for k in keys), dtype=bool, count=n)
-    stated = np.zeros((n, nd), dtype=bool)
-    exact = np.zeros(n, dtype=bool)  # generalized: some rule states exactly ∂_C(x)
-    violations = []
+        dcols = [col.get(a, -1) for a in rules.domain_attributes]
+        if -1 in dcols:
+            raise InputError("rules use a domain attribute the table does not have")
+        proj = {tuple(r) for r in uniq[:, dcols].tolist()}
+        allowed = set()
+        for t in rules.domain:
+            codes = [table.code_of(c, v) for c, v in zip(dcols, t, strict=True)]
+            if None not in codes and tuple(codes) in proj:
+                allowed.add(tuple(codes))
+        inside = np.fromiter((tuple(r) in allowed for r in uniq[:, dcols].tolist()), dtype=bool,
+                             count=n_pat)
+    stated = np.zeros((n_pat, nd), dtype=bool)
+    exact = np.zeros(n_pat, dtype=bool)  # generalized: some rule states exactly ∂_C(x)
+    bad_rows: list[tuple[int, np.ndarray]] = []
     for k, r in enumerate(rules.rules):
-        hit = where(r.conditions) & inside
+        cond = codes_of(r.conditions)
+        hit = np.zeros(n_pat, dtype=bool)
+        if cond is not None:
+            hit[K.matching_patterns(uniq, cond[0], cond[1])] = True
+            hit &= inside
         dec = np.zeros(nd, dtype=bool)
         unknown = False
         for v in r.decisions:
@@ -779,28 +795,37 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
             else:
                 unknown = True
         if unknown:  # a decision the table never shows: asserted nowhere truthfully
-            ok = np.zeros(n, dtype=bool)
+            ok = np.zeros(n_pat, dtype=bool)
         elif rules.kind == "possible":
             ok = ~np.any(dec & ~gd, axis=1)
-        elif rules.kind == "certain":
-            ok = dec[table.dcodes] & (dec.sum() == 1)
+        elif rules.kind == "certain":  # per object: its own decision is the rule's one
+            ok = ~np.any(gd & ~dec, axis=1) if dec.sum() == 1 else np.zeros(n_pat, dtype=bool)
         else:
             ok = np.all(gd == dec, axis=1)
-        violations.extend((k, int(i)) for i in np.flatnonzero(hit & ~ok))
+        wrong = hit & ~ok
+        if wrong.any():
+            if rules.kind == "certain":  # only the objects whose decision differs
+                bad_obj = wrong[inv] & (~dec[table.dcodes] | (dec.sum() != 1))
+            else:
+                bad_obj = wrong[inv]
+            bad_rows.append((k, bad_obj))
         stated[hit] |= dec
         if rules.kind == "generalized":
             exact |= hit & ok
+    violations = tuple((k, int(i)) for k, bad_obj in bad_rows for i in np.flatnonzero(bad_obj))
     uncovered: list[tuple[int, Label]] = []
     if rules.kind == "possible":
-        for i, a in zip(*np.nonzero(gd & ~stated), strict=True):
+        for i, a in zip(*np.nonzero((gd & ~stated)[inv]), strict=True):
             uncovered.append((int(i), table.dlabels[a]))
     elif rules.kind == "certain":
-        for i in np.flatnonzero(pos & ~stated[np.arange(n), table.dcodes]):
+        pos = gd.sum(axis=1) == 1
+        miss = pos & ~np.any(stated & gd, axis=1)
+        for i in np.flatnonzero(miss[inv]):
             uncovered.append((int(i), table.dlabels[table.dcodes[i]]))
     else:
-        for i in np.flatnonzero(~exact):
-            uncovered.append((int(i), tuple(table.dlabels[a] for a in np.flatnonzero(gd[i]))))
-    return RuleCheck(not violations, not uncovered, tuple(violations), tuple(uncovered))
+        for i in np.flatnonzero(~exact[inv]):
+            uncovered.append((int(i), tuple(table.dlabels[a] for a in np.flatnonzero(gd[inv[i]]))))
+    return RuleCheck(not violations, not uncovered, violations, tuple(uncovered))
 
 
 def rules_from_rows(
