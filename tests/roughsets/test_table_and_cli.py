@@ -244,3 +244,22 @@ def test_paper_table_through_the_command_line_to_the_shield(tmp_path, capsys):
         assert code == 0
         npt.assert_array_equal(Shield.from_source(str(rules)).forbidden, expected)
         npt.assert_array_equal(Shield.from_source(str(table1)).forbidden, expected)
+
+
+@given(st.integers(0, 10_000), st.sampled_from(["pos", "gd"]), st.booleans())
+def test_the_commands_fast_core_is_the_librarys(seed, method, greedy):
+    from roughnav.cli import reduce as red
+    from roughnav.roughsets import all_reducts, core, greedy_reduct
+
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(5, 80)), int(rng.integers(1, 6))
+    x = rng.integers(0, int(rng.integers(1, 4)), size=(n, m))
+    d = (x[:, 0] + rng.integers(0, 2, size=n)) % int(rng.integers(1, 4))
+    t = DecisionTable.from_arrays(x, d)
+    reduct = greedy_reduct(t, method) if greedy else all_reducts(t, method)[0]
+    old = red.CORE_FAST_MIN_OBJECTS
+    red.CORE_FAST_MIN_OBJECTS = 0
+    try:
+        assert red._core(t, method, reduct) == core(t, method)
+    finally:
+        red.CORE_FAST_MIN_OBJECTS = old

@@ -19,11 +19,9 @@ from roughnav.roughsets import (
     RuleSet,
     check_rules,
     core,
-    dependency,
     discernibility_function,
     greedy_reduct,
     induce_rules,
-    is_consistent,
     positive_region,
 )
 from roughnav.roughsets.discernibility import METHODS
@@ -38,6 +36,8 @@ JSON_TABLE_ROWS = 10_000
 TEXT_TABLE_ROWS = 50
 TEXT_RULES = 100
 TEXT_DOMAIN = 20
+#: From this many objects the core is found by hashing (see _core); below, by the library.
+CORE_FAST_MIN_OBJECTS = 50_000
 #: A progress bar appears once a command has run this long.
 PROGRESS_AFTER_S = 1.0
 
@@ -136,14 +136,75 @@ def _reduced_table(dt: DecisionTable, chosen: list[str], limit: int) -> tuple[li
     counts, ordered by decision then the chosen attributes' labels; the number of rows)."""
     cols = dt.index_of(chosen)
     # codes follow each column's label order, so sorting codes sorts labels
-    keys = np.column_stack([np.asarray(dt.dcodes)[:, None], np.asarray(dt.codes)[:, cols]])
-    rows, counts = np.unique(keys, axis=0, return_counts=True)
+    radix = np.asarray([len(dt.dlabels), *(int(dt.cards[c]) for c in cols)], dtype=np.int64)
+    if np.sum(np.log2(np.maximum(radix, 1))) < 62:  # one int64 per row: a 1-D sort
+        packed = np.asarray(dt.dcodes, dtype=np.int64).copy()
+        for c in cols:
+            packed *= int(dt.cards[c])
+            packed += dt.columns_t[c]
+        _, first, counts = np.unique(packed, return_index=True, return_counts=True)
+        first = first[:limit]  # only the rows that are listed
+        rows = np.column_stack([np.asarray(dt.dcodes)[first], np.asarray(dt.codes)[first][:, cols]])
+    else:
+        keys = np.column_stack([np.asarray(dt.dcodes)[:, None], np.asarray(dt.codes)[:, cols]])
+        rows, counts = np.unique(keys, axis=0, return_counts=True)
     out = []
-    for row, count in zip(rows[:limit].tolist(), counts[:limit].tolist(), strict=True):
+    for row, count in zip(rows[:limit].tolist(), counts[:limit].tolist(), strict=False):
         rec = {a: dt.labels[c][v] for a, c, v in zip(chosen, cols, row[1:], strict=True)}
         rec[dt.decision] = dt.dlabels[row[0]]
         out.append((rec, int(count)))
-    return out, int(rows.shape[0])
+    return out, int(counts.shape[0])
+
+
+def _core(dt: DecisionTable, method: str, reduct: list[str]) -> list[str]:
+    """The core, as :func:`roughnav.roughsets.core` gives it, fast on large tables.
+
+    The core lies in every reduct, so only the reduct's attributes are tested. a is in the core
+    iff two objects that agree on C − {a} carry different method labels (pos and gd labels are
+    constant on C-classes, so such objects differ on a): rows are hashed without a, sorted, and
+    a conflicting neighbour pair is checked exactly; should the check fail (a hash collision) the
+    library decides. Small tables and skowron go straight to the library.
+    """
+    if dt.n_objects < CORE_FAST_MIN_OBJECTS or method == "skowron":
+        return core(dt, method)
+    from roughnav.roughsets.discernibility import method_labels
+    from roughnav.roughsets.reducts import preserves
+
+    codes = np.asarray(dt.codes)
+    lab = np.asarray(method_labels(dt, method))
+    rng = np.random.default_rng(0x5EED)  # fixed: the result never depends on it, only speed
+    tables = [rng.integers(0, 2**63, size=int(k), dtype=np.uint64) for k in dt.cards]
+    h = np.zeros(dt.n_objects, dtype=np.uint64)
+    for j, t in enumerate(tables):
+        h += t[codes[:, j]]
+    out = []
+    small = int(lab.max(initial=0)) < 1 << 16
+    for a in dt.index_of(reduct):
+        k = h - tables[a][codes[:, a]]
+        pair = None
+        if small:  # the hash's top 48 bits and the label in one key: one plain sort
+            ks = np.sort((k & ~np.uint64(0xFFFF)) | lab.astype(np.uint64))
+            top = ks >> np.uint64(16)
+            at = np.flatnonzero((top[1:] == top[:-1]) & (ks[1:] != ks[:-1]))
+            if at.size:
+                same = np.flatnonzero((k >> np.uint64(16)) == top[at[0]])
+                lb = lab[same]
+                pair = (same[0], same[np.argmax(lb != lb[0])])
+        else:
+            order = np.argsort(k)
+            kk, ls = k[order], lab[order]
+            at = np.flatnonzero((kk[1:] == kk[:-1]) & (ls[1:] != ls[:-1]))
+            if at.size:
+                pair = (order[at[0]], order[at[0] + 1])
+        if pair is None:  # no two objects agree off a with different labels
+            continue
+        i, j = pair
+        rest = np.arange(codes.shape[1]) != a
+        if lab[i] != lab[j] and np.array_equal(codes[i, rest], codes[j, rest]):
+            out.append(dt.conditions[a])
+        elif not preserves(dt, [c for c in dt.conditions if c != dt.conditions[a]], method):
+            out.append(dt.conditions[a])  # an unverified pair (a hash collision): decide exactly
+    return sorted(out)
 
 
 def _json_out(out: IO[str], items: Iterable[tuple[str, Any]]) -> None:
@@ -302,14 +363,14 @@ def reduce_cmd(
             else:
                 kind = "possible"
         bar.next("positive region")
-        cons = is_consistent(dt)
-        pos = positive_region(dt)
-        gamma = dependency(dt)
+        pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
+        cons = bool(pos.size == dt.n_objects)
+        gamma = float(pos.size) / dt.n_objects
         bar.next("reducts")
         reds = all_reducts(dt, method) if search == "exact" else [greedy_reduct(dt, method)]
         dfun = str(discernibility_function(dt, method)) if search == "exact" else None
         bar.next("core")
-        the_core = core(dt, method)
+        the_core = _core(dt, method, reds[0])
         chosen = reds[0]
         rules = check = None
         bar.next("rules")

@@ -41,8 +41,9 @@ _ARROW_SUFFIXES = (".feather", ".arrow", ".ipc", ".arrows")
 
 
 class Column(NamedTuple):
-    """One attribute as codes: ``codes[i]`` indexes ``labels`` (sorted), −1 marks a missing cell.
-    ``missing`` is the text of the first missing cell (None if there is none)."""
+    """One attribute as codes: ``codes[i]`` indexes ``labels`` (sorted), −1 marks a missing cell;
+    the narrowest signed integer type that holds them. ``missing`` is the text of the first
+    missing cell (None if there is none)."""
 
     name: str
     codes: np.ndarray
@@ -150,11 +151,12 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
     if nul >= 0:
         line = raw.count(b"\n", 0, nul) + 1
         raise InputError(f"{name}: line {line}: not a text CSV file (contains a NUL byte)")
-    try:
-        raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        line = raw.count(b"\n", 0, err.start) + 1
-        raise InputError(f"{name}: line {line}: not UTF-8 text (byte {err.start})") from None
+    if not raw.isascii():  # (an ASCII file is UTF-8: no copy needed to know)
+        try:
+            raw.decode("utf-8")
+        except UnicodeDecodeError as err:
+            line = raw.count(b"\n", 0, err.start) + 1
+            raise InputError(f"{name}: line {line}: not UTF-8 text (byte {err.start})") from None
     lines_of: list[int] | None = None  # physical line of each kept line, when comments are cut
     if comment:
         mark = comment.encode("utf-8")
@@ -193,19 +195,20 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
     header_line = line + header_lines - 1  # the header's last physical line (before comments)
     names = [c.strip() for c in header]
     _check_names(names, f"{name}: ")
-    data = raw[data_start:]
+    data = pa.py_buffer(raw).slice(data_start)  # no copy of the file
 
     def physical(kept_line: int) -> int:
         return lines_of[kept_line - 1] if lines_of is not None else kept_line
 
     def place(i: int) -> str:
-        return f"line {physical(_line_of_row(data, i, delimiter) + header_line)}"
+        return f"line {physical(_line_of_row(raw[data_start:], i, delimiter) + header_line)}"
 
-    if not data.strip():
+    if not raw[data_start : data_start + 65536].strip() and not raw[data_start:].strip():
         return Source(name, names, [pa.array([], pa.string()) for _ in names], place)
-    quoted = b'"' in data
+    quoted = raw.find(b'"', data_start) >= 0
+    # each column straight into a dictionary of its distinct texts (no string per cell)
     convert = pcsv.ConvertOptions(
-        column_types={c: pa.string() for c in names},
+        column_types={c: pa.dictionary(pa.int32(), pa.string()) for c in names},
         strings_can_be_null=False,
         quoted_strings_can_be_null=False,
     )
@@ -244,6 +247,7 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
                 f"has {row.expected_columns}{hint}"
             ) from None
         raise InputError(f"{name}: malformed CSV ({_arrow_error(err)})") from None
+    table = table.unify_dictionaries()  # one dictionary per column across the parsed blocks
     return Source(name, names, [table.column(i) for i in range(len(names))], place)
 
 
@@ -342,10 +346,12 @@ def encode(
     t = arr.type
     n = len(arr)
     if pa.types.is_dictionary(t):
-        inner = encode(arr.dictionary, name, na=na, labels=labels, where=where,
-                       place=lambda i: f"category {i + 1}")
         idx = _ints(arr.indices)
-        codes = np.where(idx >= 0, inner.codes[np.maximum(idx, 0)], -1) if n else idx
+        # a bad dictionary entry is named by the first row that holds it
+        inner = encode(arr.dictionary, name, na=na, labels=labels, where=where,
+                       place=lambda e: place(int(np.argmax(idx == e))))
+        codes = inner.codes[idx] if arr.null_count == 0 else (
+            np.where(idx >= 0, inner.codes[np.maximum(idx, 0)], -1) if n else idx)
         missing = "null" if arr.null_count else inner.missing if (codes < 0).any() else None
         return Column(name, codes, inner.labels, missing)
     if pa.types.is_null(t):
@@ -376,13 +382,19 @@ def encode(
         idx = _ints(enc.indices)
         vals = enc.dictionary.to_numpy(zero_copy_only=False).astype(np.int64)
         order = np.argsort(vals, kind="stable")
-        rank = np.empty(order.size, dtype=np.int64)
+        rank = np.empty(order.size, dtype=_code_type(order.size))
         rank[order] = np.arange(order.size)
-        codes = np.where(idx >= 0, rank[np.maximum(idx, 0)], -1) if n else idx
+        codes = rank[idx] if enc.indices.null_count == 0 else (
+            np.where(idx >= 0, rank[np.maximum(idx, 0)], -1) if n else idx)
         missing = missing_text if arr.null_count else None
         return Column(name, codes, tuple(int(v) for v in vals[order]), missing)
     raise InputError(f"{where}column {name!r} has type {t}: attribute values must be text, "
                      "integers or integral numbers")
+
+
+def _code_type(k: int) -> type:
+    """The narrowest signed type for codes −1..k−1."""
+    return np.int8 if k <= 127 else np.int16 if k <= 32767 else np.int32 if k < 2**31 else np.int64
 
 
 def _ints(arr: Any) -> np.ndarray:
@@ -416,7 +428,7 @@ def _encode_text(arr: Any, name: str, na: set[str], labels: str,
     is_na = pc.is_in(d, value_set=pa.array(sorted(na), pa.string())).to_numpy(zero_copy_only=False)
     keep = np.flatnonzero(~is_na)
     vals = d.take(pa.array(keep, pa.int64())) if keep.size < len(d) else d
-    entry_code = np.full(len(d), -1, dtype=np.int64)
+    entry_code = np.full(len(d), -1, dtype=_code_type(len(d)))
     label_values: tuple[Any, ...]
     numeric = len(vals) > 0 and pc.all(pc.match_substring_regex(vals, _DECIMAL)).as_py()
     if numeric:
@@ -450,9 +462,10 @@ def _encode_text(arr: Any, name: str, na: set[str], labels: str,
         rank[order] = np.arange(order.size)
         entry_code[keep] = rank
         label_values = tuple(vals.take(pa.array(order, pa.int64())).to_pylist())
-    codes = np.where(idx >= 0, entry_code[np.maximum(idx, 0)], -1) if n else idx
+    codes = entry_code[idx] if enc.indices.null_count == 0 else (
+        np.where(idx >= 0, entry_code[np.maximum(idx, 0)], -1))
     missing = None
-    if (codes < 0).any():
+    if n and (is_na.any() or enc.indices.null_count) and (codes < 0).any():
         i = int(np.argmax(codes < 0))
         missing = "null" if idx[i] < 0 else texts[int(idx[i])].as_py()
     return Column(name, codes, label_values, missing)

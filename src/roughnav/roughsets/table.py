@@ -242,10 +242,8 @@ class DecisionTable:
         for col in cols:
             if col.missing is not None or (col.codes < 0).any():
                 raise tio.missing_error(col, where, place, na)
-        n = cols[0].codes.shape[0]
-        codes = np.empty((n, len(cols) - 1), dtype=np.int64)
-        for j, col in enumerate(cols[:-1]):
-            codes[:, j] = col.codes
+        # narrow codes are interleaved (cheap), then widened in one contiguous pass
+        codes = np.column_stack([col.codes for col in cols[:-1]]).astype(np.int64)
         codes.setflags(write=False)
         dcodes = np.ascontiguousarray(cols[-1].codes, dtype=np.int64)
         dcodes.setflags(write=False)
