@@ -146,23 +146,31 @@ _WRAP = (
     "t = time.perf_counter()\n"
     "r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)\n"
     "e = time.perf_counter() - t\n"
-    "print(e, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, r.returncode)\n"
+    "u = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
+    "print(e, u.ru_maxrss, r.returncode, u.ru_utime + u.ru_stime)\n"
     "sys.stderr.write(r.stderr.decode(errors='replace')[-400:])\n"
 )
 
 
 def command(args: list[str], repeat: int) -> dict[str, object]:
-    """Median wall time (start-up included) and the largest peak RSS over the repeats."""
-    times, peaks, codes, err = [], [], [], ""
+    """Median wall and CPU (user + system) time, start-up included, and the largest peak RSS
+    over the repeats. On a shared machine the wall time grows with the other jobs' load; the
+    CPU time much less (it still grows with contention for caches and memory)."""
+    times, cpus, peaks, codes, err = [], [], [], [], ""
     for _ in range(repeat):
         res = subprocess.run([sys.executable, "-c", _WRAP, *args], capture_output=True, text=True)
-        e, rss, code = res.stdout.split()
+        e, rss, code, cpu = res.stdout.split()
         times.append(float(e))
+        cpus.append(float(cpu))
         peaks.append(int(rss) / 1024)
         codes.append(int(code))
         err = res.stderr.strip()
-    return {"seconds": statistics.median(times), "peak_mb": max(peaks), "exit": max(codes),
-            "stderr": err, "runs": len(times)}
+    return {"seconds": statistics.median(times), "cpu": statistics.median(cpus),
+            "peak_mb": max(peaks), "exit": max(codes), "stderr": err, "runs": len(times)}
+
+
+def fmt(r: dict[str, object]) -> str:
+    return f"{r['seconds']:.2f} s ({r['cpu']:.2f} cpu) {r['peak_mb']:.0f} MB"
 
 
 def shows_progress(args: list[str]) -> bool:
@@ -229,7 +237,7 @@ def verdict(ok: bool) -> str:
 
 def row(case: str, ours: str, peer: str, goal: str, ok: bool | None) -> None:
     mark = "" if ok is None else verdict(ok)
-    print(f"{case:<46}{ours:>22}{peer:>30}  {goal:<18}{mark}")
+    print(f"{case:<46}{ours:>30}{peer:>30}  {goal:<18}{mark}")
 
 
 def main() -> None:
@@ -261,13 +269,14 @@ def main() -> None:
     induce_rules(random_table(200, 5), "possible")
     subprocess.run([*ROUGHNAV, "reduce", "--paper"], capture_output=True, check=True)
     print(f"roughnav rough-set engine benchmark ({os.cpu_count()} cores; tables in {folder})")
-    print(f"{'case':<46}{'roughnav':>22}{'peer (same run)':>30}  {'goal':<18}")
+    print(f"load average before: {os.getloadavg()[0]:.1f} (a shared machine inflates wall times)")
+    print(f"{'case':<46}{'roughnav':>30}{'peer (same run)':>30}  {'goal':<18}")
     rep = args.repeat
 
     # ---------------------------------------------------------------- whole commands
     print("whole commands (subprocess, start-up included; median of runs, peak resident memory)")
     r = command([*ROUGHNAV, "reduce", "--paper"], rep)
-    row("  start-up: reduce --paper", f"{r['seconds']:.2f} s {r['peak_mb']:.0f} MB", "", "", None)
+    row("  start-up: reduce --paper", fmt(r), "", "", None)
     cases = [
         ("greedy reduct + rules, 5,000 x 15", ["t5000x15.csv", "--search", "greedy"], 1.0, None),
         ("all reducts + core + rules, 5,000 x 15", ["t5000x15.csv", "--search", "exact"], 1.5, None),
@@ -283,15 +292,15 @@ def main() -> None:
         ok = r["exit"] == 0 and (goal_s is None or r["seconds"] <= goal_s) and (
             goal_mb is None or r["peak_mb"] <= goal_mb)
         goal = "" if goal_s is None else f"<= {goal_s:g} s" + (f", {goal_mb / 1024:g} GB" if goal_mb else "")
-        row("  " + label, f"{r['seconds']:.2f} s {r['peak_mb']:.0f} MB",
-            "" if r["exit"] == 0 else f"exit {r['exit']}", goal, ok if goal else None)
+        row("  " + label, fmt(r), "" if r["exit"] == 0 else f"exit {r['exit']}", goal,
+            ok if goal else None)
         if r["exit"] != 0:
             print(f"      {r['stderr'][-200:]}")
     read_code = ("import sys; from roughnav.roughsets import DecisionTable; "
                  "DecisionTable.from_file(sys.argv[1], decision='d')")
     r = command([sys.executable, "-c", read_code, str(files["t1Mx20.csv"])], rep)
-    row("  read 1,000,000 x 21 integers (python -c)", f"{r['seconds']:.2f} s {r['peak_mb']:.0f} MB",
-        "", "<= 2 s, 1 GB", r["exit"] == 0 and r["seconds"] <= 2 and r["peak_mb"] <= 1024)
+    ok = r["exit"] == 0 and r["seconds"] <= 2 and r["peak_mb"] <= 1024
+    row("  read 1,000,000 x 21 integers (python -c)", fmt(r), "", "<= 2 s, 1 GB", ok)
     if not args.quick:
         argv = [*ROUGHNAV, "reduce", str(files["t10Mx5.csv"]), "-d", "d", "--search", "greedy"]
         row("  progress bar on a terminal, 10^7 x 5", "shown" if shows_progress(argv) else "NOT shown",

@@ -263,3 +263,21 @@ def test_the_commands_fast_core_is_the_librarys(seed, method, greedy):
         assert red._core(t, method, reduct) == core(t, method)
     finally:
         red.CORE_FAST_MIN_OBJECTS = old
+
+
+def test_the_limits_table_in_the_docs_is_the_code():
+    import re
+
+    from roughnav.cli import reduce as red
+    from roughnav.roughsets import io as tio
+    from roughnav.roughsets import rules
+
+    doc = (Path(__file__).parents[2] / "docs" / "roughsets.md").read_text(encoding="utf-8")
+    rows = {m.group(2): m.group(1) for m in re.finditer(r"\| ([0-9,/ GiB]+) \| `([^`]+)`", doc)}
+    assert rows["cli.reduce.RULES_MAX_OBJECTS"] == f"{red.RULES_MAX_OBJECTS:,}"
+    assert rows["rules.MAX_PATTERNS"] == f"{rules.MAX_PATTERNS:,}"
+    assert rows["rules.MAX_CANDIDATES"] == f"{rules.MAX_CANDIDATES:,}"
+    assert rows["cli.reduce.JSON_TABLE_ROWS"] == f"{red.JSON_TABLE_ROWS:,}"
+    assert rows["cli.reduce.TEXT_TABLE_ROWS"] == f"{red.TEXT_TABLE_ROWS} / {red.TEXT_RULES}"
+    assert rows["cli.reduce.CORE_FAST_MIN_OBJECTS"] == f"{red.CORE_FAST_MIN_OBJECTS:,}"
+    assert rows["io.MAX_BYTES"] == f"{tio.MAX_BYTES >> 30} GiB"

@@ -594,3 +594,46 @@ def counting_order(bins: np.ndarray, n_bins: int) -> tuple[np.ndarray, np.ndarra
         order[pos[b]] = i
         pos[b] += 1
     return start, order
+
+
+@numba.njit(cache=True)
+def _mix(x: np.uint64) -> np.uint64:
+    # splitmix64's finaliser
+    x ^= x >> np.uint64(30)
+    x *= np.uint64(0xBF58476D1CE4E5B9)
+    x ^= x >> np.uint64(27)
+    x *= np.uint64(0x94D049BB133111EB)
+    x ^= x >> np.uint64(31)
+    return x
+
+
+@numba.njit(cache=True)
+def group_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Group equal two-word keys in one pass through an open-addressing table: (group of each
+    row, first row of each group), groups numbered by first appearance."""
+    n = keys.shape[0]
+    size = 1
+    while size < 2 * n + 2:
+        size *= 2
+    mask = np.uint64(size - 1)
+    slot_row = np.full(size, -1, dtype=np.int64)
+    group = np.empty(n, dtype=np.int64)
+    rep = np.empty(n, dtype=np.int64)
+    ng = 0
+    for j in range(n):
+        a = keys[j, 0]
+        b = keys[j, 1]
+        s = _mix(a ^ _mix(b + np.uint64(0x9E3779B97F4A7C15))) & mask
+        while True:
+            r = slot_row[s]
+            if r < 0:
+                slot_row[s] = j
+                group[j] = ng
+                rep[ng] = j
+                ng += 1
+                break
+            if keys[r, 0] == a and keys[r, 1] == b:
+                group[j] = group[r]
+                break
+            s = (s + np.uint64(1)) & mask
+    return group, rep[:ng].copy()

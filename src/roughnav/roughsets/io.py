@@ -182,7 +182,13 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         delimiter = csv.Sniffer().sniff(first, delimiters=",;\t").delimiter
     except csv.Error:
         delimiter = ","
-    reader = csv.reader(io.StringIO(raw[pos:].decode("utf-8"), newline=""), delimiter=delimiter)
+    # the header's own lines only: more than one when a quoted name holds a line break
+    end = stop
+    while raw.count(b'"', pos, end) % 2 and end < len(raw):
+        nxt = raw.find(b"\n", end + 1)
+        end = len(raw) if nxt < 0 else nxt
+    reader = csv.reader(io.StringIO(raw[pos : end + 1].decode("utf-8"), newline=""),
+                        delimiter=delimiter)
     try:
         header = next(reader)
     except csv.Error as err:

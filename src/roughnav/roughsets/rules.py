@@ -608,10 +608,8 @@ def induce_rules(
     dom = None
     if domain == "table":
         proj = _patterns(uniq[:, used_cols])[0]
-        dom = frozenset(
-            tuple(table.labels[c][int(v)] for c, v in zip(used_cols, row, strict=True))
-            for row in proj.tolist()
-        )
+        columns = [np.asarray(table.labels[c], dtype=object)[proj[:, k]] for k, c in enumerate(used_cols)]
+        dom = frozenset(zip(*columns, strict=True)) if columns else frozenset({()})
     return RuleSet(rules, attrs, table.decision, kind, dom, attrs if dom is not None else ())
 
 
@@ -653,29 +651,10 @@ def _group_conditions(
             uniq, rule_p, sets, regime, cols0, cols1,
             np.asarray(word, dtype=np.int64), np.asarray(shift, dtype=np.int64),
         )
-        # stable sorts: equal keys keep rule order
-        if used[1] == 0:
-            order = np.argsort(keys[:, 0], kind="stable")
-            sk = keys[order, 0]
-            new = np.ones(n, dtype=bool)
-            new[1:] = sk[1:] != sk[:-1]
-        else:
-            order = np.lexsort((keys[:, 0], keys[:, 1]))
-            sk = keys[order]
-            new = np.ones(n, dtype=bool)
-            new[1:] = np.any(sk[1:] != sk[:-1], axis=1)
-    else:
-        group, ng = K.group_rows(K.condition_rows(uniq, rule_p, sets, regime, cols0, cols1))
-        rep = np.full(ng, -1, dtype=np.int64)
-        rep[group[::-1]] = np.arange(n)[::-1]
-        return group, rep
-    run = np.cumsum(new) - 1
-    first = order[new]  # the first rule of each run (lexsort is stable)
-    rank = np.empty(first.size, dtype=np.int64)
-    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
-    group = np.empty(n, dtype=np.int64)
-    group[order] = rank[run]
-    rep = np.sort(first)
+        return K.group_keys(keys)
+    group, ng = K.group_rows(K.condition_rows(uniq, rule_p, sets, regime, cols0, cols1))
+    rep = np.full(ng, -1, dtype=np.int64)
+    rep[group[::-1]] = np.arange(n)[::-1]
     return group, rep
 
 
@@ -780,13 +759,16 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
                              count=n_pat)
     stated = np.zeros((n_pat, nd), dtype=bool)
     exact = np.zeros(n_pat, dtype=bool)  # generalized: some rule states exactly ∂_C(x)
+    n_gd = has.shape[0]
     bad_rows: list[tuple[int, np.ndarray]] = []
     for k, r in enumerate(rules.rules):
         cond = codes_of(r.conditions)
-        hit = np.zeros(n_pat, dtype=bool)
-        if cond is not None:
-            hit[K.matching_patterns(uniq, cond[0], cond[1])] = True
-            hit &= inside
+        if cond is None:
+            continue  # matches no row of the table
+        q = K.matching_patterns(uniq, cond[0], cond[1])
+        q = q[inside[q]]
+        if q.size == 0:
+            continue
         dec = np.zeros(nd, dtype=bool)
         unknown = False
         for v in r.decisions:
@@ -794,24 +776,27 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
                 dec[table.dlabels.index(v)] = True
             else:
                 unknown = True
+        # whether a row with each distinct ∂ may match the rule
         if unknown:  # a decision the table never shows: asserted nowhere truthfully
-            ok = np.zeros(n_pat, dtype=bool)
+            ok_g = np.zeros(n_gd, dtype=bool)
         elif rules.kind == "possible":
-            ok = ~np.any(dec & ~gd, axis=1)
+            ok_g = ~np.any(dec & ~has, axis=1)
         elif rules.kind == "certain":  # per object: its own decision is the rule's one
-            ok = ~np.any(gd & ~dec, axis=1) if dec.sum() == 1 else np.zeros(n_pat, dtype=bool)
+            ok_g = ~np.any(has & ~dec, axis=1) if dec.sum() == 1 else np.zeros(n_gd, dtype=bool)
         else:
-            ok = np.all(gd == dec, axis=1)
-        wrong = hit & ~ok
-        if wrong.any():
+            ok_g = np.all(has == dec, axis=1)
+        ok = ok_g[pat_g[q]]
+        if not ok.all():
+            wrong = np.zeros(n_pat, dtype=bool)
+            wrong[q[~ok]] = True
             if rules.kind == "certain":  # only the objects whose decision differs
                 bad_obj = wrong[inv] & (~dec[table.dcodes] | (dec.sum() != 1))
             else:
                 bad_obj = wrong[inv]
             bad_rows.append((k, bad_obj))
-        stated[hit] |= dec
+        stated[q] |= dec
         if rules.kind == "generalized":
-            exact |= hit & ok
+            exact[q[ok]] = True
     violations = tuple((k, int(i)) for k, bad_obj in bad_rows for i in np.flatnonzero(bad_obj))
     uncovered: list[tuple[int, Label]] = []
     if rules.kind == "possible":
