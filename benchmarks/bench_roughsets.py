@@ -207,13 +207,15 @@ def best_of(fn, repeat: int) -> tuple[float, object]:  # type: ignore[no-untyped
     return best, out
 
 
-def median_of(fn, repeat: int) -> tuple[float, object]:  # type: ignore[no-untyped-def]
-    times, out = [], None
+def median_of(fn, repeat: int) -> tuple[float, float, object]:  # type: ignore[no-untyped-def]
+    """Median wall and CPU time (all threads of this process) of the calls."""
+    times, cpus, out = [], [], None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = fn()
         times.append(time.perf_counter() - t)
-    return statistics.median(times), out
+        cpus.append(time.process_time() - c)
+    return statistics.median(times), statistics.median(cpus), out
 
 
 def child_peak(n: int, m: int) -> dict[str, float]:
@@ -326,7 +328,7 @@ def main() -> None:
         row("  all reducts + core 5,000 x 15", f"{a_ours:.3f} s",
             f"exhaustive {a_base:.1f} s ({a_base / a_ours:.0f}x)", "<= 5 s", a_ours <= 5)
 
-    r_ours, rules = median_of(lambda: induce_rules(t5, "possible", red), 5)
+    r_ours, r_cpu, rules = median_of(lambda: induce_rules(t5, "possible", red), 5)
     if args.quick:
         peer = "-"
     else:
@@ -336,7 +338,8 @@ def main() -> None:
         r_old, old = best_of(lambda: reference_induce_rules(t5, "possible", red), 1)
         assert old.to_dict() == rules.to_dict(), "rules differ from the previous implementation"  # type: ignore[union-attr]
         peer = f"previous {r_old:.1f} s ({r_old / r_ours:.0f}x)"
-    row(f"  rules 5,000 x 15 ({len(rules)} rules, greedy reduct)", f"{r_ours:.3f} s", peer,  # type: ignore[arg-type]
+    row(f"  rules 5,000 x 15 ({len(rules)} rules, greedy reduct)",  # type: ignore[arg-type]
+        f"{r_ours:.3f} s ({r_cpu:.2f} cpu)", peer,
         "<= 0.3 s", r_ours <= 0.3)
 
     t100 = random_table(100_000, 20)
