@@ -358,8 +358,8 @@ def main() -> None:
 
     tm = DecisionTable.from_arrays(mx, md)
     induce_rules(DecisionTable.from_arrays(mx[:50], md[:50]), "certain")
-    m_ours, mrules = median_of(lambda: induce_rules(tm, "certain"), 3)
-    row("  rules mushroom-like 8,124 x 22, all attributes", f"{m_ours:.2f} s",
+    m_ours, m_cpu, mrules = median_of(lambda: induce_rules(tm, "certain"), 3)
+    row("  rules mushroom-like 8,124 x 22, all attributes", f"{m_ours:.2f} s ({m_cpu:.2f} cpu)",
         f"{len(mrules)} rules", "<= 2 s", m_ours <= 2)  # type: ignore[arg-type]
 
     big = child_peak(1_000_000, 20)

@@ -306,19 +306,8 @@ class DecisionTable:
         src = tio.read_source(path, comment=comment)
         return cls._from_source(src, decision, conditions, na, labels, progress)
 
-    @classmethod
-    def from_csv(
-        cls,
-        path: str | os.PathLike[str],
-        decision: str | None = None,
-        conditions: Sequence[str] | None = None,
-        *,
-        na: Iterable[str] = tio.DEFAULT_NA,
-        labels: str = "strings",
-        comment: str | None = None,
-    ) -> DecisionTable:
-        """Read a CSV file with a header row (the same as :meth:`from_file`)."""
-        return cls.from_file(path, decision, conditions, na=na, labels=labels, comment=comment)
+    # the name users of earlier versions know: the same reader
+    from_csv = from_file
 
     @classmethod
     def from_dataframe(
