@@ -29,7 +29,7 @@ def test_a_read_only_install_without_a_writable_home(tmp_path: Path) -> None:
     script = "; ".join([
         '"$0" -c "import roughnav; print(roughnav.__file__)"',
         'echo "== help"; "$0" -m roughnav --help >/dev/null || echo "exit $?"',
-        f'echo "== reduce"; "$0" -m roughnav reduce {table} >/dev/null || echo "exit $?"',
+        f'echo "== reduce"; "$0" -m roughnav reduce {table} --comment "#" >/dev/null || echo "exit $?"',
         f'echo "== world"; "$0" -m roughnav world show simple --out {tmp}/w.png >/dev/null '
         '|| echo "exit $?"',
     ])
