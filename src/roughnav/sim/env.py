@@ -193,6 +193,23 @@ def _resolve_world(world: Any, radius: float) -> World:
                       f"{type(world).__name__})", where="world")
 
 
+def jsonable_spec(spec: Any, forbidden: np.ndarray) -> Any:
+    """``spec`` with its kwargs JSON-able, so that ``to_json`` and ``gym.make(spec)`` (or
+    ``gym.make_vec(spec)``) work: gym.make records the kwargs as given, and a shield, a world or
+    a config object is written as the data it stands for (a shield as its table ``forbidden``)."""
+    if spec is None or not spec.kwargs:
+        return spec
+    kwargs = dict(spec.kwargs)
+    shield = kwargs.get("shield")
+    if shield is not None and not isinstance(shield, str | list):
+        kwargs["shield"] = forbidden.tolist()
+    if isinstance(kwargs.get("world"), World):
+        kwargs["world"] = kwargs["world"].to_dict()
+    if isinstance(kwargs.get("config"), SimConfig):
+        kwargs["config"] = kwargs["config"].to_dict()
+    return dataclasses.replace(spec, kwargs=kwargs)
+
+
 class NavEnv(gym.Env[np.ndarray, np.int64]):
     """The paper's navigation task. See the module docstring for spaces, controller, rewards and
     info."""
@@ -252,7 +269,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        x, y, heading = self._start(options)
+        x, y, heading = self.start_pose(options)
         sim = self.sim
         if self._noisy:
             sim.draw(self.np_random)
@@ -313,7 +330,9 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
             "forced": forced,
         }
 
-    def _start(self, options: dict[str, Any] | None) -> tuple[float, float, float]:
+    def start_pose(self, options: dict[str, Any] | None) -> tuple[float, float, float]:
+        """The pose (x, y, heading in radians) a reset with ``options`` starts from; ConfigError
+        for an unknown option or a bad start."""
         w = self.sim.record
         if not options:
             return w.start_x, w.start_y, w.start_heading
@@ -383,19 +402,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
 
     @spec.setter
     def spec(self, value: Any) -> None:
-        # gym.make records the kwargs; keep them JSON-able (to_json, gym.make(spec)) by writing a
-        # shield, a world or a config object as the data it stands for
-        if value is not None and value.kwargs:
-            kwargs = dict(value.kwargs)
-            shield = kwargs.get("shield")
-            if shield is not None and not isinstance(shield, str | list):
-                kwargs["shield"] = self.forbidden.tolist()
-            if isinstance(kwargs.get("world"), World):
-                kwargs["world"] = kwargs["world"].to_dict()
-            if isinstance(kwargs.get("config"), SimConfig):
-                kwargs["config"] = kwargs["config"].to_dict()
-            value = dataclasses.replace(value, kwargs=kwargs)
-        self._spec = value
+        self._spec = jsonable_spec(value, self.forbidden)
 
 
 class RandomNavEnv(NavEnv):

@@ -14,7 +14,16 @@ import numpy as np
 
 from roughnav.sim import kernels as K
 from roughnav.sim.config import N_ACTIONS, SimConfig
-from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing, WorldRecord, new_robot
+from roughnav.sim.records import (
+    N_SONARS,
+    N_ZONES,
+    ROBOT,
+    Noise,
+    Sensing,
+    SimParams,
+    WorldRecord,
+    new_robot,
+)
 from roughnav.sim.world import World
 
 
@@ -101,13 +110,25 @@ def run_actions(world, params, moves, max_steps, rng):
     return obs0, obs, rewards, collided, reached, truncated, poses, sonar
 
 
+def draw(params: SimParams, rng: np.random.Generator | None, noise: Noise) -> None:
+    """One sensing's noise into ``noise``, drawn with numpy from ``rng`` in the order of
+    :func:`roughnav.sim.kernels.draw_noise` (nothing is drawn when noise and drop-outs are off).
+    Drawing in numpy avoids numba's costly unboxing of a Generator on every Python-level call."""
+    if params.dropout > 0.0 or params.noise_std > 0.0:
+        if rng is None:
+            raise ValueError("noise is on: pass a numpy Generator")
+        if params.dropout > 0.0:
+            rng.random(out=noise.uniform)
+        if params.noise_std > 0.0:
+            rng.standard_normal(out=noise.normal)
+
+
 class FastSim:
     """One robot in one world, moved from Python by the compiled kernels (physics only).
 
     Records (roughnav.sim.records): ``record`` (the world), ``params``, ``robot`` (the
     one-element ``ROBOT`` array the kernels update), ``noise``, ``sensing``.
-    Noise is drawn with numpy from ``rng`` in the order of :func:`roughnav.sim.kernels.draw_noise`
-    (drawing in numpy avoids numba's costly unboxing of a Generator on every Python-level call).
+    Noise is drawn with numpy by :func:`draw`.
     Nothing here is a view of anything else, so a copy (``copy.deepcopy``, pickle) is a working,
     independent simulator.
     """
@@ -124,14 +145,7 @@ class FastSim:
 
     def draw(self, rng: np.random.Generator | None) -> None:
         """This sensing's noise (nothing is drawn when noise and drop-outs are off)."""
-        p = self.params
-        if p.dropout > 0.0 or p.noise_std > 0.0:
-            if rng is None:
-                raise ValueError("noise is on: pass a numpy Generator")
-            if p.dropout > 0.0:
-                rng.random(out=self.noise.uniform)
-            if p.noise_std > 0.0:
-                rng.standard_normal(out=self.noise.normal)
+        draw(self.params, rng, self.noise)
 
     def reset(self, rng: np.random.Generator | None = None,
               start: tuple[float, float, float] | None = None) -> np.ndarray:
