@@ -1,0 +1,526 @@
+"""A native batched Gymnasium vector env: N robots of :mod:`roughnav.sim.env` stepped in one
+compiled call.
+
+``gym.make_vec("roughnav:Nav-complex-v0", num_envs=64)`` makes a :class:`NavVectorEnv` (the ids
+register it as their ``vector_entry_point``); the keyword arguments are ``gym.make``'s (world,
+config, any SimConfig field, shield, the controller's options) plus ``max_episode_steps`` and
+the vector env's own ``autoreset_mode`` and ``full_info``.
+
+### One robot, one truth
+
+Each step runs one numba loop over the robots, and the loop calls the controller's compiled
+:func:`roughnav.sim.controller.step` (and ``reset``) for each: there is no second copy of the
+dynamics. Sub-env ``i`` gives exactly the observations, rewards, flags and info of
+``gym.make(id, **kwargs)`` reset with seed ``seed + i`` and wrapped as
+:class:`gymnasium.vector.SyncVectorEnv` would (tested with noise, shields and autoresets).
+
+### Seeds and noise
+
+``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed per env, ``None``
+keeps each env's generator), as ``SyncVectorEnv`` does. Each sub-env owns a
+``numpy.random.Generator`` (``np_random``, a tuple) made by ``gymnasium.utils.seeding`` like
+``gym.Env``'s, and its sonar noise is drawn from it in the single env's order, with numpy, one
+env after the other, before the compiled call (nothing is drawn when noise is off). A numba
+loop could draw from numba's copy of the same algorithms, but passing N Generators into numba
+unboxes each one on every call (about 10 us apiece), which costs more than drawing in numpy.
+
+### Autoreset
+
+``autoreset_mode`` (``metadata["autoreset_mode"]``) is a ``gymnasium.vector.AutoresetMode`` or
+its value: ``NEXT_STEP`` (default; the step after an episode ended resets that env: its
+observation is the reset one, reward 0, both flags False, and its action is ignored),
+``SAME_STEP`` (the env is reset within the step that ended it; ``info["final_obs"]`` and
+``info["final_info"]`` hold what the step ended with) or ``DISABLED`` (reset ended envs with
+``reset(options={"reset_mask": mask})``; stepping an ended env is an error). ``reset_mask``
+works in every mode. Episodes are truncated after ``max_episode_steps`` decisions, as gym.make's
+TimeLimit does (registered: 500; ``None``: never).
+
+### Info
+
+Vector-env info dicts as Gymnasium makes them: ``info[key]`` an array over the envs and
+``info["_" + key]`` the bool mask of the envs that have the key. By default (lean): after
+``reset`` and ``step``, ``action_mask`` (int8, (N, n)); after ``step``, for the envs that
+stepped, ``action_taken`` (0-5), ``collision``, ``cost`` and ``is_success``. With
+``full_info=True``: all the keys of the single env's info (zones, sonar, goal_distance, pose,
+forced, collisions, moved, intervention, back_move), equal to ``SyncVectorEnv``'s.
+
+### Masks
+
+:meth:`NavVectorEnv.action_masks` is ``(N, n)`` bool, row ``i`` the single env's
+``action_masks()``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from typing import Any, ClassVar, NamedTuple
+
+import numba as nb
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from roughnav.errors import ConfigError, InputError
+from roughnav.sim import controller as C
+from roughnav.sim.config import ACTION_BACK, DEFAULT_MAX_STEPS
+from roughnav.sim.env import NavEnv, RandomNavEnv, ResetNeeded, jsonable_spec
+from roughnav.sim.fast import draw
+from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
+
+#: the info keys of the lean default: state keys (after reset and step) and step keys
+LEAN_STATE_KEYS: tuple[str, ...] = ("action_mask",)
+LEAN_STEP_KEYS: tuple[str, ...] = ("action_taken", "collision", "cost", "is_success")
+
+
+class Batch(NamedTuple):
+    """The N robots' state and buffers; row ``i`` is sub-env ``i`` (the single env's records,
+    one row each)."""
+
+    robots: np.ndarray  # ROBOT (N,)
+    uniform: np.ndarray  # float64 (N, 9): Noise.uniform of each env
+    normal: np.ndarray  # float64 (N, 9): Noise.normal of each env
+    sonar: np.ndarray  # float64 (N, 9): Sensing.sonar
+    zones: np.ndarray  # float64 (N, 3): Sensing.zones
+    levels: np.ndarray  # int64 (N, 4): Sensing.levels, the observations
+    allowed: np.ndarray  # bool (N, 5 or 6): the controller's allowed set
+    elapsed: np.ndarray  # int64 (N,): decisions this episode (the TimeLimit's count)
+    collisions: np.ndarray  # int64 (N,): collisions this episode
+    done: np.ndarray  # bool (N,): the episode ended (terminated or truncated) and awaits a reset
+
+    @classmethod
+    def zeros(cls, n: int, n_choices: int) -> Batch:
+        return cls(np.zeros(n, dtype=ROBOT), np.zeros((n, N_SONARS)), np.zeros((n, N_SONARS)),
+                   np.zeros((n, N_SONARS)), np.zeros((n, N_ZONES)),
+                   np.zeros((n, 4), dtype=np.int64), np.ones((n, n_choices), dtype=np.bool_),
+                   np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
+                   np.zeros(n, dtype=np.bool_))
+
+
+class Moves(NamedTuple):
+    """What the last batched step did; row ``i`` is zero where env ``i`` was reset instead."""
+
+    stepped: np.ndarray  # bool (N,): env i made a move (False: it was autoreset)
+    move: np.ndarray  # int64 (N,): the move made, 0..5
+    reward: np.ndarray  # float64 (N,)
+    collided: np.ndarray  # bool (N,)
+    terminated: np.ndarray  # bool (N,): the goal was reached
+    truncated: np.ndarray  # bool (N,): max_episode_steps decisions were made
+    moved: np.ndarray  # float64 (N,): distance moved (m)
+    intervention: np.ndarray  # bool (N,): the shield restricted the decision
+
+    @classmethod
+    def zeros(cls, n: int) -> Moves:
+        b = np.zeros(n, dtype=np.bool_)
+        return cls(b, np.zeros(n, dtype=np.int64), np.zeros(n), b.copy(), b.copy(), b.copy(),
+                   np.zeros(n), b.copy())
+
+
+# ------------------------------------------------------------------------------------------------
+# compiled: one loop over the robots, each a call of the controller
+# ------------------------------------------------------------------------------------------------
+@nb.njit(cache=True, inline="always")
+def _reset_one(world, params, control, batch, i, x, y, heading):
+    C.reset(world, params, control, batch.robots[i:i + 1], x, y, heading,
+            Noise(batch.uniform[i], batch.normal[i]),
+            Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
+    batch.elapsed[i] = 0
+    batch.collisions[i] = 0
+    batch.done[i] = False
+
+
+@nb.njit(cache=True)
+def reset_batch(world, params, control, batch, mask, x, y, heading):
+    """Reset the envs where ``mask``: the robot at (x, y) facing ``heading`` (radians), sensed
+    with the noise already in the batch's rows."""
+    for i in range(mask.shape[0]):
+        if mask[i]:
+            _reset_one(world, params, control, batch, i, x, y, heading)
+
+
+@nb.njit(cache=True)
+def step_batch(world, params, control, batch, actions, max_steps, autoreset, out):
+    """One decision of every env, with the noise already in the batch's rows: an env whose
+    episode ended is reset at the world's start if ``autoreset`` (NEXT_STEP), else it makes
+    ``actions[i]`` through :func:`roughnav.sim.controller.step`. An episode ends on reaching the
+    goal or after ``max_steps`` decisions (0: never). Returns how many envs were reset."""
+    n_reset = 0
+    for i in range(actions.shape[0]):
+        if autoreset and batch.done[i]:
+            n_reset += 1
+            _reset_one(world, params, control, batch, i, world.start_x, world.start_y,
+                       world.start_heading)
+            out.stepped[i] = False
+            out.move[i] = 0
+            out.reward[i] = 0.0
+            out.collided[i] = False
+            out.terminated[i] = False
+            out.truncated[i] = False
+            out.moved[i] = 0.0
+            out.intervention[i] = False
+            continue
+        move, reward, collided, reached, moved, intervention = C.step(
+            world, params, control, batch.robots[i:i + 1], actions[i],
+            Noise(batch.uniform[i], batch.normal[i]),
+            Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
+        batch.elapsed[i] += 1
+        batch.collisions[i] += collided
+        truncated = max_steps > 0 and batch.elapsed[i] >= max_steps
+        out.stepped[i] = True
+        out.move[i] = move
+        out.reward[i] = reward
+        out.collided[i] = collided
+        out.terminated[i] = reached
+        out.truncated[i] = truncated
+        out.moved[i] = moved
+        out.intervention[i] = intervention
+        batch.done[i] = reached or truncated
+    return n_reset
+
+
+# ------------------------------------------------------------------------------------------------
+# info arrays, by key (the single env's info keys, one array over the envs each)
+# ------------------------------------------------------------------------------------------------
+def _pose(b: Batch) -> np.ndarray:
+    r = b.robots
+    return np.stack((r["x"], r["y"], r["theta"]), axis=1)
+
+
+_STATE_INFO = {
+    "zones": lambda b: b.zones,
+    "sonar": lambda b: b.sonar,
+    "goal_distance": lambda b: b.robots["goal_distance"],
+    "pose": _pose,
+    "action_mask": lambda b: b.allowed.view(np.int8),
+    "forced": lambda b: b.robots["forced"],
+}
+_STEP_INFO = {
+    "action_taken": lambda b, m: m.move,
+    "collision": lambda b, m: m.collided,
+    "cost": lambda b, m: m.collided.astype(np.float64),
+    "collisions": lambda b, m: b.collisions,
+    "is_success": lambda b, m: m.terminated,
+    "moved": lambda b, m: m.moved,
+    "intervention": lambda b, m: m.intervention,
+    "back_move": lambda b, m: m.move == ACTION_BACK,
+}
+
+
+def _masked(values: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+    """A copy of ``values`` with the rows outside ``mask`` zero, as Gymnasium fills the envs that
+    lack a key (``None``: every env has it)."""
+    if mask is None:
+        return np.array(values)
+    out = np.zeros_like(values)
+    out[mask] = values[mask]
+    return out
+
+
+@nb.njit(cache=True)
+def first_bad_action(actions, n):
+    """Index of the first action outside 0..n-1, or -1."""
+    for i in range(actions.shape[0]):
+        if actions[i] < 0 or actions[i] >= n:
+            return i
+    return -1
+
+
+def _resolve_autoreset(mode: Any) -> AutoresetMode:
+    if isinstance(mode, AutoresetMode):
+        return mode
+    try:
+        return AutoresetMode(mode)
+    except ValueError:
+        valid = ", ".join(repr(m.value) for m in AutoresetMode)
+        raise ConfigError(f"must be a gymnasium.vector.AutoresetMode or one of {valid} (got "
+                          f"{mode!r})", where="autoreset_mode") from None
+
+
+def _positive_int(value: Any, name: str, *, none_ok: bool = False) -> int:
+    if value is None and none_ok:
+        return 0
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ConfigError(f"must be an integer >= 1{' or None' if none_ok else ''} (got "
+                          f"{value!r})", where=name)
+    return int(value)
+
+
+class NavVectorEnv(VectorEnv):
+    """N robots of :class:`roughnav.sim.env.NavEnv` stepped in one compiled call. See the module
+    docstring for seeds, autoreset, info and masks.
+
+    Args:
+        num_envs: N.
+        max_episode_steps: decisions per episode before truncation (``None``: never).
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default), ``SAME_STEP`` or ``DISABLED``
+            (or their values ``"NextStep"``, ``"SameStep"``, ``"Disabled"``).
+        full_info: the single env's full info instead of the lean keys.
+        **kwargs: the single env's keyword arguments (``gym.make``'s), the same for all envs.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": [],
+                                          "autoreset_mode": AutoresetMode.NEXT_STEP}
+    #: the single env each sub-env is (it resolves and checks the keyword arguments)
+    single_env_class: ClassVar[type[NavEnv]] = NavEnv
+    _spec: Any = None
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        max_episode_steps: int | None = DEFAULT_MAX_STEPS,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        full_info: bool = False,
+        **kwargs: Any,
+    ) -> None:
+        self.num_envs = _positive_int(num_envs, "num_envs")
+        self.max_episode_steps = None if max_episode_steps is None else \
+            _positive_int(max_episode_steps, "max_episode_steps")
+        self.autoreset_mode = _resolve_autoreset(autoreset_mode)
+        if not isinstance(full_info, bool):
+            raise ConfigError(f"must be True or False (got {full_info!r})", where="full_info")
+        self.full_info = full_info
+        if kwargs.get("render_mode") is not None:
+            raise ConfigError("the native vector env does not render; use gym.make_vec(..., "
+                              "vectorization_mode='sync') for frames", where="render_mode")
+        # one single env resolves and checks everything (world, config, shield, controller); its
+        # records are the ones every robot of the batch reads
+        self.env = self.single_env_class(**kwargs)
+        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
+        self.render_mode = None
+        self.single_action_space = self.env.action_space
+        self.single_observation_space = self.env.observation_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        n = self.num_envs
+        self._n_choices = int(self.single_action_space.n)
+        self._batch = Batch.zeros(n, self._n_choices)
+        self._moves = Moves.zeros(n)
+        self._noise_rows = [Noise(self._batch.uniform[i], self._batch.normal[i]) for i in range(n)]
+        self._noisy = self.env._noisy
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._seeds: list[int | None] = [None] * n
+        self._unreset = np.ones(n, dtype=np.bool_)  # never reset yet
+        self._ready = False  # every env was reset
+        self._all = np.ones(n, dtype=np.bool_)
+        self._bind()
+
+    def _bind(self) -> None:
+        """The compiled batched reset and step, resolved once for this env's types."""
+        sim = self.env.sim
+        common = (sim.record, sim.params, self.env._control, self._batch)
+        self._reset_fn = C.bind(reset_batch, *common, self._all, 0.0, 0.0, 0.0)
+        actions = np.zeros(self.num_envs, dtype=np.int64)
+        self._step_fn = C.bind(step_batch, *common, actions, 0, True, self._moves)
+        self._check_fn = C.bind(first_bad_action, actions, 0)
+
+    # ---- the single env's resolved set-up ----
+    @property
+    def world(self) -> Any:
+        return self.env.world
+
+    @property
+    def config(self) -> Any:
+        return self.env.config
+
+    @property
+    def controller(self) -> C.ControllerConfig:
+        return self.env.controller
+
+    @property
+    def shield_mode(self) -> str:
+        return self.env.shield_mode
+
+    @property
+    def forbidden(self) -> np.ndarray:
+        return self.env.forbidden
+
+    # ---- seeds ----
+    @property
+    def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]
+        """Each sub-env's generator (made with a random seed on first use, as gym.Env's)."""
+        return tuple(self._rng(i) for i in range(self.num_envs))
+
+    @property
+    def np_random_seed(self) -> tuple[int, ...]:  # type: ignore[override]
+        for i in range(self.num_envs):
+            self._rng(i)
+        return tuple(self._seeds)  # type: ignore[arg-type]
+
+    def _rng(self, i: int) -> np.random.Generator:
+        if self._rngs[i] is None:
+            self._rngs[i], self._seeds[i] = seeding.np_random()
+        return self._rngs[i]  # type: ignore[return-value]
+
+    def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        n = self.num_envs
+        if seed is None:
+            return [None] * n
+        if isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+            return [int(seed) + i for i in range(n)]
+        if isinstance(seed, str | bytes) or not isinstance(seed, Sequence) or len(seed) != n:
+            raise ConfigError(f"must be None, an integer (env i gets seed + i) or a list of "
+                              f"{n} seeds (got {seed!r})", where="seed")
+        return list(seed)
+
+    def _draw(self, mask: np.ndarray | None = None) -> None:
+        """One sensing's noise for each env (in ``mask``), from its own generator."""
+        if not self._noisy:
+            return
+        params = self.env.sim.params
+        rows = range(self.num_envs) if mask is None else np.flatnonzero(mask)
+        for i in rows:
+            draw(params, self._rng(i), self._noise_rows[i])
+
+    # ---- gymnasium API ----
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every env, or those of ``options["reset_mask"]`` (bool (N,)); the other options
+        are the single env's (``start``), for every env reset."""
+        seeds = self._seed_list(seed)
+        if options is not None and not isinstance(options, dict):
+            raise ConfigError(f"must be a dict (got {type(options).__name__})", where="options")
+        options = dict(options or {})
+        mask = self._reset_mask(options.pop("reset_mask", None))
+        x, y, heading = self.env.start_pose(options)
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None:
+                self._rngs[i], self._seeds[i] = seeding.np_random(seeds[i])
+        self._draw(mask)
+        b = self._batch
+        self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b, mask, x, y,
+                       heading)
+        self._unreset &= ~mask
+        self._ready = not self._unreset.any()
+        return b.levels.copy(), self._info(None if mask is self._all else mask, False)
+
+    def _reset_mask(self, mask: Any) -> np.ndarray:
+        if mask is None:
+            return self._all
+        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ \
+                or mask.shape != (self.num_envs,):
+            raise ConfigError(f"must be a numpy bool array of shape ({self.num_envs},) (got "
+                              f"{getattr(mask, 'dtype', type(mask).__name__)} "
+                              f"{getattr(mask, 'shape', '')})", where="options['reset_mask']")
+        if not mask.any():
+            raise ConfigError("must reset at least one env", where="options['reset_mask']")
+        return mask.copy()
+
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if not self._ready:
+            raise ResetNeeded("call reset() before step() (every env must have been reset)")
+        a = self._actions(actions)
+        b, m = self._batch, self._moves
+        mode = self.autoreset_mode
+        if mode == AutoresetMode.DISABLED and b.done.any():
+            raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
+                              f"them with reset(options={{'reset_mask': mask}})")
+        sim = self.env.sim
+        self._draw()
+        n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, a,
+                                self.max_episode_steps or 0, mode == AutoresetMode.NEXT_STEP, m)
+        info: dict[str, Any] = {}
+        stepped: np.ndarray | bool | None = None
+        if n_reset:  # NEXT_STEP: these envs were reset instead of stepped
+            stepped = False if n_reset == self.num_envs else m.stepped.copy()
+        elif mode == AutoresetMode.SAME_STEP and b.done.any():
+            done = b.done.copy()
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(done):
+                final_obs[i] = b.levels[i].copy()
+            info = {"final_obs": final_obs, "_final_obs": done,
+                    "final_info": self._info(done, done), "_final_info": done.copy()}
+            self._draw(done)
+            self._reset_fn(sim.record, sim.params, self.env._control, b, done,
+                           sim.record.start_x, sim.record.start_y, sim.record.start_heading)
+            stepped = False if done.all() else ~done
+        info.update(self._info(None, stepped))
+        return b.levels.copy(), m.reward.copy(), m.terminated.copy(), m.truncated.copy(), info
+
+    def _actions(self, actions: Any) -> np.ndarray:
+        """The actions as int64 (N,), checked before anything is drawn or moved."""
+        a = actions
+        n = self._n_choices
+        if not (isinstance(a, np.ndarray) and a.dtype == np.int64 and a.flags.c_contiguous):
+            a = np.asarray(a)
+            if a.dtype.kind in "biu" or (a.dtype.kind == "f" and np.all(a == np.round(a))):
+                a = np.ascontiguousarray(a, dtype=np.int64)
+            else:
+                raise InputError(f"actions must be integers 0..{n - 1}, one per env (got "
+                                 f"{a.dtype} {a.tolist()!r})")
+        if a.shape != (self.num_envs,):
+            raise InputError(f"actions must have shape ({self.num_envs},), one per env (got "
+                             f"{a.shape})")
+        i = self._check_fn(a, n)
+        if i >= 0:
+            raise InputError(f"env {i}: action must be an integer 0..{n - 1} (got {a[i]})")
+        return a
+
+    def _info(self, state: np.ndarray | None, stepped: np.ndarray | bool | None) -> dict[str, Any]:
+        """The vector info: the state keys for the envs in ``state``, the step keys for those in
+        ``stepped``. A mask is a bool array, ``None`` for every env, or ``False`` for none (the
+        keys are then left out, as Gymnasium leaves out a key no env has)."""
+        b, m = self._batch, self._moves
+        info: dict[str, Any] = {}
+        for key in _STATE_INFO if self.full_info else LEAN_STATE_KEYS:
+            info[key] = _masked(_STATE_INFO[key](b), state)
+            info["_" + key] = self._all.copy() if state is None else state.copy()
+        if stepped is False:
+            return info
+        for key in _STEP_INFO if self.full_info else LEAN_STEP_KEYS:
+            info[key] = _masked(_STEP_INFO[key](b, m), stepped)  # type: ignore[arg-type]
+            info["_" + key] = self._all.copy() if stepped is None else stepped.copy()
+        return info
+
+    def action_masks(self) -> np.ndarray:
+        """(N, n) bool: row i is sub-env i's ``action_masks()`` (the allowed set; on a forced
+        decision only action 0)."""
+        masks = self._batch.allowed.copy()
+        forced = self._batch.robots["forced"] & ~self._unreset
+        if forced.any():
+            masks[forced] = False
+            masks[forced, 0] = True
+        return masks
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.env.close()
+
+    # ---- copies and the recorded spec ----
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        for key in ("_reset_fn", "_step_fn", "_check_fn", "_noise_rows"):
+            state.pop(key, None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        b = self._batch
+        self._noise_rows = [Noise(b.uniform[i], b.normal[i]) for i in range(self.num_envs)]
+        self._bind()
+
+    @property  # type: ignore[override]
+    def spec(self) -> Any:
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: Any) -> None:
+        value = jsonable_spec(value, self.forbidden)
+        if value is not None and isinstance(value.kwargs.get("autoreset_mode"), AutoresetMode):
+            kwargs = {**value.kwargs, "autoreset_mode": value.kwargs["autoreset_mode"].value}
+            value = dataclasses.replace(value, kwargs=kwargs)
+        self._spec = value
+
+
+class RandomNavVectorEnv(NavVectorEnv):
+    """:class:`NavVectorEnv` of :class:`roughnav.sim.env.RandomNavEnv`: ``seed`` picks the one
+    random world all the robots share."""
+
+    single_env_class: ClassVar[type[NavEnv]] = RandomNavEnv
+
