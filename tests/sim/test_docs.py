@@ -12,6 +12,7 @@ import pytest
 
 from roughnav.sim.config import SimConfig
 from roughnav.sim.env import NavEnv
+from roughnav.sim.vector import NavVectorEnv
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "sim.md"
 
@@ -40,6 +41,9 @@ def _numbers(text: str) -> list[float]:
 @pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", DOC.read_text("utf-8"),
                                              re.S))
 def test_python_examples_run(block: str, tmp_path, monkeypatch) -> None:
+    for optional in ("stable_baselines3", "sb3_contrib"):  # not dependencies: skip without them
+        if f"from {optional}" in block or f"import {optional}" in block:
+            pytest.importorskip(optional)
     monkeypatch.chdir(tmp_path)
     exec(compile(block, str(DOC), "exec"), {})
 
@@ -69,3 +73,11 @@ def test_env_arguments_table_is_the_code() -> None:
         cell = rows[name]
         expected = f"`{default!r}`".replace("'", '"')
         assert cell.startswith(expected), (name, cell, expected)
+
+
+def test_vector_env_arguments_table_is_the_code() -> None:
+    rows = _table(_section("## The vector env"))
+    params = inspect.signature(NavVectorEnv).parameters
+    assert set(rows) == {"num_envs", "max_episode_steps", "autoreset_mode", "full_info"}
+    for name, cell in rows.items():
+        assert cell.startswith(f"`{params[name].default}`"), (name, cell)

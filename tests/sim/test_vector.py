@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import json
 import pickle
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -161,7 +162,11 @@ def test_next_step_autoreset_semantics():
 
 
 def test_spaces_dtypes_and_returned_data_are_fresh():
-    envs = gym.make_vec("roughnav:Nav-complex-v0", num_envs=4)
+    with warnings.catch_warnings():  # make_vec warns on missing or mistyped autoreset metadata
+        warnings.simplefilter("error")
+        envs = gym.make_vec("roughnav:Nav-complex-v0", num_envs=4)
+        envs.reset(seed=0)
+        envs.step(envs.action_space.sample())
     single = gym.make("roughnav:Nav-complex-v0")
     assert isinstance(envs, NavVectorEnv) and envs.num_envs == 4
     assert envs.single_observation_space == single.observation_space
@@ -213,6 +218,9 @@ def test_seeding_as_sync_vector_env():
         envs.reset(seed=[1, 2])
     with pytest.raises(ConfigError, match="seed"):
         envs.reset(seed="1")
+    with pytest.raises(gym.error.Error):  # gymnasium's own seed check, before anything changes
+        envs.reset(seed=[1, 2, -3])
+    assert envs.np_random_seed == (7, 43, 9)
 
 
 def test_action_masks_batched():

@@ -22,7 +22,7 @@ keeps each env's generator), as ``SyncVectorEnv`` does. Each sub-env owns a
 ``gym.Env``'s, and its sonar noise is drawn from it in the single env's order, with numpy, one
 env after the other, before the compiled call (nothing is drawn when noise is off). A numba
 loop could draw from numba's copy of the same algorithms, but passing N Generators into numba
-unboxes each one on every call (about 10 us apiece), which costs more than drawing in numpy.
+unboxes each one on every call (about 8 us apiece, measured), far more than drawing in numpy.
 
 ### Autoreset
 
@@ -99,7 +99,8 @@ class Batch(NamedTuple):
 
 
 class Moves(NamedTuple):
-    """What the last batched step did; row ``i`` is zero where env ``i`` was reset instead."""
+    """What the last batched step did; row ``i`` is zero where env ``i`` did not move (it was
+    reset instead), so that the info needs no masking of its values."""
 
     stepped: np.ndarray  # bool (N,): env i made a move (False: it was autoreset)
     move: np.ndarray  # int64 (N,): the move made, 0..5
@@ -237,12 +238,9 @@ def _resolve_autoreset(mode: Any) -> AutoresetMode:
                           f"{mode!r})", where="autoreset_mode") from None
 
 
-def _positive_int(value: Any, name: str, *, none_ok: bool = False) -> int:
-    if value is None and none_ok:
-        return 0
+def _positive_int(value: Any, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ConfigError(f"must be an integer >= 1{' or None' if none_ok else ''} (got "
-                          f"{value!r})", where=name)
+        raise ConfigError(f"must be an integer >= 1 (got {value!r})", where=name)
     return int(value)
 
 
@@ -388,9 +386,11 @@ class NavVectorEnv(VectorEnv):
         options = dict(options or {})
         mask = self._reset_mask(options.pop("reset_mask", None))
         x, y, heading = self.env.start_pose(options)
-        for i in np.flatnonzero(mask):
-            if seeds[i] is not None:
-                self._rngs[i], self._seeds[i] = seeding.np_random(seeds[i])
+        # every seed checked (by gymnasium's seeding) before any env changes
+        fresh = {i: seeding.np_random(seeds[i]) for i in np.flatnonzero(mask)
+                 if seeds[i] is not None}
+        for i, (rng, used) in fresh.items():
+            self._rngs[i], self._seeds[i] = rng, used
         self._draw(mask)
         b = self._batch
         self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b, mask, x, y,
@@ -428,6 +428,7 @@ class NavVectorEnv(VectorEnv):
                                 self.max_episode_steps or 0, mode == AutoresetMode.NEXT_STEP, m)
         info: dict[str, Any] = {}
         stepped: np.ndarray | bool | None = None
+        same_step_reset = False
         if n_reset:  # NEXT_STEP: these envs were reset instead of stepped
             stepped = False if n_reset == self.num_envs else m.stepped.copy()
         elif mode == AutoresetMode.SAME_STEP and b.done.any():
@@ -436,12 +437,15 @@ class NavVectorEnv(VectorEnv):
             for i in np.flatnonzero(done):
                 final_obs[i] = b.levels[i].copy()
             info = {"final_obs": final_obs, "_final_obs": done,
-                    "final_info": self._info(done, done), "_final_info": done.copy()}
+                    "final_info": self._info(done, done, mask_steps=True),
+                    "_final_info": done.copy()}
             self._draw(done)
             self._reset_fn(sim.record, sim.params, self.env._control, b, done,
                            sim.record.start_x, sim.record.start_y, sim.record.start_heading)
-            stepped = False if done.all() else ~done
-        info.update(self._info(None, stepped))
+            stepped = False if done.all() else ~done  # the ended envs' step is in final_info
+            same_step_reset = True
+        # Moves holds the ended envs' step too: mask it out of the top level (SAME_STEP only)
+        info.update(self._info(None, stepped, mask_steps=same_step_reset))
         return b.levels.copy(), m.reward.copy(), m.terminated.copy(), m.truncated.copy(), info
 
     def _actions(self, actions: Any) -> np.ndarray:
@@ -463,10 +467,13 @@ class NavVectorEnv(VectorEnv):
             raise InputError(f"env {i}: action must be an integer 0..{n - 1} (got {a[i]})")
         return a
 
-    def _info(self, state: np.ndarray | None, stepped: np.ndarray | bool | None) -> dict[str, Any]:
+    def _info(self, state: np.ndarray | None, stepped: np.ndarray | bool | None, *,
+              mask_steps: bool = False) -> dict[str, Any]:
         """The vector info: the state keys for the envs in ``state``, the step keys for those in
         ``stepped``. A mask is a bool array, ``None`` for every env, or ``False`` for none (the
-        keys are then left out, as Gymnasium leaves out a key no env has)."""
+        keys are then left out, as Gymnasium leaves out a key no env has). The step values are
+        read from :class:`Moves`, whose rows are zero where an env did not move, unless
+        ``mask_steps``."""
         b, m = self._batch, self._moves
         info: dict[str, Any] = {}
         for key in _STATE_INFO if self.full_info else LEAN_STATE_KEYS:
@@ -475,7 +482,8 @@ class NavVectorEnv(VectorEnv):
         if stepped is False:
             return info
         for key in _STEP_INFO if self.full_info else LEAN_STEP_KEYS:
-            info[key] = _masked(_STEP_INFO[key](b, m), stepped)  # type: ignore[arg-type]
+            values = _STEP_INFO[key](b, m)
+            info[key] = _masked(values, stepped if mask_steps else None)  # type: ignore[arg-type]
             info["_" + key] = self._all.copy() if stepped is None else stepped.copy()
         return info
 
