@@ -246,6 +246,10 @@ def test_gymnasium_vector_wrappers_read_the_autoreset_mode():
         if "episode" in info:
             lengths += info["episode"]["l"][info["_episode"]].tolist()
     assert lengths == [6, 6, 6, 6]  # no episode counts the autoreset step
+    listed = gym.wrappers.vector.DictInfoToList(gym.make_vec("roughnav:Nav-complex-v0", num_envs=2))
+    listed.reset(seed=0)
+    *_, infos = listed.step(np.array([0, 1]))
+    assert [sorted(i) for i in infos] == [sorted({*LEAN_STATE_KEYS, *LEAN_STEP_KEYS})] * 2
 
 
 def test_errors():
