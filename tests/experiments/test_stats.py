@@ -1,19 +1,15 @@
-"""Mann–Whitney U and bootstrap intervals (reference values computed with scipy.stats 1.17)."""
+"""Mann–Whitney U and bootstrap intervals as the report uses them (scipy.stats underneath; the
+reference p-values are textbook values, independent of scipy)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from roughnav.experiments.stats import bootstrap_ci, mann_whitney_u, mean_band, rankdata
+from roughnav.experiments.stats import bootstrap_ci, mann_whitney_u, mean_band
 
 X = [1.83, 0.50, 1.62, 2.48, 1.68, 1.88, 1.55, 3.06, 1.30]
 Y = [0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.06, 3.14, 1.29]
-
-
-def test_rankdata_averages_ties() -> None:
-    np.testing.assert_array_equal(rankdata([3, 1, 3, 2]), [3.5, 1, 3.5, 2])
-    np.testing.assert_array_equal(rankdata([5, 5, 5]), [2, 2, 2])
 
 
 def test_exact_small_samples() -> None:
@@ -64,3 +60,7 @@ def test_mean_band_resamples_whole_runs() -> None:
     assert (lo <= mean).all() and (mean <= hi).all()
     # every run is a shifted copy, so the band's width is the same at every cycle
     np.testing.assert_allclose(hi - lo, (hi - lo)[0])
+    # a cycle where every run has the same value has a one-point band
+    flat = np.vstack([[1.0, 2.0 + k] for k in range(5)])
+    mean, lo, hi = mean_band(flat)
+    assert lo[0] == hi[0] == mean[0] == 1.0
