@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -77,16 +77,27 @@ def uniform(q: list[float], mask: Sequence[int], _explore: float,
     return pick([1.0 / n if v else 0.0 for v in mask], rng)
 
 
+class Learned(NamedTuple):
+    """What a run of :func:`q_learning` gives (the compiled learner's ``RunBuffers``)."""
+
+    q_table: np.ndarray  # (256, 6)
+    metrics: Any  # CycleMetrics
+    collision_table: np.ndarray  # (256, 6) collisions per state and move made
+    visit_table: np.ndarray  # (256, 6) decisions per state and move made
+    audit: np.ndarray  # (4,) the table shield against the geometry (qlearning.AUDIT_FIELDS)
+    paths: dict[int, np.ndarray]  # recorded cycles' paths
+
+
 def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
                explore: np.ndarray, rng: np.random.Generator, Q: np.ndarray,
                record: Sequence[int] = (), progress: Callable[[int], None] | None = None,
-               ) -> tuple[np.ndarray, Any, np.ndarray, dict[int, np.ndarray]]:
+               ) -> Learned:
     """Learn for ``len(explore)`` cycles in ``world`` from the table ``Q`` (updated in place).
 
     ``sim``: the SimConfig; ``cfg``: the QLearningConfig; ``shield``: None, ``"oracle"`` or the
     hybrid's table (any ``shield=`` of the env); ``explore``: T (or ε) per cycle; ``record``:
-    the cycles whose paths to keep. Returns (Q, CycleMetrics, collision table, paths)."""
-    from roughnav.agents.qlearning import CycleMetrics
+    the cycles whose paths to keep."""
+    from roughnav.agents.qlearning import AUDIT_FIELDS, CycleMetrics
 
     # ---- the environment: the robot behind the report, the run's one random stream ----
     env = FlatObservation(gym.make(
@@ -107,6 +118,9 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     n_cycles = len(explore)
     metrics = CycleMetrics.zeros(n_cycles)
     collision_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
+    visit_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
+    audit = np.zeros(len(AUDIT_FIELDS), dtype=np.int64)
+    audited = env.unwrapped.shield_mode == "table"
     paths: dict[int, np.ndarray] = {}
 
     for c in range(n_cycles):
@@ -119,6 +133,10 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
             # 2(2)-(3): choose among the allowed actions; a forced move needs no choice
             a = 0 if info["forced"] else choose(Q[s].tolist(), info["action_mask"], explore[c],
                                                rng)
+            if audited:  # the shield's verdict here against the geometry (false alarms)
+                n_forbidden, n_free = env.unwrapped.shield_audit()
+                audit += (n_forbidden == N_ACTIONS, n_forbidden == N_ACTIONS and n_free > 0,
+                          n_forbidden, n_free)
             # 2(4): move, sense the new state, reward of eq. (6)
             s_next, r, terminated, truncated, info = env.step(a)
             taken = info["action_taken"]  # the back move when it was forced
@@ -127,6 +145,7 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
             dist += info["moved"]
             interventions += info["intervention"]
             back_moves += taken == ACTION_BACK
+            visit_table[s, taken] += 1
             if info["collision"]:
                 collisions += 1
                 collision_table[s, taken] += 1
@@ -157,4 +176,4 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
         if progress is not None:
             progress(c + 1)
     env.close()
-    return Q, metrics, collision_table, paths
+    return Learned(Q, metrics, collision_table, visit_table, audit, paths)

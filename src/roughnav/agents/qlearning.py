@@ -16,6 +16,8 @@ Methods (they differ only in the shield the controller applies):
                the policy picked ("goto (2)"); re-drawing until an allowed action comes up is
                exactly sampling the Boltzmann distribution renormalised over the allowed actions,
                which is what we do (one draw instead of a loop).
+``hybrid-learned`` the same with rough-set rules learned from the robot's own experience
+               (:mod:`roughnav.agents.rule_learning`) and the ``retreat_yield`` fallback.
 ``oracle``     the same with the forbidden set from the true geometry: exactly the actions whose
                one-step move would touch something (how much safety a perfect one-step shield
                buys; a reference point above the rules).
@@ -38,7 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Literal, NamedTuple
 
 import numba as nb
@@ -51,8 +53,18 @@ from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
 from roughnav.sim.state import N_STATES
 
-METHODS: tuple[str, ...] = ("qlearning", "hybrid", "oracle", "random")
-Method = Literal["qlearning", "hybrid", "oracle", "random"]
+METHODS: tuple[str, ...] = ("qlearning", "hybrid", "hybrid-learned", "oracle", "random")
+Method = Literal["qlearning", "hybrid", "hybrid-learned", "oracle", "random"]
+#: the methods whose shield is a table of rules (the others: none, or the oracle)
+RULE_METHODS: tuple[str, ...] = ("hybrid", "hybrid-learned")
+#: how each method is called in tables and figures
+METHOD_LABELS: dict[str, str] = {
+    "qlearning": "tabular Q-learning",
+    "hybrid": "hybrid (the paper's rough-set rules)",
+    "hybrid-learned": "hybrid-learned (rough-set rules learned from experience)",
+    "oracle": "oracle one-step shield",
+    "random": "random policy",
+}
 ENGINES: tuple[str, ...] = ("compiled", "python")
 Engine = Literal["compiled", "python"]
 
@@ -257,13 +269,23 @@ class LearnerParams(NamedTuple):
     explore: np.ndarray  # float64 (cycles,): T or ε of each cycle
 
 
+#: what ``RunBuffers.audit`` counts, in order: decisions whose state the table shield forbids
+#: all five actions in, of them those where some action was physically free; forbidden actions
+#: summed over decisions, of them the physically free ones (the report's false alarms)
+AUDIT_FIELDS: tuple[str, ...] = ("all_forbidden", "all_forbidden_free", "forbidden",
+                                 "forbidden_free")
+
+
 class RunBuffers(NamedTuple):
-    """What the compiled loop updates: the Q-table, per-cycle metrics, the collision table and
-    the recorded paths. ``slots[c] >= 0`` keeps cycle c's path (x, y of the start and after
-    every decision) in ``paths[slots[c]]``, its length in ``path_lengths[slots[c]]``."""
+    """What the compiled loop updates: the Q-table, per-cycle metrics, the collision and visit
+    tables, the shield audit and the recorded paths. ``slots[c] >= 0`` keeps cycle c's path
+    (x, y of the start and after every decision) in ``paths[slots[c]]``, its length in
+    ``path_lengths[slots[c]]``."""
 
     q_table: np.ndarray  # float64 (256, 6)
     collision_table: np.ndarray  # int64 (256, 6): collisions per state and move made
+    visit_table: np.ndarray  # int64 (256, 6): decisions per state and move made
+    audit: np.ndarray  # int64 (4,): AUDIT_FIELDS
     metrics: CycleMetrics
     slots: np.ndarray  # int64 (cycles,)
     paths: np.ndarray  # float64 (kept, max_steps + 1, 2)
@@ -307,10 +329,18 @@ def learn(world, params, control, learner, rng, out):
             a = ACTION_BACK
             if not robot[0].forced:
                 a = select_action(Q[s], allowed, learner.policy, learner.explore[c], rng, probs)
+            if control.shield == C.SHIELD_TABLE:  # the shield's verdict against the geometry
+                n_forbidden, n_free = C.audit(world, params, control, robot)
+                out.audit[2] += n_forbidden
+                out.audit[3] += n_free
+                if n_forbidden == N_ACTIONS:
+                    out.audit[0] += 1
+                    out.audit[1] += n_free > 0
             # 2(4): move, sense the new state, reward of eq. (6)
             K.draw_noise(params, rng, noise)
             a, r, col, got, moved, intervention = C.step(world, params, control, robot, a,
                                                          noise, sensing, allowed)
+            out.visit_table[s, a] += 1
             t += 1
             dist += moved
             ret += r
@@ -415,29 +445,41 @@ class QLearner:
 
     Args:
         config: learner hyperparameters and the controller's options (:class:`QLearningConfig`).
-        method: ``qlearning``, ``hybrid`` (needs ``shield``), ``oracle`` or ``random``.
-        shield: for ``hybrid``: a :class:`roughnav.sim.shield.Shield` (or anything
+        method: ``qlearning``, ``hybrid`` or ``hybrid-learned`` (both need ``shield``;
+            ``hybrid-learned`` always uses the ``retreat_yield`` fallback), ``oracle`` or
+            ``random`` (uniform actions, no learning, no shield).
+        shield: for the rule methods: a :class:`roughnav.sim.shield.Shield` (or anything
             :func:`roughnav.sim.controller.resolve_shield` takes).
         sim: the simulator's :class:`roughnav.sim.config.SimConfig` (default: its defaults).
         engine: ``"compiled"`` (the numba loop :func:`learn`) or ``"python"`` (the plain-Python
             loop over the Gymnasium env, :mod:`roughnav.agents.gym_qlearning`); the same numbers.
+        random_policy: uniform actions among the allowed ones and no learning, under the
+            method's shield (the random-walk baseline of a shield); ``random`` is this with
+            no shield.
 
     Attributes after fit: ``q_table_`` (256, 6: the five actions, then the back move),
     ``metrics_`` (:class:`CycleMetrics`), ``trajectories_`` {cycle index: (n, 2) path},
-    ``collision_table_`` (256, 6) int: collisions per state and move made.
+    ``collision_table_`` and ``visit_table_`` (256, 6) int: collisions and decisions per state
+    and move made, ``audit_`` (4,) int: the table shield against the geometry
+    (:data:`AUDIT_FIELDS`; zeros without a table shield).
     """
 
     def __init__(self, config: QLearningConfig | None = None, method: Method = "qlearning",
-                 shield: Any = None, sim: Any = None, engine: Engine = "compiled") -> None:
+                 shield: Any = None, sim: Any = None, engine: Engine = "compiled", *,
+                 random_policy: bool = False) -> None:
+        from roughnav.agents.rule_learning import LEARNED_FALLBACK
         from roughnav.sim.config import SimConfig
 
         if method not in METHODS:
             raise ConfigError(f"unknown method {method!r} (choose from: {', '.join(METHODS)})")
-        if method == "hybrid" and shield is None:
-            raise ConfigError("method 'hybrid' needs a shield (a rule source)")
+        if method in RULE_METHODS and shield is None:
+            raise ConfigError(f"method {method!r} needs a shield (a rule source)")
         if engine not in ENGINES:
             raise ConfigError(f"unknown engine {engine!r} (choose from: {', '.join(ENGINES)})")
         self.config = config or QLearningConfig()
+        if method == "hybrid-learned":
+            self.config = replace(self.config, on_all_forbidden=LEARNED_FALLBACK)
+        self.random_policy = random_policy or method == "random"
         self.method = method
         self.shield = shield
         self.sim = sim or SimConfig()
@@ -445,8 +487,10 @@ class QLearner:
 
     @property
     def shield_argument(self) -> Any:
-        """The shield the controller applies: None, ``"oracle"`` or the hybrid's table."""
-        return {"hybrid": self.shield, "oracle": "oracle"}.get(self.method)
+        """The shield the controller applies: None, ``"oracle"`` or the rules' table."""
+        if self.method in RULE_METHODS:
+            return self.shield
+        return "oracle" if self.method == "oracle" else None
 
     def fit(self, world: Any, cycles: int, rng: np.random.Generator,
             q_init: np.ndarray | None = None, record: tuple[int, ...] = (),
@@ -467,14 +511,15 @@ class QLearner:
         if self.engine == "python":
             from roughnav.agents import gym_qlearning
 
-            Q, m, table, paths = gym_qlearning.q_learning(
-                world, self.sim, cfg, self.shield_argument, self.method == "random", explore,
+            res = gym_qlearning.q_learning(
+                world, self.sim, cfg, self.shield_argument, self.random_policy, explore,
                 rng, Q, kept, progress)
-            self.q_table_, self.metrics_, self.collision_table_ = Q, m, table
-            self.trajectories_ = paths
+            self.q_table_, self.metrics_ = res.q_table, res.metrics
+            self.collision_table_, self.visit_table_ = res.collision_table, res.visit_table
+            self.audit_, self.trajectories_ = res.audit, res.paths
             return self
         mode, forbidden = C.resolve_shield(self.shield_argument)
-        policy = (POLICY_RANDOM if self.method == "random"
+        policy = (POLICY_RANDOM if self.random_policy
                   else POLICY_BOLTZMANN if cfg.exploration == "boltzmann" else POLICY_EPSILON)
         max_steps = int(self.sim.max_steps)
         learner = LearnerParams(policy, cfg.alpha, cfg.gamma, cfg.bootstrap == "allowed",
@@ -482,7 +527,9 @@ class QLearner:
         slots = np.full(cycles, -1, dtype=np.int64)
         slots[kept] = np.arange(len(kept))
         m = CycleMetrics.zeros(cycles)
-        out = RunBuffers(Q, np.zeros((N_STATES, N_MOVES), dtype=np.int64), m, slots,
+        out = RunBuffers(Q, np.zeros((N_STATES, N_MOVES), dtype=np.int64),
+                         np.zeros((N_STATES, N_MOVES), dtype=np.int64),
+                         np.zeros(len(AUDIT_FIELDS), dtype=np.int64), m, slots,
                          np.zeros((len(kept), max_steps + 1, 2)),
                          np.zeros(len(kept), dtype=np.int64))
         wrec, params = world.pack(), self.sim.params()
@@ -496,6 +543,8 @@ class QLearner:
                 progress(c1)
         self.q_table_ = Q
         self.collision_table_ = out.collision_table
+        self.visit_table_ = out.visit_table
+        self.audit_ = out.audit
         self.metrics_ = m
         self.trajectories_ = {c: out.paths[i, : out.path_lengths[i]].copy()
                               for i, c in enumerate(kept)}

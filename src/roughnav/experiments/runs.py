@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.agents.qlearning import (
+    AUDIT_FIELDS,
     METRIC_NAMES,
     CycleMetrics,
     QLearner,
@@ -32,7 +33,7 @@ from roughnav.sim.config import N_ACTIONS, N_MOVES
 from roughnav.sim.shield import Shield
 from roughnav.sim.state import N_STATES
 
-RESULT_FORMAT = 2
+RESULT_FORMAT = 3  # 2: which run of which folder; 3: the visit table and the shield audit
 
 
 @dataclass(frozen=True)
@@ -82,7 +83,9 @@ class RunResult:
     q_table: np.ndarray
     metrics: CycleMetrics
     trajectories: dict[int, np.ndarray]
-    collision_table: np.ndarray  # (256, 6) collisions per state and action taken
+    collision_table: np.ndarray  # (256, 6) collisions per state and move made
+    visit_table: np.ndarray  # (256, 6) decisions per state and move made
+    audit: np.ndarray  # (4,) the table shield against the geometry (qlearning.AUDIT_FIELDS)
 
 
 def record_cycles(n: int, k: int) -> tuple[int, ...]:
@@ -102,7 +105,7 @@ def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None
                 record=record_cycles(spec.cycles, ctx.record),
                 schedule_offset=spec.schedule_offset, progress=progress)
     return RunResult(spec, learner.q_table_, learner.metrics_, learner.trajectories_,
-                     learner.collision_table_)
+                     learner.collision_table_, learner.visit_table_, learner.audit_)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -123,6 +126,8 @@ def save_result(path: Path, result: RunResult, folder_id: str = "") -> None:
         "folder": np.array(folder_id),
         "q_table": result.q_table,
         "collision_table": result.collision_table,
+        "visit_table": result.visit_table,
+        "shield_audit": result.audit,
         "traj_cycles": np.array(cycles, dtype=np.int64),
         "traj_lengths": lengths,
         "traj_xy": np.concatenate(paths) if paths else np.zeros((0, 2)),
@@ -202,12 +207,23 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
         collision_table = data["collision_table"]
         if collision_table.shape != (N_STATES, N_MOVES) or collision_table.dtype.kind != "i":
             raise ValueError("collision_table")
+        visit_table = data["visit_table"]
+        if visit_table.shape != (N_STATES, N_MOVES) or visit_table.dtype.kind != "i":
+            raise ValueError("visit_table")
+        audit = data["shield_audit"]
+        if audit.shape != (len(AUDIT_FIELDS),) or audit.dtype.kind != "i":
+            raise ValueError("shield_audit")
         metrics = CycleMetrics.from_dict({k: data[f"m_{k}"] for k in METRIC_NAMES})
         if any(len(v) != spec.cycles for v in metrics.as_dict().values()):
             raise ValueError("cycles")
         _check_metrics(metrics, max_steps)
         if (collision_table < 0).any() or int(collision_table.sum()) != int(metrics.collisions.sum()):
             raise ValueError("collision_table does not add up to the collisions")
+        if (visit_table < collision_table).any() or \
+                int(visit_table.sum()) != int(metrics.steps.sum()):
+            raise ValueError("visit_table does not add up to the decisions")
+        if (audit < 0).any() or audit[1] > audit[0] or audit[3] > audit[2]:
+            raise ValueError("shield_audit: counts out of order")
         lengths = data["traj_lengths"]
         xy = data["traj_xy"]
         cycles = data["traj_cycles"]
@@ -222,7 +238,7 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
     except (KeyError, ValueError, TypeError) as err:
         raise InputError(f"malformed result file ({err}); delete it to run it again",
                          where=where) from None
-    return RunResult(spec, q, metrics, traj, collision_table)
+    return RunResult(spec, q, metrics, traj, collision_table, visit_table, audit)
 
 
 Q_KEY = "q_table"

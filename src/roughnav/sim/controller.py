@@ -180,6 +180,24 @@ def shield_allowed(world, params, control, robot, allowed) -> int:
     return n
 
 
+@nb.njit(cache=True)
+def audit(world, params, control, robot):
+    """How the table shield's verdict in the robot's current state compares with the geometry
+    (the oracle's exact swept-disk test): (actions forbidden, of them physically free). Counted
+    before any fallback; (0, 0) without a table shield. The report's false alarms."""
+    r = robot[0]
+    if control.shield != SHIELD_TABLE:
+        return 0, 0
+    base = K.turn_base(world, params, r.x, r.y, r.theta)
+    n = 0
+    free = 0
+    for a in range(N_ACTIONS):
+        if control.forbidden[r.s, a]:
+            n += 1
+            free += K.is_free(world, params, r.x, r.y, r.theta, a, base)
+    return n, free
+
+
 @nb.njit(cache=True, inline="always")
 def _decide(world, params, control, robot, allowed, collided, last_move):
     """The decision in the robot's new state, after ``last_move`` (``collided`` False at reset)."""

@@ -357,6 +357,16 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
                               f"{y:g}) is {place}", where="options['start']")
         return x, y, math.radians(h)
 
+    def shield_audit(self) -> tuple[int, int]:
+        """The table shield's verdict in the current state against the geometry: (actions it
+        forbids, of them physically free, by the oracle's swept-disk test); (0, 0) without a
+        table shield. The experiments' false-alarm counts (:func:`roughnav.sim.controller.audit`)."""
+        if not self._ready:
+            raise ResetNeeded("call reset() before shield_audit()")
+        sim = self.sim
+        n, free = C.audit(sim.record, sim.params, self._control, sim.robot)
+        return int(n), int(free)
+
     def action_masks(self) -> np.ndarray:
         """The actions a masking agent may choose in the current state (bool, 5 or 6): the
         allowed set; on a forced decision, where every action gives the back move, only action 0
