@@ -19,6 +19,8 @@ def _same(a: QLearner, b: QLearner) -> None:
     assert a.metrics_.to_csv() == b.metrics_.to_csv()
     assert a.q_table_.tobytes() == b.q_table_.tobytes()
     assert a.collision_table_.tobytes() == b.collision_table_.tobytes()
+    assert a.visit_table_.tobytes() == b.visit_table_.tobytes()
+    assert a.audit_.tobytes() == b.audit_.tobytes()
     assert sorted(a.trajectories_) == sorted(b.trajectories_)
     for c in a.trajectories_:
         assert a.trajectories_[c].tobytes() == b.trajectories_[c].tobytes()
@@ -36,12 +38,16 @@ def test_python_engine_equals_compiled(method, sim):
     assert m.steps.sum() > 300  # the cycles did something
     if method != "qlearning":
         assert m.interventions.sum() > 0
+    if method == "hybrid":  # the audit counts the table's verdicts against the geometry
+        assert 0 < runs[0].audit_[3] <= runs[0].audit_[2]
+    assert runs[0].visit_table_.sum() == m.steps.sum()
 
 
 @pytest.mark.parametrize(("method", "learner"), [
     ("hybrid", {"back_move": "choice", "on_collision": "continue", "bootstrap": "all"}),
     ("hybrid", {"on_all_forbidden": "retreat_yield", "exploration": "epsilon"}),
     ("hybrid", {"on_all_forbidden": "yield"}),
+    ("hybrid-learned", {}),  # the paper's table here, with the method's retreat_yield
     ("oracle", {"back_move": "choice"}),
     ("random", {}),
 ])

@@ -5,6 +5,10 @@ Each case stores the whole ``summary.json`` and a SHA-256 per run file of its ar
 collision table, per-cycle metrics, recorded paths), so a change in the last bit of any run
 shows. Regenerate (only for a change of the numbers that is meant and explained) with
 ``python -m tests.experiments.test_reference --write``.
+
+History: stored before issue 8's refactor; rewritten for issue 9 (summary.json by method, run
+files with visit tables and shield audits), after checking that every condition, claim, goal,
+diagnosis and stall and every earlier run array were identical to the stored ones.
 """
 
 from __future__ import annotations
@@ -23,20 +27,29 @@ from roughnav.experiments.reproduce import reproduce
 
 REFERENCE = Path(__file__).resolve().parent.parent / "reference"
 
+#: the methods of the first cases (the defaults before the method with learned rules came)
+FIRST_METHODS = ["qlearning", "hybrid", "oracle"]
+
 CASES: dict[str, dict[str, Any]] = {
-    # the defaults, shortened
-    "default": {"seeds": 2, "simple_cycles": 20, "complex_cycles": 30},
+    # the defaults of issue 8, shortened
+    "default": {"seeds": 2, "simple_cycles": 20, "complex_cycles": 30,
+                "methods": FIRST_METHODS, "walk_cycles": 0},
     # sensor noise and drop-outs on, the back move also a sixth choice
     "noisy_choice": {"seeds": 2, "simple_cycles": 10, "complex_cycles": 15,
+                     "methods": FIRST_METHODS, "walk_cycles": 0,
                      "sim": {"noise_std": 0.05, "dropout": 0.05},
                      "learner": {"back_move": "choice"}},
     # no collision reflex, epsilon-greedy, eq. (7)'s bootstrap as printed, the values domain,
     # and the random floor
     "variants": {"seeds": 2, "simple_cycles": 10, "complex_cycles": 15,
-                 "methods": ["qlearning", "hybrid", "oracle", "random"],
+                 "methods": [*FIRST_METHODS, "random"], "walk_cycles": 0,
                  "shield_domain": "values",
                  "learner": {"on_collision": "continue", "exploration": "epsilon",
                              "bootstrap": "all"}},
+    # today's defaults, shortened: rules learned from experience (a small practice), the
+    # random walks under each shield
+    "learned": {"seeds": 2, "simple_cycles": 10, "complex_cycles": 15, "walk_cycles": 3,
+                "learned_rules": {"worlds": 4, "cycles": 20}},
 }
 
 

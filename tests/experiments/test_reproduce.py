@@ -10,11 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from roughnav.agents.rule_learning import RuleLearningConfig
 from roughnav.errors import ConfigError, InputError
 from roughnav.experiments.config import ExperimentConfig, load_config_file
-from roughnav.experiments.reproduce import plan, reproduce
+from roughnav.experiments.reproduce import LEARNED_FOLDER, plan, reproduce
 
-SMALL = ExperimentConfig(seeds=2, simple_cycles=6, complex_cycles=8)
+# every default method (the rules of hybrid-learned learned from a small practice), and the
+# random walks under each shield
+SMALL = ExperimentConfig(seeds=2, simple_cycles=6, complex_cycles=8, walk_cycles=2,
+                         learned_rules=RuleLearningConfig(worlds=3, cycles=10))
 
 
 @pytest.fixture(scope="module")
@@ -33,15 +37,20 @@ def test_writes_every_artefact(small_run: Path) -> None:
     for name in ("summary.json", "report.md", "config.json", "provenance.json"):
         assert (small_run / name).is_file(), name
     runs = sorted(small_run.glob("runs/*/*/*/*.npz"))
-    assert len(runs) == len(plan(SMALL)) == 2 * 3 * 3
+    methods = len(SMALL.methods)
+    assert len(runs) == len(plan(SMALL)) == 2 * methods * 3 + 2 * methods  # + the walks
+    for name in ("table.csv", "rules.json", "experience.npz", "learned.json"):
+        assert (small_run / LEARNED_FOLDER / name).is_file(), name
     figs = {p.name for p in (small_run / "figures").iterdir()}
     for ws in ("simple_scratch", "complex_scratch", "complex_transfer"):
         assert f"learning_{ws}.png" in figs and f"collisions_{ws}.png" in figs
         for m in SMALL.methods:
             assert f"trajectories_{ws}_{m}.png" in figs
     report = (small_run / "report.md").read_text(encoding="utf-8")
-    for text in ("| world / start / method |", "(a) the hybrid learns faster", "## Goals"):
-        assert text in report
+    for text in ("| world / start / method |", "hybrid (a) learns faster", "## Goals: hybrid\n",
+                 "## Goals: hybrid-learned", "## False alarms", "## The random walk",
+                 "price of a collision", "## Stalled runs"):
+        assert text in report, text
     prov = json.loads((small_run / "provenance.json").read_text())["sessions"][0]
     for key in ("roughnav", "git_revision", "numpy", "numba", "gymnasium", "seeds"):
         assert key in prov
@@ -53,7 +62,8 @@ def test_summary_schema(small_run: Path) -> None:
     assert s["seeds"] == 2
     expected = {f"{w}/{st}/{m}" for w, st in (("simple", "scratch"), ("complex", "scratch"),
                                               ("complex", "transfer")) for m in SMALL.methods}
-    assert set(s["conditions"]) == expected
+    assert set(s["conditions"]) == expected  # the walks are not learning conditions
+    assert set(s["random_walk"]) == set(SMALL.methods)
     for c in s["conditions"].values():
         for key in ("collisions_total_mean", "steps_last20_mean", "success_rate",
                     "interventions_mean"):
@@ -63,11 +73,24 @@ def test_summary_schema(small_run: Path) -> None:
         assert 0.0 <= c["success_rate"] <= 1.0
     assert s["conditions"]["simple/scratch/qlearning"]["interventions_mean"] == 0.0
     assert s["conditions"]["complex/scratch/oracle"]["collisions_total_mean"] == 0.0
-    assert set(s["claims"]) == {"simple_faster", "complex_faster", "fewer_collisions"}
-    for c in s["claims"].values():
-        assert isinstance(c["holds"], bool)
-        assert 0.0 <= c["p_value"] <= 1.0
-        assert -1.0 <= c["effect"] <= 1.0
+    assert set(s["claims"]) == set(s["goals"]) == {"hybrid", "hybrid-learned"}
+    for claims in s["claims"].values():
+        assert set(claims) == {"simple_faster", "complex_faster", "fewer_collisions"}
+        for c in claims.values():
+            assert isinstance(c["holds"], bool)
+            assert 0.0 <= c["p_value"] <= 1.0
+            assert -1.0 <= c["effect"] <= 1.0
+    assert set(s["goals"]["hybrid-learned"]) == {
+        f"complex/{st}/{g}" for st in ("scratch", "transfer")
+        for g in ("collisions", "steps_all", "steps_last")} | {"success"}
+    for by in s["false_alarms"].values():
+        for a in by.values():
+            assert 0 <= a["all_forbidden_decisions"] <= a["decisions"]
+            for share in ("all_forbidden_with_free_share", "forbidden_free_share"):
+                assert a[share] is None or 0.0 <= a[share] <= 1.0
+    for by in s["collision_price"].values():
+        for per in by.values():
+            assert [float(k) for k in per] == [0, 2, 5, 10]
 
 
 def test_resume_finishes_only_what_is_missing(small_run: Path, tmp_path: Path) -> None:

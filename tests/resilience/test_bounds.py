@@ -27,8 +27,8 @@ def test_workers_are_capped_at_the_runs_to_do(tmp_path: Path, monkeypatch, capsy
     monkeypatch.setattr(backends, "LocalBackend", spy)
     cores = os.cpu_count() or 1
     code, _, err = cli(["reproduce", "--seeds", "1", "--methods", "qlearning", "--simple-cycles",
-                        "3", "--complex-cycles", "3", "--workers", "1000", "--quiet", "--out",
-                        str(tmp_path / "out")], capsys)
+                        "3", "--complex-cycles", "3", "--walk-cycles", "0", "--workers", "1000",
+                        "--quiet", "--out", str(tmp_path / "out")], capsys)
     assert code == 0, err
     assert started == [3]  # one seed, one method: simple, complex and transfer
     assert err == (f"roughnav: warning: --workers 1000 is more than the {cores} cores of this "

@@ -16,7 +16,7 @@ from roughnav.experiments.reproduce import reproduce
 from tests.resilience.test_resume import assert_same_outputs
 
 SMALL = ExperimentConfig(seeds=2, methods=("qlearning", "oracle"), simple_cycles=4,
-                         complex_cycles=4)
+                         complex_cycles=4, walk_cycles=0)
 
 
 def test_summary_and_report_come_before_the_figures_drawn_with_progress(
@@ -49,7 +49,8 @@ def _result(seed: int, cycles: int):  # type: ignore[no-untyped-def]
     m.steps[:] = rng.integers(40, 500, cycles)
     m.collisions[:] = rng.integers(0, 3, cycles)
     return RunResult(RunSpec("simple", "scratch", "qlearning", seed, cycles), np.zeros((256, 6)),
-                     m, {}, np.zeros((256, 6), dtype=np.int64))
+                     m, {}, np.zeros((256, 6), dtype=np.int64), np.zeros((256, 6), dtype=np.int64),
+                     np.zeros(4, dtype=np.int64))
 
 
 @pytest.mark.filterwarnings("error")  # matplotlib's "Creating legend with loc='best' can be slow"

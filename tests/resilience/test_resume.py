@@ -23,7 +23,7 @@ import pytest
 
 # small enough to take a few seconds, large enough that there is time to stop it half-way
 REPRODUCE = ["reproduce", "--seeds", "3", "--simple-cycles", "40", "--complex-cycles", "60",
-             "--quiet"]
+             "--methods", "qlearning,hybrid,oracle", "--walk-cycles", "0", "--quiet"]
 N_RUNS = 3 * 3 * 3  # seeds x methods x (simple, complex, transfer)
 TRAIN = ["train", "--world", "complex", "--method", "qlearning", "--cycles", "400", "--seed", "3"]
 RUN_SPECIFIC = {"provenance.json", ".roughnav.lock"}  # sessions; the (empty) lock file

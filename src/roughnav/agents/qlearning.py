@@ -46,6 +46,7 @@ from typing import Any, Literal, NamedTuple
 import numba as nb
 import numpy as np
 
+from roughnav.agents.methods import METHODS, RULE_METHODS, Method
 from roughnav.errors import ConfigError, check_keys
 from roughnav.sim import controller as C
 from roughnav.sim import kernels as K
@@ -53,18 +54,6 @@ from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
 from roughnav.sim.state import N_STATES
 
-METHODS: tuple[str, ...] = ("qlearning", "hybrid", "hybrid-learned", "oracle", "random")
-Method = Literal["qlearning", "hybrid", "hybrid-learned", "oracle", "random"]
-#: the methods whose shield is a table of rules (the others: none, or the oracle)
-RULE_METHODS: tuple[str, ...] = ("hybrid", "hybrid-learned")
-#: how each method is called in tables and figures
-METHOD_LABELS: dict[str, str] = {
-    "qlearning": "tabular Q-learning",
-    "hybrid": "hybrid (the paper's rough-set rules)",
-    "hybrid-learned": "hybrid-learned (rough-set rules learned from experience)",
-    "oracle": "oracle one-step shield",
-    "random": "random policy",
-}
 ENGINES: tuple[str, ...] = ("compiled", "python")
 Engine = Literal["compiled", "python"]
 

@@ -10,6 +10,7 @@ from typing import Any
 
 import click
 
+from roughnav.agents.methods import DEFAULT_METHODS, METHODS
 from roughnav.errors import ConfigError, OutputError
 
 # a full disk, an exhausted quota, a file-size limit
@@ -42,7 +43,8 @@ def experiment_config(config_file: str | None, **options: Any) -> Any:
 @click.option("--address", default=None,
               help="Ray cluster address (e.g. auto or ray://host:10001); implies --backend ray.")
 @click.option("--methods", default=None,
-              help="Comma-separated methods.  [default: qlearning,hybrid,oracle]")
+              help=f"Comma-separated methods, of {', '.join(METHODS)}.  "
+                   f"[default: {','.join(DEFAULT_METHODS)}]")
 @click.option("--rules", default=None, help="The hybrid's rules: paper, table3 or a file.")
 @click.option("--domain", type=click.Choice(["rules", "values", "rows"]), default=None,
               help="Where the rules apply.  [default: rules]")
@@ -50,13 +52,16 @@ def experiment_config(config_file: str | None, **options: Any) -> Any:
               help="Cycles in the simple world.  [default: 150]")
 @click.option("--complex-cycles", type=click.IntRange(1, 1_000_000), default=None,
               help="Cycles in the complex world.  [default: 300]")
+@click.option("--walk-cycles", type=click.IntRange(0, 1_000_000), default=None,
+              help="Cycles of the random walk under each method's shield (the report's "
+                   "exploration baseline); 0: none.  [default: 20]")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
               help="YAML overrides of the configuration (docs/experiments.md).")
 @click.option("--quiet", is_flag=True, help="No progress bars (nor Ray's start-up line).")
 def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str,
                   address: str | None, methods: str | None, rules: str | None,
                   domain: str | None, simple_cycles: int | None, complex_cycles: int | None,
-                  config_file: str | None, quiet: bool) -> None:
+                  walk_cycles: int | None, config_file: str | None, quiet: bool) -> None:
     """Run the paper's protocol (simple world 150 cycles; complex world 300 cycles from scratch
     and continued from the simple-world Q-table; every method; every seed) and write figures,
     summary.json and report.md to OUT."""
@@ -68,7 +73,7 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
                    "this machine; the runs will share them", err=True)
     try:
         summary = _reproduce(seeds, out, workers, backend, address, methods, rules, domain,
-                             simple_cycles, complex_cycles, config_file, quiet)
+                             simple_cycles, complex_cycles, walk_cycles, config_file, quiet)
     except KeyboardInterrupt as err:
         # every finished run is on disk (written atomically the moment it finished)
         interrupted(err, f"finished runs are kept in {out}: run the same command again to "
@@ -79,20 +84,21 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
         # what finished is on disk, written whole
         raise OutputError(f"{err}; the finished runs are kept in {out}: make room and run the "
                           "same command again to resume", errno=err.errno) from None
-    for name, c in summary["claims"].items():
-        verdict = "holds" if c["holds"] else "does not hold"
-        detail = "" if c.get("p_value") is None else \
-            f" (effect {c['effect']:+.2f}, p = {c['p_value']:.3g})"
-        click.echo(f"claim {name}: {verdict}{detail}")
-    for name, g in summary["goals"].items():
-        click.echo(f"goal {name}: {'holds' if g['holds'] else 'does not hold'}")
+    for method, cs in summary["claims"].items():
+        for name, c in cs.items():
+            verdict = "holds" if c["holds"] else "does not hold"
+            detail = "" if c.get("p_value") is None else \
+                f" (effect {c['effect']:+.2f}, p = {c['p_value']:.3g})"
+            click.echo(f"{method}: claim {name}: {verdict}{detail}")
+        for name, g in summary["goals"].get(method, {}).items():
+            click.echo(f"{method}: goal {name}: {'holds' if g['holds'] else 'does not hold'}")
     click.echo(f"wrote {out}/summary.json, report.md and figures/")
 
 
 def _reproduce(seeds: int | None, out: str, workers: int | None, backend: str,
                address: str | None, methods: str | None, rules: str | None, domain: str | None,
-               simple_cycles: int | None, complex_cycles: int | None, config_file: str | None,
-               quiet: bool) -> dict[str, Any]:
+               simple_cycles: int | None, complex_cycles: int | None, walk_cycles: int | None,
+               config_file: str | None, quiet: bool) -> dict[str, Any]:
     from roughnav.experiments.reproduce import reproduce
 
     if address is not None:
@@ -104,6 +110,6 @@ def _reproduce(seeds: int | None, out: str, workers: int | None, backend: str,
             raise ConfigError("--methods: give at least one method")
     cfg = experiment_config(config_file, seeds=seeds, methods=method_list, rules=rules,
                             shield_domain=domain, simple_cycles=simple_cycles,
-                            complex_cycles=complex_cycles)
+                            complex_cycles=complex_cycles, walk_cycles=walk_cycles)
     return reproduce(cfg, out, backend=backend, workers=workers, address=address,
                      progress=not quiet)

@@ -7,13 +7,14 @@ import sys
 
 import click
 
+from roughnav.agents.methods import METHODS
 from roughnav.cli.reproduce import experiment_config
 
 
 @click.command("train")
 @click.option("--world", default="simple", show_default=True,
               help="A built-in world (simple, complex) or a world YAML file.")
-@click.option("--method", type=click.Choice(["qlearning", "hybrid", "oracle", "random"]),
+@click.option("--method", type=click.Choice(METHODS),
               default="hybrid", show_default=True, help="Learner / shield.")
 @click.option("--rules", default=None,
               help="The hybrid's rules: paper (induced from the packaged Table 1), table3 (the "

@@ -12,7 +12,9 @@ import os
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from roughnav.agents.qlearning import METHODS, QLearningConfig
+from roughnav.agents.methods import DEFAULT_METHODS, METHODS
+from roughnav.agents.qlearning import QLearningConfig
+from roughnav.agents.rule_learning import RuleLearningConfig
 from roughnav.errors import ConfigError, InputError, check_keys
 from roughnav.fileio import parse_yaml, read_text
 from roughnav.sim.shield import DOMAINS
@@ -44,13 +46,19 @@ class ExperimentConfig:
         seeds: number of seeds; runs use seeds 0 .. seeds-1.
         simple_world, complex_world: built-in world names or YAML world files.
         simple_cycles, complex_cycles: learning cycles per run (paper: 150 and 300).
-        methods: which of ``qlearning``, ``hybrid``, ``oracle``, ``random`` to run.
+        methods: which of ``qlearning``, ``hybrid``, ``hybrid-learned``, ``oracle``, ``random``
+            to run.
         rules: the hybrid's rule source: ``paper``, ``table3``, a rule JSON or a table CSV.
+        learned_rules: how ``hybrid-learned`` learns its rules from experience
+            (:class:`roughnav.agents.rule_learning.RuleLearningConfig`), once per experiment,
+            before the runs.
         shield_domain: where the rules apply: ``rules``, ``values`` or ``rows``
             (:mod:`roughnav.sim.shield`).
         transfer_schedule: in the complex world continued from the simple-world Q-table, the
             exploration schedule ``restart``s at cycle 0 or ``continue``s where it stopped.
         last: the final window (cycles) for "steps per cycle" and "success rate" (paper: 20).
+        walk_cycles: cycles of the random-walk baseline of each method's shield (uniform actions
+            among the allowed ones, no learning) in the complex world; 0: none.
         learner: :class:`roughnav.agents.qlearning.QLearningConfig` fields.
         sim: :class:`roughnav.sim.config.SimConfig` fields.
     """
@@ -60,11 +68,13 @@ class ExperimentConfig:
     complex_world: str = "complex"
     simple_cycles: int = 150
     complex_cycles: int = 300
-    methods: tuple[str, ...] = ("qlearning", "hybrid", "oracle")
+    methods: tuple[str, ...] = DEFAULT_METHODS
     rules: str = "paper"
+    learned_rules: RuleLearningConfig = field(default_factory=RuleLearningConfig)
     shield_domain: str = "rules"
     transfer_schedule: str = "restart"
     last: int = 20
+    walk_cycles: int = 20
     learner: QLearningConfig = field(default_factory=QLearningConfig)
     sim: dict[str, Any] = field(default_factory=default_sim)
 
@@ -89,8 +99,13 @@ class ExperimentConfig:
         for name in ("rules", "simple_world", "complex_world"):
             if not isinstance(getattr(self, name), str) or not getattr(self, name):
                 raise bad(name, "must be a non-empty string")
+        w = self.walk_cycles
+        if isinstance(w, bool) or not isinstance(w, int) or not 0 <= w <= MAX_CYCLES:
+            raise bad("walk_cycles", f"must be an integer from 0 to {MAX_CYCLES:_}")
         if not isinstance(self.learner, QLearningConfig):
             raise bad("learner", "must be a QLearningConfig")
+        if not isinstance(self.learned_rules, RuleLearningConfig):
+            raise bad("learned_rules", "must be a RuleLearningConfig")
         if self.sim_config().max_steps > MAX_STEPS:  # validates
             raise ConfigError(f"must be at most {MAX_STEPS:_} (got {self.sim['max_steps']!r})",
                               where="sim.max_steps")
@@ -109,7 +124,7 @@ class ExperimentConfig:
         d: dict[str, Any] = {}
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name == "learner":
+            if f.name in ("learner", "learned_rules"):
                 v = v.to_dict()
             elif f.name == "sim":
                 v = self.sim_config().to_dict()
@@ -129,6 +144,8 @@ class ExperimentConfig:
                 if not isinstance(d["learner"], dict):
                     raise ConfigError("learner: must be a mapping")
                 d["learner"] = QLearningConfig.from_dict(d["learner"], where="learner")
+            if "learned_rules" in d:
+                d["learned_rules"] = RuleLearningConfig.from_dict(d["learned_rules"])
             if "sim" in d:
                 if not isinstance(d["sim"], dict):
                     raise ConfigError("sim: must be a mapping")

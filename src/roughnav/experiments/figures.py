@@ -11,13 +11,12 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from roughnav.agents.methods import METHOD_LABELS
 from roughnav.experiments.runs import RunResult
 from roughnav.experiments.stats import mean_band
 
-COLORS = {"qlearning": "tab:blue", "hybrid": "tab:red", "oracle": "tab:green",
-          "random": "tab:gray"}
-LABELS = {"qlearning": "tabular Q-learning", "hybrid": "hybrid (rough-set shield)",
-          "oracle": "oracle one-step shield", "random": "random policy"}
+COLORS = {"qlearning": "tab:blue", "hybrid": "tab:red", "hybrid-learned": "tab:purple",
+          "oracle": "tab:green", "random": "tab:gray"}
 # PNG metadata without the software version, so the same data give the same bytes
 _META = {"Software": None}
 #: a curve of more cycles is drawn as the means of this many consecutive groups of cycles (a
@@ -69,7 +68,7 @@ def curve_figure(runs: Mapping[str, Sequence[RunResult]], metric: str, ylabel: s
         grouped = max(grouped, round(rs[0].spec.cycles / len(x)))
         mean, lo, hi = mean_band(curves, seed=0)
         color = COLORS.get(method)
-        ax.plot(x, mean, color=color, lw=1.5, label=f"{LABELS.get(method, method)} (n={len(rs)})")
+        ax.plot(x, mean, color=color, lw=1.5, label=f"{METHOD_LABELS.get(method, method)} (n={len(rs)})")
         ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
     ax.set_xlabel("learning cycle" if grouped <= 1 else
                   f"learning cycle (means of about {grouped} cycles)")

@@ -32,6 +32,7 @@ from roughnav.experiments.config import ExperimentConfig
 from roughnav.experiments.figures import curve_figure, trajectory_figure
 from roughnav.experiments.report import render_report
 from roughnav.experiments.runs import (
+    WALK,
     RunContext,
     RunResult,
     RunSpec,
@@ -54,30 +55,54 @@ def shield_info(shield: Shield | None) -> dict[str, Any] | None:
             "forbidden_sha256": hashlib.sha256(shield.forbidden.tobytes()).hexdigest()}
 
 
-def build_context(cfg: ExperimentConfig) -> tuple[RunContext, dict[str, Any]]:
-    """Resolve worlds and the shield in the driver; return the context and the complete
-    configuration record (with the worlds' contents and the shield's fingerprint, so a changed
-    world file or rule file is a different configuration; without the number of seeds, which
-    only says how many of the independent runs are asked for)."""
+#: the folder of an output folder where the learned rules are kept
+LEARNED_FOLDER = "rules_learned"
+
+
+def build_context(cfg: ExperimentConfig, progress: bool = False
+                  ) -> tuple[RunContext, dict[str, Any], Any]:
+    """Resolve worlds and shields in the driver (the rules of ``hybrid-learned`` are learned
+    here, once, from the configuration's seed); return the context, the complete configuration
+    record (with the worlds' contents and each shield's fingerprint, so a changed world file,
+    rule file or learned table is a different configuration; without the number of seeds,
+    which only says how many of the independent runs are asked for) and the learned rules
+    (or None)."""
     from roughnav.sim.world import load_world
 
     sim = cfg.sim_config()
     worlds = {"simple": load_world(cfg.simple_world, robot_radius=sim.robot_radius),
               "complex": load_world(cfg.complex_world, robot_radius=sim.robot_radius)}
-    shield = (Shield.from_source(cfg.rules, cfg.shield_domain)
-              if "hybrid" in cfg.methods else None)
-    ctx = RunContext(worlds, cfg.learner, sim, shield, RECORDED_CYCLES)
+    shields: dict[str, Shield] = {}
+    if "hybrid" in cfg.methods:
+        shields["hybrid"] = Shield.from_source(cfg.rules, cfg.shield_domain)
+    learned = None
+    if "hybrid-learned" in cfg.methods:
+        learned = _learn_rules(cfg, sim, progress)
+        shields["hybrid-learned"] = Shield(learned.forbidden, "learned")
+    ctx = RunContext(worlds, cfg.learner, sim, shields, RECORDED_CYCLES)
     record = cfg.to_dict()
     del record["seeds"]
     record["worlds"] = {k: w.to_dict() for k, w in worlds.items()}
-    record["shield"] = shield_info(shield)
-    return ctx, record
+    record["shields"] = {m: shield_info(sh) for m, sh in shields.items()}
+    return ctx, record, learned
+
+
+def _learn_rules(cfg: ExperimentConfig, sim: Any, progress: bool) -> Any:
+    from roughnav.agents.rule_learning import learn_rules
+
+    bar = _Bar(cfg.learned_rules.worlds, 0, progress, "learning rules")
+    try:
+        return learn_rules(cfg.learned_rules, cfg.learner, sim,
+                           progress=lambda done: bar.update())
+    finally:
+        bar.close()
 
 
 def plan(cfg: ExperimentConfig) -> list[Task]:
-    """Every run of the protocol; simple-world runs first so that transfer runs can start early."""
+    """Every run of the protocol; simple-world runs first so that transfer runs can start early,
+    the random walks under each shield last."""
     offset = cfg.simple_cycles if cfg.transfer_schedule == "continue" else 0
-    simple, scratch, transfer = [], [], []
+    simple, scratch, transfer, walks = [], [], [], []
     for seed in range(cfg.seeds):
         for m in cfg.methods:
             first = RunSpec("simple", "scratch", m, seed, cfg.simple_cycles)
@@ -85,7 +110,9 @@ def plan(cfg: ExperimentConfig) -> list[Task]:
             scratch.append(Task(RunSpec("complex", "scratch", m, seed, cfg.complex_cycles)))
             transfer.append(Task(RunSpec("complex", "transfer", m, seed, cfg.complex_cycles,
                                          offset), after=first.key))
-    return simple + scratch + transfer
+            if cfg.walk_cycles and m != "random":  # random already walks without a shield
+                walks.append(Task(RunSpec("complex", WALK, m, seed, cfg.walk_cycles)))
+    return simple + scratch + transfer + walks
 
 
 def warm_up(ctx: RunContext) -> None:
@@ -154,7 +181,7 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
     summary.json, report.md and the figures. Returns the summary. ``workers`` is capped at the
     number of runs still to do."""
     out = Path(out)
-    ctx, record = build_context(cfg)
+    ctx, record, learned = build_context(cfg, progress)
     fid = folder_id(record)
     tasks = plan(cfg)
     results: dict[str, RunResult] = {}
@@ -179,6 +206,8 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
     try:
         with folder_lock(out):
             prepare_folder(out, "reproduce", record, list(range(cfg.seeds)))
+            if learned is not None:
+                learned.save(make_folders(out, LEARNED_FOLDER))
             if runner is not None:
                 warm_up(ctx)
                 bar = _Bar(len(tasks), len(results), progress, "runs")
@@ -221,11 +250,11 @@ def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task
                              where=str(out / t.spec.relpath()))
         by_condition.setdefault(t.spec.condition, []).append(r)
     summary = summarize(by_condition, cfg.seeds, cfg.last,
-                        None if ctx.shield is None else ctx.shield.forbidden)
+                        {m: sh.forbidden for m, sh in ctx.shields.items()})
     figures = figure_plan(ctx, by_condition)
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "report.md",
-                      render_report(summary, record, list(figures), record["shield"]))
+                      render_report(summary, record, list(figures)))
     make_folders(out, "figures")
     bar = _Bar(len(figures), 0, progress, "figures")
     try:
@@ -244,6 +273,8 @@ def figure_plan(ctx: RunContext,
     groups: dict[str, dict[str, list[RunResult]]] = {}
     for cond, rs in runs.items():
         world, start, method = cond.split("/")
+        if start == WALK:  # the random walks are the report's numbers, not its pictures
+            continue
         groups.setdefault(f"{world}/{start}", {})[method] = rs
     for ws, by_method in groups.items():
         world, start = ws.split("/")

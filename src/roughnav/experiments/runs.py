@@ -36,12 +36,17 @@ from roughnav.sim.state import N_STATES
 RESULT_FORMAT = 3  # 2: which run of which folder; 3: the visit table and the shield audit
 
 
+#: the start of a random-walk baseline run: uniform actions among those the method's shield
+#: allows, no learning
+WALK = "walk"
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """What to run. ``world`` is a key of :attr:`RunContext.worlds` (``simple``/``complex``)."""
 
     world: str
-    start: str  # "scratch" or "transfer"
+    start: str  # "scratch", "transfer" (from the simple world's Q-table) or WALK
     method: str
     seed: int
     cycles: int
@@ -67,12 +72,13 @@ class RunSpec:
 
 @dataclass(frozen=True, eq=False)
 class RunContext:
-    """What every run shares: the worlds (``World`` objects), the configs and the shield table."""
+    """What every run shares: the worlds (``World`` objects), the configs and the rule methods'
+    shield tables."""
 
     worlds: dict[str, Any]
     learner: QLearningConfig
     sim: Any  # SimConfig
-    shield: Shield | None
+    shields: dict[str, Shield]  # rule method (hybrid, hybrid-learned) -> its shield
     record: int = 0  # how many cycles' paths to keep, evenly spaced, first and last included
     engine: str = "compiled"  # the learner's: "compiled" or "python" (the same numbers)
 
@@ -99,8 +105,8 @@ def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None
                 progress: Callable[[int], None] | None = None) -> RunResult:
     """Run one learning run (pure: the same arguments give the same numbers anywhere);
     ``progress(cycles done)`` is called as the run goes."""
-    learner = QLearner(ctx.learner, spec.method, ctx.shield, ctx.sim,  # type: ignore[arg-type]
-                       ctx.engine)  # type: ignore[arg-type]
+    learner = QLearner(ctx.learner, spec.method, ctx.shields.get(spec.method),  # type: ignore[arg-type]
+                       ctx.sim, ctx.engine, random_policy=spec.start == WALK)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
                 record=record_cycles(spec.cycles, ctx.record),
                 schedule_offset=spec.schedule_offset, progress=progress)

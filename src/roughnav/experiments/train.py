@@ -18,10 +18,10 @@ import numpy as np
 from roughnav.agents.qlearning import CycleMetrics
 from roughnav.errors import InputError
 from roughnav.experiments.config import ExperimentConfig
-from roughnav.experiments.reproduce import RECORDED_CYCLES, shield_info
+from roughnav.experiments.reproduce import LEARNED_FOLDER, RECORDED_CYCLES, shield_info
 from roughnav.experiments.runs import RunContext, RunSpec, execute_run, load_q_file
 from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
-from roughnav.fileio import atomic_path, atomic_write_text
+from roughnav.fileio import atomic_path, atomic_write_text, make_folders
 from roughnav.sim.config import MOVE_LABELS
 from roughnav.sim.shield import Shield
 
@@ -46,14 +46,23 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
     out = Path(out)
     sim = cfg.sim_config()
     w = load_world(world, robot_radius=sim.robot_radius)
-    shield = Shield.from_source(cfg.rules, cfg.shield_domain) if method == "hybrid" else None
+    learned = None
+    shield = None
+    if method == "hybrid":
+        shield = Shield.from_source(cfg.rules, cfg.shield_domain)
+    elif method == "hybrid-learned":  # learned here, from the configuration's seed
+        from roughnav.agents.rule_learning import learn_rules
+
+        learned = learn_rules(cfg.learned_rules, cfg.learner, sim)
+        shield = Shield(learned.forbidden, "learned")
     q0 = load_q_file(q_init) if q_init is not None else None
     key = world if world in BUILTIN_WORLDS and not Path(world).exists() else w.name
     spec = RunSpec(key, "scratch" if q0 is None else "transfer", method, seed, cycles)
     record = {
         "world": w.to_dict(), "method": method, "cycles": cycles, "seed": seed,
-        "rules": cfg.rules if shield else None,
-        "shield_domain": cfg.shield_domain if shield else None,
+        "rules": cfg.rules if method == "hybrid" else None,
+        "shield_domain": cfg.shield_domain if method == "hybrid" else None,
+        "learned_rules": cfg.learned_rules.to_dict() if learned is not None else None,
         "shield": shield_info(shield), "learner": cfg.learner.to_dict(), "sim": sim.to_dict(),
         "q_init_sha256": None if q0 is None else hashlib.sha256(q0.tobytes()).hexdigest(),
         "run": spec.key,
@@ -65,7 +74,10 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
             return TrainOutcome(out, _read_metrics(out / "metrics.csv"), True)
         # not finished (new, or killed before q_table.npz was written): the run starts again
         # from its first cycle; it is deterministic, so the outputs equal an uninterrupted run's
-        ctx = RunContext({key: w}, cfg.learner, sim, shield, RECORDED_CYCLES, engine)
+        if learned is not None:
+            learned.save(make_folders(out, LEARNED_FOLDER))
+        ctx = RunContext({key: w}, cfg.learner, sim, {method: shield} if shield else {},
+                         RECORDED_CYCLES, engine)
         result = execute_run(spec, ctx, q0, progress)
         from roughnav.experiments.figures import trajectory_figure
 
