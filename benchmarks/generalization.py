@@ -42,12 +42,20 @@ CIRCLES = 18
 LAST = 20
 
 
-def evaluation_worlds(n: int, sim: SimConfig) -> dict[str, object]:
+def evaluation_worlds(n: int, sim: SimConfig, validation: bool = False) -> dict[str, object]:
+    """The complex world and ``n`` random worlds of the generator; with ``validation``, instead
+    of the random worlds a user makes, more worlds of the training stream (indices beyond any
+    training world's): a place to choose the rule learning's parameters without looking at the
+    evaluation worlds."""
+    from roughnav.agents.rule_learning import TRAINING_STREAM
+
     worlds: dict[str, object] = {"complex": load_world("complex", robot_radius=sim.robot_radius)}
     for seed in range(1, n + 1):
-        worlds[f"random-{seed}"] = random_world(
-            np.random.default_rng(seed), n_circles=CIRCLES, robot_radius=sim.robot_radius,
-            goal_tol=sim.goal_tolerance, name=f"random-{seed}")
+        rng = (np.random.default_rng([TRAINING_STREAM, 0, 1_000_000 + seed]) if validation
+               else np.random.default_rng(seed))
+        name = f"{'validation' if validation else 'random'}-{seed}"
+        worlds[name] = random_world(rng, n_circles=CIRCLES, robot_radius=sim.robot_radius,
+                                    goal_tol=sim.goal_tolerance, name=name)
     return worlds
 
 
@@ -87,16 +95,21 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=300, help="learning cycles per run")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--markdown", type=Path, default=None, help="write the table here")
+    ap.add_argument("--validation", action="store_true",
+                    help="evaluate on held-out worlds of the training stream instead")
+    ap.add_argument("--threshold", type=float, default=RuleLearningConfig().threshold)
+    ap.add_argument("--min-visits", type=int, default=RuleLearningConfig().min_visits)
     args = ap.parse_args()
 
     cfg = ExperimentConfig()
     sim = cfg.sim_config()
     t0 = time.perf_counter()
-    learned = learn_rules(RuleLearningConfig(), cfg.learner, sim)
+    learned = learn_rules(RuleLearningConfig(threshold=args.threshold,
+                                             min_visits=args.min_visits), cfg.learner, sim)
     t_rules = time.perf_counter() - t0
     shields = {"hybrid": Shield.from_source(cfg.rules, cfg.shield_domain),
                "hybrid-learned": Shield(learned.forbidden, "learned")}
-    worlds = evaluation_worlds(args.worlds, sim)
+    worlds = evaluation_worlds(args.worlds, sim, args.validation)
     ctx = RunContext(worlds, cfg.learner, sim, shields)
     tasks = [Task(RunSpec(w, "scratch", m, seed, args.cycles))
              for w in worlds for m in DEFAULT_METHODS for seed in range(args.seeds)]

@@ -116,3 +116,22 @@ def test_user_errors_are_one_line_exit_2_nothing_written(tmp_path: Path, capsys)
         lines = err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("roughnav: error: "), (argv, err)
         assert not out.exists(), argv
+
+
+def test_reproduce_help_states_the_code_defaults(capsys) -> None:  # type: ignore[no-untyped-def]
+    """The [default: ...] of `roughnav reproduce --help` are the configuration's defaults."""
+    import re
+
+    from roughnav.cli import main
+    from roughnav.experiments.config import ExperimentConfig
+
+    with pytest.raises(SystemExit):
+        main(["reproduce", "--help"])
+    text = " ".join(capsys.readouterr().out.split()).replace("- ", "-")  # wrapped at hyphens
+    d = ExperimentConfig()
+    expected = {"--seeds": d.seeds, "--simple-cycles": d.simple_cycles,
+                "--complex-cycles": d.complex_cycles, "--walk-cycles": d.walk_cycles,
+                "--methods": ",".join(d.methods)}
+    for option, value in expected.items():
+        m = re.search(re.escape(option) + r" .*?\[default: ([^\]]+)\]", text)
+        assert m is not None and m.group(1) == str(value), (option, m and m.group(1))
