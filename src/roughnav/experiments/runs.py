@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.agents.qlearning import (
+    AUDIT_FIELDS,
     METRIC_NAMES,
     CycleMetrics,
     QLearner,
@@ -32,7 +33,12 @@ from roughnav.sim.config import N_ACTIONS, N_MOVES
 from roughnav.sim.shield import Shield
 from roughnav.sim.state import N_STATES
 
-RESULT_FORMAT = 2
+RESULT_FORMAT = 3  # 2: which run of which folder; 3: the visit table and the shield audit
+
+
+#: the start of a random-walk baseline run: uniform actions among those the method's shield
+#: allows, no learning
+WALK = "walk"
 
 
 @dataclass(frozen=True)
@@ -40,7 +46,7 @@ class RunSpec:
     """What to run. ``world`` is a key of :attr:`RunContext.worlds` (``simple``/``complex``)."""
 
     world: str
-    start: str  # "scratch" or "transfer"
+    start: str  # "scratch", "transfer" (from the simple world's Q-table) or WALK
     method: str
     seed: int
     cycles: int
@@ -66,12 +72,13 @@ class RunSpec:
 
 @dataclass(frozen=True, eq=False)
 class RunContext:
-    """What every run shares: the worlds (``World`` objects), the configs and the shield table."""
+    """What every run shares: the worlds (``World`` objects), the configs and the rule methods'
+    shield tables."""
 
     worlds: dict[str, Any]
     learner: QLearningConfig
     sim: Any  # SimConfig
-    shield: Shield | None
+    shields: dict[str, Shield]  # rule method (hybrid, hybrid-learned) -> its shield
     record: int = 0  # how many cycles' paths to keep, evenly spaced, first and last included
     engine: str = "compiled"  # the learner's: "compiled" or "python" (the same numbers)
 
@@ -82,7 +89,9 @@ class RunResult:
     q_table: np.ndarray
     metrics: CycleMetrics
     trajectories: dict[int, np.ndarray]
-    collision_table: np.ndarray  # (256, 6) collisions per state and action taken
+    collision_table: np.ndarray  # (256, 6) collisions per state and move made
+    visit_table: np.ndarray  # (256, 6) decisions per state and move made
+    audit: np.ndarray  # (4,) the table shield against the geometry (qlearning.AUDIT_FIELDS)
 
 
 def record_cycles(n: int, k: int) -> tuple[int, ...]:
@@ -96,13 +105,13 @@ def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None
                 progress: Callable[[int], None] | None = None) -> RunResult:
     """Run one learning run (pure: the same arguments give the same numbers anywhere);
     ``progress(cycles done)`` is called as the run goes."""
-    learner = QLearner(ctx.learner, spec.method, ctx.shield, ctx.sim,  # type: ignore[arg-type]
-                       ctx.engine)  # type: ignore[arg-type]
+    learner = QLearner(ctx.learner, spec.method, ctx.shields.get(spec.method),  # type: ignore[arg-type]
+                       ctx.sim, ctx.engine, random_policy=spec.start == WALK)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
                 record=record_cycles(spec.cycles, ctx.record),
                 schedule_offset=spec.schedule_offset, progress=progress)
     return RunResult(spec, learner.q_table_, learner.metrics_, learner.trajectories_,
-                     learner.collision_table_)
+                     learner.collision_table_, learner.visit_table_, learner.audit_)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -123,6 +132,8 @@ def save_result(path: Path, result: RunResult, folder_id: str = "") -> None:
         "folder": np.array(folder_id),
         "q_table": result.q_table,
         "collision_table": result.collision_table,
+        "visit_table": result.visit_table,
+        "shield_audit": result.audit,
         "traj_cycles": np.array(cycles, dtype=np.int64),
         "traj_lengths": lengths,
         "traj_xy": np.concatenate(paths) if paths else np.zeros((0, 2)),
@@ -202,12 +213,23 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
         collision_table = data["collision_table"]
         if collision_table.shape != (N_STATES, N_MOVES) or collision_table.dtype.kind != "i":
             raise ValueError("collision_table")
+        visit_table = data["visit_table"]
+        if visit_table.shape != (N_STATES, N_MOVES) or visit_table.dtype.kind != "i":
+            raise ValueError("visit_table")
+        audit = data["shield_audit"]
+        if audit.shape != (len(AUDIT_FIELDS),) or audit.dtype.kind != "i":
+            raise ValueError("shield_audit")
         metrics = CycleMetrics.from_dict({k: data[f"m_{k}"] for k in METRIC_NAMES})
         if any(len(v) != spec.cycles for v in metrics.as_dict().values()):
             raise ValueError("cycles")
         _check_metrics(metrics, max_steps)
         if (collision_table < 0).any() or int(collision_table.sum()) != int(metrics.collisions.sum()):
             raise ValueError("collision_table does not add up to the collisions")
+        if (visit_table < collision_table).any() or \
+                int(visit_table.sum()) != int(metrics.steps.sum()):
+            raise ValueError("visit_table does not add up to the decisions")
+        if (audit < 0).any() or audit[1] > audit[0] or audit[3] > audit[2]:
+            raise ValueError("shield_audit: counts out of order")
         lengths = data["traj_lengths"]
         xy = data["traj_xy"]
         cycles = data["traj_cycles"]
@@ -222,7 +244,7 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
     except (KeyError, ValueError, TypeError) as err:
         raise InputError(f"malformed result file ({err}); delete it to run it again",
                          where=where) from None
-    return RunResult(spec, q, metrics, traj, collision_table)
+    return RunResult(spec, q, metrics, traj, collision_table, visit_table, audit)
 
 
 Q_KEY = "q_table"
