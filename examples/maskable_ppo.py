@@ -48,7 +48,14 @@ from pathlib import Path
 from typing import Annotated as A
 from typing import Any, NoReturn, get_type_hints
 
+import gymnasium as gym
+import numpy as np
+
+import roughnav  # noqa: F401  (registers the ids)
+from roughnav.sim.config import N_MOVES
+
 AGENTS = ("maskable_ppo", "ppo_shield", "ppo")
+OBSERVATIONS = ("state", "state+move")
 
 
 # ---- hyperparameters (each is the command-line option of the same name) ----
@@ -56,6 +63,8 @@ AGENTS = ("maskable_ppo", "ppo_shield", "ppo")
 class Args:
     env_id: A[str, "Gymnasium id; the env's default dynamics"] = "roughnav:Nav-complex-v0"
     shield: A[str, "the shield: paper, table3, a rule JSON or CSV, oracle"] = "paper"
+    observation: A[str, "state: the env's levels [F, L, R, G]; state+move: and the move just "
+                        "made (LastMove)"] = "state"
     agents: A[tuple[str, ...], f"agents to train, among {', '.join(AGENTS)}"] = AGENTS
     seeds: A[tuple[int, ...], "one run per agent and seed"] = (0, 1, 2)
     total_timesteps: A[int, "environment steps per run, summed over the envs, rounded down to "
@@ -68,13 +77,16 @@ class Args:
     gamma: A[float, "discount"] = 0.99
     gae_lambda: A[float, "GAE lambda"] = 0.95
     clip_range: A[float, "PPO clipping"] = 0.2
-    ent_coef: A[float, "entropy bonus"] = 0.01
+    ent_coef: A[float, "entropy bonus"] = 0.0
     vf_coef: A[float, "value loss weight"] = 0.5
     net_arch: A[tuple[int, ...], "hidden layers of the policy and value networks"] = (64, 64)
     eval_every: A[int, "greedy evaluation (one episode) every this many steps"] = 20_000
     eval_episodes: A[int, "episodes of the final evaluation, greedy and sampled"] = 20
     threads: A[int, "torch threads (2 cores, and the envs need one)"] = 1
     out: A[str, "output folder (its finished runs are kept and skipped)"] = "results/deep_rl"
+
+
+CHOICES = {"agents": AGENTS, "observation": OBSERVATIONS}
 
 
 def options() -> list[tuple[str, Any, str]]:
@@ -102,11 +114,11 @@ def parse_args(argv: list[str] | None = None) -> Args:
         flag = f"--{name.replace('_', '-')}"
         if isinstance(default, tuple):
             parser.add_argument(flag, type=type(default[0]), nargs="+", default=default,
-                                choices=AGENTS if name == "agents" else None,
+                                choices=CHOICES.get(name),
                                 help=f"{help} (default: {' '.join(map(str, default))})")
         else:
             parser.add_argument(flag, type=type(default), default=default,
-                                help=f"{help} (default: {default})")
+                                choices=CHOICES.get(name), help=f"{help} (default: {default})")
     parsed = vars(parser.parse_args(argv))
     args = Args(**{k: tuple(v) if isinstance(v, list) else v for k, v in parsed.items()})
     for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs", "eval_every",
@@ -140,15 +152,35 @@ def import_sb3() -> Any:
 
 
 # ---- the environment ----
+class LastMove(gym.Wrapper):
+    """Observation [F, L, R, G, m]: the env's levels and the move just made, 0-5 from
+    ``info["action_taken"]`` (6 after reset). The env is deterministic without sensor noise and
+    its 256 states alias many places, so a memoryless greedy policy can loop for ever: a move
+    into a state where the shield forbids everything, the forced back move to the very same
+    pose, the same move again. Knowing the last move lets the policy act otherwise after a back
+    move."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.observation_space = gym.spaces.MultiDiscrete([4, 4, 4, 4, N_MOVES + 1])
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        return np.append(obs, N_MOVES), info
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return np.append(obs, info["action_taken"]), reward, terminated, truncated, info
+
+
 def make_env(args: Args, agent: str) -> Any:
     """One env, the env's default dynamics; masks for MaskablePPO, no shield for the baseline."""
-    import gymnasium as gym
     from sb3_contrib.common.wrappers import ActionMasker
     from stable_baselines3.common.monitor import Monitor
 
-    import roughnav  # noqa: F401  (registers the ids)
-
     env = gym.make(args.env_id, shield=None if agent == "ppo" else args.shield)
+    if args.observation == "state+move":
+        env = LastMove(env)
     env = Monitor(env)  # SB3's episode statistics in the training log
     if agent == "maskable_ppo":
         # Gymnasium 1.x wrappers do not forward attributes: reach the env itself
@@ -158,9 +190,6 @@ def make_env(args: Args, agent: str) -> Any:
 
 def check_env(args: Args) -> None:
     """A wrong --env-id or --shield is one line, before anything is written."""
-    import gymnasium as gym
-
-    import roughnav  # noqa: F401
     from roughnav.errors import RoughnavError
 
     try:
