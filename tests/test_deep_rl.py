@@ -130,3 +130,18 @@ def test_a_folder_of_other_hyperparameters_is_refused(tmp_path: Path, capsys) ->
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "other hyperparameters" in err and "gamma" in err
+
+
+def test_last_move_observation_is_the_move_made() -> None:
+    """--observation state+move: the env's levels and info["action_taken"] (6 after reset)."""
+    import gymnasium as gym
+
+    script = load_script()
+    env = script.LastMove(gym.make("roughnav:Nav-complex-v0", shield="paper"))
+    plain = gym.make("roughnav:Nav-complex-v0", shield="paper")
+    obs, _ = env.reset(seed=0)
+    assert obs.tolist() == [*plain.reset(seed=0)[0], 6] and env.observation_space.contains(obs)
+    for action in (0, 4, 1, 2, 3, 0, 0, 0):
+        obs, _, _, _, info = env.step(action)
+        assert obs.tolist() == [*plain.step(action)[0], info["action_taken"]]
+        assert env.observation_space.contains(obs)
