@@ -10,4 +10,7 @@ from roughnav import cachedirs as _cachedirs
 
 _cachedirs.configure()
 
-from roughnav.sim import registration as _registration  # noqa: E402, F401  (registers Nav-*-v0 with gymnasium)
+# the Nav-*-v0 ids are registered with gymnasium when (and only when) gymnasium is imported
+from roughnav.sim import registration as _registration  # noqa: E402
+
+_registration.register_when_gymnasium_loads()

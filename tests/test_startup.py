@@ -1,0 +1,48 @@
+"""Start-up (issue 10, whole commands): `import roughnav` and `roughnav reduce` load only what they
+use — no gymnasium, no pandas, no pyarrow.compute on a small CSV — while the Gymnasium ids are
+still registered whichever of roughnav and gymnasium is imported first. Each case runs in a
+fresh interpreter, since what matters is what a first import does."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def fresh(code: str) -> str:
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    return res.stdout.strip().splitlines()[-1]
+
+
+def test_a_reduce_command_loads_no_gymnasium_pandas_or_compute(tmp_path):
+    p = tmp_path / "t.csv"
+    p.write_text("a,b,d\n1,x,0\n2,y,1\n2,x,1\n")
+    code = (
+        "import json, sys\n"
+        "import roughnav\n"
+        "after_import = sorted(m for m in ('gymnasium', 'numba', 'pyarrow') if m in sys.modules)\n"
+        "from roughnav.cli import main\n"
+        "try:\n"
+        f"    main(['reduce', {str(p)!r}, '-d', 'd', '--search', 'greedy', '--json'])\n"
+        "except SystemExit as e:\n"
+        "    assert e.code == 0\n"
+        "print(json.dumps([after_import, sorted(m for m in ('gymnasium', 'pandas', "
+        "'pyarrow.compute', 'matplotlib') if m in sys.modules)]))\n"
+    )
+    after_import, after_command = json.loads(fresh(code))
+    assert after_import == [] and after_command == []
+
+
+@pytest.mark.parametrize("code", [
+    # gymnasium imports roughnav for the id's module part
+    'import gymnasium as gym; print(gym.make("roughnav:Nav-complex-v0").spec.id)',
+    # roughnav first, then gymnasium: registered as gymnasium loads
+    'import roughnav, sys; assert "gymnasium" not in sys.modules; import gymnasium as gym; '
+    'print(gym.make("roughnav:Nav-complex-v0").spec.id)',
+    # gymnasium first, then roughnav: registered at once (and ids work without the prefix)
+    'import gymnasium as gym; import roughnav; print(gym.make("Nav-complex-v0").spec.id)',
+])
+def test_the_gymnasium_ids_are_registered_in_any_order(code):
+    assert fresh(code) == "Nav-complex-v0"
