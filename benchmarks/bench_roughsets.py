@@ -19,7 +19,8 @@ reducts + core + rules of the same ≤ 1.5 s; greedy reduct of 1,000,000 × 20 (
 all attributes ≤ 2 s (issue 2: greedy 5,000 × 15 ≤ 10 ms, all reducts + core ≤ 5 s, greedy
 1,000,000 × 20 ≤ 5 s and ≤ 2 GB).
 
-    python benchmarks/bench_roughsets.py [--quick] [--repeat N] [--keep DIR]
+    python benchmarks/bench_roughsets.py [--quick] [--repeat N] [--keep DIR] [--peer-src DIR]
+                                         [--only-commands]
 """
 
 from __future__ import annotations
@@ -152,21 +153,35 @@ _WRAP = (
 )
 
 
-def command(args: list[str], repeat: int) -> dict[str, object]:
+def command(args: list[str], repeat: int, peer_src: Path | None = None
+            ) -> tuple[dict[str, object], dict[str, object] | None]:
     """Median wall and CPU (user + system) time, start-up included, and the largest peak RSS
     over the repeats. On a shared machine the wall time grows with the other jobs' load; the
-    CPU time much less (it still grows with contention for caches and memory)."""
-    times, cpus, peaks, codes, err = [], [], [], [], ""
+    CPU time much less (it still grows with contention for caches and memory). With
+    ``peer_src`` (another checkout's ``src`` folder) the same command is run from it too,
+    interleaved run by run, so both see the same load: (ours, the peer's)."""
+    runs: dict[str, list[tuple[float, float, float, int, str]]] = {"ours": [], "peer": []}
     for _ in range(repeat):
-        res = subprocess.run([sys.executable, "-c", _WRAP, *args], capture_output=True, text=True)
-        e, rss, code, cpu = res.stdout.split()
-        times.append(float(e))
-        cpus.append(float(cpu))
-        peaks.append(int(rss) / 1024)
-        codes.append(int(code))
-        err = res.stderr.strip()
-    return {"seconds": statistics.median(times), "cpu": statistics.median(cpus),
-            "peak_mb": max(peaks), "exit": max(codes), "stderr": err, "runs": len(times)}
+        for who in ("ours", "peer") if peer_src is not None else ("ours",):
+            env = None if who == "ours" else {**os.environ, "PYTHONPATH": str(peer_src)}
+            res = subprocess.run([sys.executable, "-c", _WRAP, *args], capture_output=True,
+                                 text=True, env=env)
+            e, rss, code, cpu = res.stdout.split()
+            runs[who].append((float(e), float(cpu), int(rss) / 1024, int(code), res.stderr.strip()))
+
+    def summary(rs: list[tuple[float, float, float, int, str]]) -> dict[str, object]:
+        return {"seconds": statistics.median(r[0] for r in rs),
+                "cpu": statistics.median(r[1] for r in rs), "peak_mb": max(r[2] for r in rs),
+                "exit": max(r[3] for r in rs), "stderr": rs[-1][4], "runs": len(rs)}
+
+    return summary(runs["ours"]), summary(runs["peer"]) if runs["peer"] else None
+
+
+def before(peer: dict[str, object] | None, ours: dict[str, object]) -> str:
+    """The peer column for a whole command run from --peer-src: its figures and the ratio."""
+    if peer is None:
+        return ""
+    return f"before {peer['seconds']:.2f} s ({peer['cpu']:.2f} cpu, {peer['cpu'] / ours['cpu']:.2f}x)"  # type: ignore[operator]
 
 
 def fmt(r: dict[str, object]) -> str:
@@ -233,13 +248,31 @@ def child_peak(n: int, m: int) -> dict[str, float]:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+#: The packages whose import time the start-up line shows ("-": not imported at all).
+IMPORTS = ("click", "numpy", "numba", "pyarrow", "pyarrow.csv", "pyarrow.compute",
+           "roughnav.roughsets", "gymnasium", "pandas", "matplotlib")
+
+
+def import_breakdown(argv: list[str]) -> str:
+    """Cumulative import time of each of IMPORTS in one run of ``argv`` (a ``python -m`` command)
+    under ``python -X importtime``: where the command's start-up goes."""
+    res = subprocess.run([argv[0], "-X", "importtime", *argv[1:]], capture_output=True, text=True)
+    first: dict[str, int] = {}
+    for line in res.stderr.splitlines():
+        if line.startswith("import time:") and line.count("|") == 2:
+            _, cumulative, name = line.split("|")
+            if cumulative.strip().isdigit():
+                first.setdefault(name.strip(), int(cumulative))
+    return ", ".join(f"{m} {first[m] / 1000:.0f}" if m in first else f"{m} -" for m in IMPORTS)
+
+
 def verdict(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
 
 def row(case: str, ours: str, peer: str, goal: str, ok: bool | None) -> None:
     mark = "" if ok is None else verdict(ok)
-    print(f"{case:<46}{ours:>30}{peer:>30}  {goal:<18}{mark}")
+    print(f"{case:<46}{ours:>30}  {peer:>38}  {goal:<18}{mark}")
 
 
 def main() -> None:
@@ -250,6 +283,12 @@ def main() -> None:
                     help="skip the slow peers and the 10^7-row table")
     ap.add_argument("--repeat", type=int, default=5, help="runs per whole command (median)")
     ap.add_argument("--keep", type=Path, help="write the tables here and keep them")
+    ap.add_argument("--peer-src", type=Path,
+                    help="another checkout's src folder (e.g. `git archive main src | tar -x`): "
+                    "the start-up, 5,000 x 15 and reading commands also run from it, "
+                    "interleaved with ours, as 'before'")
+    ap.add_argument("--only-commands", action="store_true",
+                    help="whole commands only (no library calls)")
     args = ap.parse_args()
     folder = args.keep or Path(tempfile.mkdtemp(prefix="bench_roughsets_"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -272,13 +311,21 @@ def main() -> None:
     subprocess.run([*ROUGHNAV, "reduce", "--paper"], capture_output=True, check=True)
     print(f"roughnav rough-set engine benchmark ({os.cpu_count()} cores; tables in {folder})")
     print(f"load average before: {os.getloadavg()[0]:.1f} (a shared machine inflates wall times)")
-    print(f"{'case':<46}{'roughnav':>30}{'peer (same run)':>30}  {'goal':<18}")
+    print(f"{'case':<46}{'roughnav':>30}  {'peer (same run)':>38}  {'goal':<18}")
     rep = args.repeat
 
     # ---------------------------------------------------------------- whole commands
     print("whole commands (subprocess, start-up included; median of runs, peak resident memory)")
-    r = command([*ROUGHNAV, "reduce", "--paper"], rep)
-    row("  start-up: reduce --paper", fmt(r), "", "", None)
+    peer_src = args.peer_src
+    for label, argv in (("reduce --paper", [*ROUGHNAV, "reduce", "--paper"]),
+                        ("python -c 'import roughnav'", [sys.executable, "-c", "import roughnav"]),
+                        ("roughnav --help", [*ROUGHNAV, "--help"])):
+        r, p = command(argv, rep, peer_src)
+        row(f"  start-up: {label}", fmt(r), before(p, r), "", None)
+    greedy5 = [*ROUGHNAV, "reduce", str(files["t5000x15.csv"]), "-d", "d", "--search", "greedy",
+               "--json"]
+    print("      imports of the greedy 5,000 x 15 command (python -X importtime, cumulative ms): "
+          + import_breakdown(greedy5))
     cases = [
         ("greedy reduct + rules, 5,000 x 15", ["t5000x15.csv", "--search", "greedy"], 1.0, None),
         ("all reducts + core + rules, 5,000 x 15", ["t5000x15.csv", "--search", "exact"], 1.5, None),
@@ -290,24 +337,27 @@ def main() -> None:
                       None, None))
     for label, (fname, *opts), goal_s, goal_mb in cases:
         argv = [*ROUGHNAV, "reduce", str(files[fname]), "-d", "d", *opts, "--json"]
-        r = command(argv, 1 if "10^7" in label or "100,000" in label else rep)
+        small = "5,000" in label
+        r, p = command(argv, rep if small else 1, peer_src if small else None)
         ok = r["exit"] == 0 and (goal_s is None or r["seconds"] <= goal_s) and (
             goal_mb is None or r["peak_mb"] <= goal_mb)
         goal = "" if goal_s is None else f"<= {goal_s:g} s" + (f", {goal_mb / 1024:g} GB" if goal_mb else "")
-        row("  " + label, fmt(r), "" if r["exit"] == 0 else f"exit {r['exit']}", goal,
+        row("  " + label, fmt(r), before(p, r) if r["exit"] == 0 else f"exit {r['exit']}", goal,
             ok if goal else None)
         if r["exit"] != 0:
             print(f"      {r['stderr'][-200:]}")
     read_code = ("import sys; from roughnav.roughsets import DecisionTable; "
                  "DecisionTable.from_file(sys.argv[1], decision='d')")
-    r = command([sys.executable, "-c", read_code, str(files["t1Mx20.csv"])], rep)
+    r, p = command([sys.executable, "-c", read_code, str(files["t1Mx20.csv"])], rep, peer_src)
     ok = r["exit"] == 0 and r["seconds"] <= 2 and r["peak_mb"] <= 1024
-    row("  read 1,000,000 x 21 integers (python -c)", fmt(r), "", "<= 2 s, 1 GB", ok)
+    row("  read 1,000,000 x 21 integers (python -c)", fmt(r), before(p, r), "<= 2 s, 1 GB", ok)
     if not args.quick:
         argv = [*ROUGHNAV, "reduce", str(files["t10Mx5.csv"]), "-d", "d", "--search", "greedy"]
         row("  progress bar on a terminal, 10^7 x 5", "shown" if shows_progress(argv) else "NOT shown",
             "", "shown", shows_progress(argv))
 
+    if args.only_commands:
+        return
     # ---------------------------------------------------------------- library calls
     print("library calls (this process; best or median of repeats)")
     t5 = random_table(5000, 15)

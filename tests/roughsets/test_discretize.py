@@ -122,7 +122,8 @@ def test_small_examples_and_labels():
 
 def test_missing_and_infinite_values():
     x = np.array([[1.0, 2.0], [np.nan, 3.0], [2.0, np.nan]])
-    with pytest.raises(InputError, match=r"row 2, column 'a0': missing value \(NaN\) \(2 such cells\)"):
+    with pytest.raises(InputError, match=r"row 2, column 'a0': missing value \(NaN\); 2 missing "
+                       r"cells in 2 columns \(a0: 1, a1: 1\); with missing=\"keep\""):
         Discretizer("equal_width").fit(x)
     with pytest.raises(InputError, match="row 1, column 'b': infinite value inf"):
         Discretizer("equal_width").fit([[np.inf, 0.0]], names=["b", "c"])

@@ -76,7 +76,7 @@ def test_missing_tokens_are_an_explicit_set(tmp_path):
     text = "a,b,d\n1,?,0\n2,x,1\n3,?,1\n"
     assert read(tmp_path, text).labels[1] == ("?", "x")  # '?' is a label unless listed
     msg = refused(tmp_path, text, na=["", "?"])
-    assert "line 2, column 'b': missing value ('?'; 2 missing cells in this column" in msg
+    assert "line 2, column 'b': missing value ('?'); 2 missing cells in 1 column (b: 2)" in msg
     assert "empty cell" in refused(tmp_path, "a,b,d\n1,,0\n")
 
 

@@ -281,3 +281,7 @@ def test_the_limits_table_in_the_docs_is_the_code():
     assert rows["cli.reduce.TEXT_TABLE_ROWS"] == f"{red.TEXT_TABLE_ROWS} / {red.TEXT_RULES}"
     assert rows["cli.reduce.CORE_FAST_MIN_OBJECTS"] == f"{red.CORE_FAST_MIN_OBJECTS:,}"
     assert rows["io.MAX_BYTES"] == f"{tio.MAX_BYTES >> 30} GiB"
+    assert rows["io.PY_TEXTS_MAX"] == f"{tio.PY_TEXTS_MAX:,}"
+    from roughnav.roughsets import missing
+
+    assert rows["missing.MESSAGE_COLUMNS"] == f"{missing.MESSAGE_COLUMNS}"

@@ -24,6 +24,7 @@ _SUBCOMMANDS: dict[str, str] = {
     "train": "train_cmd",
     "reproduce": "reproduce_cmd",
     "world": "world_cmd",
+    "discretize": "discretize_cmd",
 }
 
 

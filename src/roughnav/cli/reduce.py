@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import threading
@@ -15,6 +16,7 @@ import numpy as np
 
 from roughnav.errors import ConfigError
 from roughnav.roughsets import (
+    QUALITIES,
     DecisionTable,
     RuleSet,
     check_rules,
@@ -23,11 +25,15 @@ from roughnav.roughsets import (
     greedy_reduct,
     induce_rules,
     positive_region,
+    search_reducts,
 )
 from roughnav.roughsets.discernibility import METHODS
+from roughnav.roughsets.discretize import METHODS as CUT_METHODS
+from roughnav.roughsets.discretize import Discretizer
 from roughnav.roughsets.io import LABEL_MODES
-from roughnav.roughsets.reducts import all_reducts
+from roughnav.roughsets.missing import MISSING_LABEL, R_NAMES, STRATEGIES, check_strategy
 from roughnav.roughsets.rules import KINDS, _label_key, write_json_list
+from roughnav.roughsets.table import Loaded, load_table
 
 #: Above this many objects rules are induced only when --rules names a kind.
 RULES_MAX_OBJECTS = 100_000
@@ -131,9 +137,12 @@ def _rule_rows(rules: RuleSet, limit: int) -> tuple[list[str], list[list[Any]]]:
     return header, rows
 
 
-def _reduced_table(dt: DecisionTable, chosen: list[str], limit: int) -> tuple[list[dict], int]:
+def _reduced_table(
+    dt: DecisionTable, chosen: list[str], limit: int, weights: np.ndarray | None = None
+) -> tuple[list[dict], int]:
     """The table on ``chosen`` with duplicates merged: (the first ``limit`` rows with their
-    counts, ordered by decision then the chosen attributes' labels; the number of rows)."""
+    counts — each object counted ``weights[i]`` times when given — ordered by decision then the
+    chosen attributes' labels; the number of rows)."""
     cols = dt.index_of(chosen)
     # codes follow each column's label order, so sorting codes sorts labels
     radix = np.asarray([len(dt.dlabels), *(int(dt.cards[c]) for c in cols)], dtype=np.int64)
@@ -142,12 +151,16 @@ def _reduced_table(dt: DecisionTable, chosen: list[str], limit: int) -> tuple[li
         for c in cols:
             packed *= int(dt.cards[c])
             packed += dt.columns_t[c]
-        _, first, counts = np.unique(packed, return_index=True, return_counts=True)
+        _, first, inv, counts = np.unique(
+            packed, return_index=True, return_inverse=True, return_counts=True)
         first = first[:limit]  # only the rows that are listed
         rows = np.column_stack([np.asarray(dt.dcodes)[first], np.asarray(dt.codes)[first][:, cols]])
     else:
         keys = np.column_stack([np.asarray(dt.dcodes)[:, None], np.asarray(dt.codes)[:, cols]])
-        rows, counts = np.unique(keys, axis=0, return_counts=True)
+        rows, inv, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    if weights is not None:
+        counts = np.bincount(inv.reshape(-1), weights=weights, minlength=counts.shape[0])
+        counts = counts.astype(np.int64)
     out = []
     for row, count in zip(rows[:limit].tolist(), counts[:limit].tolist(), strict=False):
         rec = {a: dt.labels[c][v] for a, c, v in zip(chosen, cols, row[1:], strict=True)}
@@ -207,6 +220,29 @@ def _core(dt: DecisionTable, method: str, reduct: list[str]) -> list[str]:
     return sorted(out)
 
 
+def _weighted_supports(dt: DecisionTable, rules: RuleSet, weights: np.ndarray) -> RuleSet:
+    """The rules with each support counted in objects: the sum of the counts of the rows that
+    match its conditions (a rule's support is the number of objects matching its conditions).
+    Rules on the same attributes are looked up together."""
+    by_attrs: dict[tuple[str, ...], list[int]] = {}
+    for k, r in enumerate(rules.rules):
+        by_attrs.setdefault(tuple(a for a, _ in r.conditions), []).append(k)
+    support = [0] * len(rules.rules)
+    w = np.asarray(weights, dtype=np.int64)
+    for attrs, ks in by_attrs.items():
+        cols = dt.index_of(attrs)
+        keys = np.column_stack([np.asarray(dt.codes)[:, cols], np.zeros(dt.n_objects, np.int64)])
+        uniq, inv = np.unique(keys, axis=0, return_inverse=True)
+        total = np.bincount(inv.reshape(-1), weights=w, minlength=uniq.shape[0]).astype(np.int64)
+        where = {tuple(row[:-1]): int(t) for row, t in zip(uniq.tolist(), total.tolist(), strict=True)}
+        for k in ks:
+            key = tuple(dt.code_of(c, v) for c, (_, v) in zip(cols, rules.rules[k].conditions,
+                                                              strict=True))
+            support[k] = where.get(key, 0)
+    new = [dataclasses.replace(r, support=s) for r, s in zip(rules.rules, support, strict=True)]
+    return dataclasses.replace(rules, rules=new)
+
+
 def _json_out(out: IO[str], items: Iterable[tuple[str, Any]]) -> None:
     """One JSON object, key by key; a value that is an iterator is streamed as a list."""
     out.write("{")
@@ -222,14 +258,170 @@ def _json_out(out: IO[str], items: Iterable[tuple[str, Any]]) -> None:
     out.write("\n}\n")
 
 
+def _discretizer(
+    method: str | None, cuts: Path | None, bins: int, max_cuts: int | None, nominal: str | None
+) -> Discretizer | None:
+    """The discretiser --discretize or --cuts asks for (None for neither)."""
+    if method is not None and cuts is not None:
+        raise ConfigError("--discretize fits new cuts and --cuts reapplies saved ones: give one")
+    if method is None and (bins != 4 or max_cuts is not None or nominal is not None):
+        raise ConfigError("--bins, --max-cuts and --nominal go with --discretize METHOD")
+    if cuts is not None:
+        return Discretizer.from_json(cuts)
+    if method is None:
+        return None
+    return Discretizer(DISCRETIZE_METHODS[method], bins=bins, max_cuts=max_cuts)
+
+
+def _reading_summary(loaded: Loaded, count: str | None) -> dict[str, Any]:
+    """The --json keys that say what was done to the table while reading it."""
+    out: dict[str, Any] = {}
+    if count is not None:
+        out.update(count_column=count, rows=loaded.table.n_objects,
+                   rows_with_count_0=loaded.zero_counts)
+    d = loaded.discretizer
+    out["discretized"] = None if d is None else {
+        "method": d.method,
+        "attributes": [{"name": a, "cuts": c.tolist()} for a, c in zip(d.attributes_, d.cuts_,
+                                                                        strict=True)],
+    }
+    m = loaded.missing
+    out["missing"] = None if m is None else {
+        "strategy": m.strategy, "cells": m.cells, "columns": m.per_column,
+        "objects_dropped": m.dropped, "cells_filled": m.filled,
+    }
+    return out
+
+
+def _reading_lines(loaded: Loaded) -> list[str]:
+    lines = []
+    d = loaded.discretizer
+    if d is not None:
+        parts = [f"{a} {c.size} cut{'' if c.size == 1 else 's'}"
+                 for a, c in zip(d.attributes_, d.cuts_, strict=True)]
+        lines.append(f"discretised ({d.method}): " + ", ".join(parts))
+    if loaded.zero_counts:
+        lines.append(f"{loaded.zero_counts:,} rows with count 0 left out")
+    m = loaded.missing
+    if m is not None:
+        cols = ", ".join(f"{a}: {k:,}" for a, k in m.per_column.items())
+        did = {"keep": f"kept as the value '{MISSING_LABEL}'",
+               "delete": f"{m.dropped:,} objects dropped"}.get(
+                   m.strategy, f"{m.filled:,} cells filled by {m.strategy}")
+        lines.append(f"missing values: {m.cells:,} cells ({cols}); {did}")
+    return lines
+
+
+def _search_summary(
+    outcome: Any, greedy: list[str] | None, quality: str, epsilon: float, search: str
+) -> dict[str, Any]:
+    """The --json keys of the reduct search: whether it finished, what was cut, the greedy
+    reduct given when it stopped early; the greedy measure."""
+    if search == "greedy":
+        return {"quality": quality, "epsilon": epsilon}
+    return {
+        "search_complete": outcome.complete,
+        "search_cut": outcome.cut,
+        "search_message": outcome.message,
+        "greedy_reduct": greedy,
+        "reducts_found": outcome.n_found,
+    }
+
+
+#: What --discretize accepts: the Discretizer's methods, and "md" for md_global.
+DISCRETIZE_METHODS: dict[str, str] = {"md": "md_global", **{m: m for m in CUT_METHODS}}
+_SEARCH_DEFAULTS = search_reducts.__kwdefaults__
+
+
+class _MissingChoice(click.ParamType):
+    """A missing-value strategy: ours or R's name (see roughnav.roughsets.missing)."""
+
+    name = "strategy"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> str:
+        try:
+            return check_strategy(str(value))
+        except ConfigError as err:
+            self.fail(str(err), param, ctx)
+
+
+def _names_list(text: str | None, option: str) -> list[str] | None:
+    if text is None:
+        return None
+    names = [c.strip() for c in text.split(",")]
+    if any(not c for c in names):
+        raise ConfigError(f"{option} has an empty name")
+    return names
+
+
+def table_options(f: Any) -> Any:
+    """The options that say how to read a table (shared by reduce and discretize)."""
+    for opt in reversed([
+        click.option("--decision", "-d", metavar="COL",
+                     help="Decision column (default: the last column)."),
+        click.option("--conditions", "-c", metavar="A,B,...",
+                     help="Condition columns (default: all others)."),
+        click.option("--na", "na", multiple=True, metavar="TOKEN",
+                     help="A cell text that means 'missing' (repeatable; the empty cell always "
+                     "does). 'none', 'NA', 'null', '?' are ordinary labels unless listed here."),
+        click.option("--labels", type=click.Choice(list(LABEL_MODES)), default="strings",
+                     show_default=True,
+                     help="strings: labels are the file's text (01, 1 and 1.0 differ; a column of "
+                     "canonical integers is read as integers); numbers: read every all-numeric "
+                     "column as numbers."),
+        click.option("--comment", metavar="PREFIX",
+                     help="Lines starting with PREFIX are comments (default: no comment lines)."),
+    ]):
+        f = opt(f)
+    return f
+
+
+def discretize_options(f: Any) -> Any:
+    """--bins, --max-cuts and --nominal (shared by reduce --discretize and discretize)."""
+    for opt in reversed([
+        click.option("--bins", type=click.IntRange(min=1), default=4, show_default=True,
+                     help="Intervals per attribute for equal_width and quantiles."),
+        click.option("--max-cuts", type=click.IntRange(min=1), default=None,
+                     help="md/md_global: at most this many cuts in all (default: until the "
+                     "table is as consistent as the raw values); md_local: per attribute "
+                     "(default 2)."),
+        click.option("--nominal", metavar="A,B,...",
+                     help="Numeric condition columns to keep as labels (every other condition "
+                     "column whose cells are all numbers is discretised)."),
+    ]):
+        f = opt(f)
+    return f
+
+
 @click.command("reduce")
 @click.argument("table", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
     "--paper", is_flag=True, help="Run the paper's Table 1 → 2 → 3 pipeline on the packaged table."
 )
-@click.option("--decision", "-d", metavar="COL", help="Decision column (default: the last column).")
+@table_options
 @click.option(
-    "--conditions", "-c", metavar="A,B,...", help="Condition columns (default: all others)."
+    "--count", "count", metavar="COL",
+    help="A column holding how many objects each row stands for (not a condition): the "
+    "object counts, positive region, reduced table and rule supports are weighted by it; "
+    "reducts and core do not depend on it. Rows with count 0 are left out.",
+)
+@click.option(
+    "--missing", type=_MissingChoice(), default="raise", show_default=True,
+    help="What to do with missing values: " + ", ".join(STRATEGIES)
+    + f" (R's names work too: {', '.join(R_NAMES)}). raise refuses them in one line counting "
+    f"them all; keep makes '{MISSING_LABEL}' a value; delete drops the objects; the others fill "
+    "a cell from the attribute's most common value or the closest object, concept_*: among "
+    "the objects of the same decision.",
+)
+@click.option(
+    "--discretize", "discretize", type=click.Choice(list(DISCRETIZE_METHODS)),
+    help="Discretise the numeric condition columns first (md = md_global, maximal "
+    "discernibility; equal_width; quantiles; md_local). See `roughnav discretize`.",
+)
+@discretize_options
+@click.option(
+    "--cuts", type=click.Path(dir_okay=False, path_type=Path),
+    help="Reapply cuts saved by `roughnav discretize --out` to the columns they name.",
 )
 @click.option(
     "--method",
@@ -245,6 +437,27 @@ def _json_out(out: IO[str], items: Iterable[tuple[str, Any]]) -> None:
     default="exact",
     show_default=True,
     help="All reducts (exact) or one short reduct (greedy, for large tables).",
+)
+@click.option(
+    "--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
+    help=f"Exact search: stop after this many seconds [default: {_SEARCH_DEFAULTS['time_limit']:g}]; "
+    "the core, the reducts found and a greedy reduct are still given.",
+)
+@click.option(
+    "--max-reducts", type=click.IntRange(min=1), default=None,
+    help=f"Exact search: list at most this many reducts [default: {_SEARCH_DEFAULTS['max_reducts']:,}].",
+)
+@click.option(
+    "--quality", type=click.Choice(list(QUALITIES)), default="dependency", show_default=True,
+    help="Greedy search: the measure that picks the next attribute ("
+    + "; ".join(f"{k}: {v}" for k, v in QUALITIES.items())
+    + "). With --search exact it steers the greedy reduct given when the search stops early.",
+)
+@click.option(
+    "--epsilon", type=click.FloatRange(min=0, max=1, max_open=True), default=0.0,
+    show_default=True,
+    help="Greedy search: an ε-approximate reduct, keeping (1 − ε) of the full quality "
+    "(0: an exact reduct).",
 )
 @click.option(
     "--rules",
@@ -263,27 +476,6 @@ def _json_out(out: IO[str], items: Iterable[tuple[str, Any]]) -> None:
     help="Keep a small covering subset of the minimal rules, or all of them.",
 )
 @click.option(
-    "--na",
-    "na",
-    multiple=True,
-    metavar="TOKEN",
-    help="A cell text that means 'missing' (repeatable; the empty cell always does). "
-    "'none', 'NA', 'null', '?' are ordinary labels unless listed here.",
-)
-@click.option(
-    "--labels",
-    type=click.Choice(list(LABEL_MODES)),
-    default="strings",
-    show_default=True,
-    help="strings: labels are the file's text (01, 1 and 1.0 differ; a column of canonical "
-    "integers is read as integers); numbers: read every all-numeric column as numbers.",
-)
-@click.option(
-    "--comment",
-    metavar="PREFIX",
-    help="Lines starting with PREFIX are comments (default: no comment lines).",
-)
-@click.option(
     "--json", "as_json", is_flag=True, help="Print exactly one JSON object instead of text."
 )
 @click.option(
@@ -298,13 +490,24 @@ def reduce_cmd(
     paper: bool,
     decision: str | None,
     conditions: str | None,
-    method: str,
-    search: str,
-    kind: str | None,
-    cover: str,
     na: tuple[str, ...],
     labels: str,
     comment: str | None,
+    count: str | None,
+    missing: str,
+    discretize: str | None,
+    bins: int,
+    max_cuts: int | None,
+    nominal: str | None,
+    cuts: Path | None,
+    method: str,
+    search: str,
+    time_limit: float | None,
+    max_reducts: int | None,
+    quality: str,
+    epsilon: float,
+    kind: str | None,
+    cover: str,
     as_json: bool,
     out: Path | None,
     quiet: bool,
@@ -313,21 +516,33 @@ def reduce_cmd(
 
     \b
     TABLE is a CSV file with a header row, a Parquet file or a Feather/Arrow file; values are
-    discrete labels (the file's text, or integers). Rules are induced on the first reduct
-    (shortest, then alphabetical; `rules_reduct` in --json) and apply only to the value
-    combinations the table shows on their attributes (the paper consults its table only "if
-    the current state belongs to the condition attributes of the decision table").
+    discrete labels (the file's text, or integers), or numbers to discretise (--discretize,
+    --cuts). Rules are induced on the first reduct (shortest, then alphabetical;
+    `rules_reduct` in --json) and apply only to the value combinations the table shows on
+    their attributes (the paper consults its table only "if the current state belongs to the
+    condition attributes of the decision table").
     \b
     Examples:
       roughnav reduce --paper
       roughnav reduce data.csv --decision D --method gd --json
       roughnav reduce big.parquet -d class --search greedy --rules none
       roughnav reduce lenses.csv -d class --na '?' --rules certain --out rules.json
+      roughnav reduce iris.csv -d species --discretize md
+      roughnav reduce votes.csv -d party --na '?' --missing concept_most_common
+      roughnav reduce wide.csv -d class --time-limit 10
+      roughnav reduce table.csv -d D --count support
     """
     if paper == (table is not None):
         raise ConfigError("give either a TABLE file or --paper")
     if out is not None and kind == "none":
         raise ConfigError("--out saves the rules: drop --rules none")
+    discretizer = _discretizer(discretize, cuts, bins, max_cuts, nominal)
+    if search == "greedy" and (time_limit is not None or max_reducts is not None):
+        raise ConfigError("--time-limit and --max-reducts bound the exact search: drop them with "
+                          "--search greedy")
+    if search == "exact" and epsilon > 0:
+        raise ConfigError("--epsilon gives an approximate reduct of the greedy search: add "
+                          "--search greedy")
     stages = 6
     with _Progress(stages, enabled=not quiet) as bar:
         bar.next("reading")
@@ -336,22 +551,29 @@ def reduce_cmd(
 
             if decision not in (None, DECISION) or conditions is not None:
                 raise ConfigError("--paper uses the packaged table; drop --decision/--conditions")
-            dt = paper_table()
+            if (count or discretizer is not None or missing != "raise" or na or comment
+                    or labels != "strings"):
+                raise ConfigError("--paper uses the packaged table; drop the options that say "
+                                  "how to read a table")
+            loaded = Loaded(paper_table(), None, None, (), None)
             name = "paper Table 1"
         else:
-            conds = [c.strip() for c in conditions.split(",")] if conditions else None
-            if conds is not None and any(not c for c in conds):
-                raise ConfigError("--conditions has an empty name")
-            dt = DecisionTable.from_file(
+            loaded = load_table(
                 table,  # type: ignore[arg-type]
                 decision=decision,
-                conditions=conds,
+                conditions=_names_list(conditions, "--conditions"),
                 na={"", *na},
                 labels=labels,
                 comment=comment,
+                missing=missing,
+                discretizer=discretizer,
+                nominal=_names_list(nominal, "--nominal") or (),
+                count=count,
                 progress=lambda d, t: bar.sub(d, t, "columns"),
             )
             name = str(table)
+        dt, weights = loaded.table, loaded.counts
+        n_objects = dt.n_objects if weights is None else int(weights.sum())
         skipped = None
         if kind is None:
             if dt.n_objects > RULES_MAX_OBJECTS:
@@ -365,13 +587,32 @@ def reduce_cmd(
         bar.next("positive region")
         pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
         cons = bool(pos.size == dt.n_objects)
-        gamma = float(pos.size) / dt.n_objects
+        pos_size = int(pos.size) if weights is None else int(weights[pos].sum())
+        gamma = pos_size / n_objects
         bar.next("reducts")
-        reds = all_reducts(dt, method) if search == "exact" else [greedy_reduct(dt, method)]
-        dfun = str(discernibility_function(dt, method)) if search == "exact" else None
+        outcome = None
+        if search == "exact":
+            outcome = search_reducts(
+                dt, method,
+                max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
+                time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
+            )
+            reds = outcome.reducts
+            greedy = outcome.greedy
+            if not outcome.complete and quality != "dependency":
+                greedy = greedy_reduct(dt, method, quality=quality)
+            # rules on the shortest reduct known (the first listed, else the greedy one)
+            chosen = reds[0] if reds and (greedy is None or len(reds[0]) <= len(greedy)) \
+                else greedy  # type: ignore[assignment]
+            dfun = str(discernibility_function(dt, method)) if outcome.complete else None
+        else:
+            reds = [greedy_reduct(dt, method, quality=quality, epsilon=epsilon)]
+            chosen, greedy, dfun = reds[0], None, None
         bar.next("core")
-        the_core = _core(dt, method, reds[0])
-        chosen = reds[0]
+        if outcome is not None:
+            the_core = outcome.core
+        else:  # an ε-approximate reduct need not hold the core: then test every attribute
+            the_core = _core(dt, method, chosen if epsilon == 0 else list(dt.conditions))
         rules = check = None
         bar.next("rules")
         if kind != "none":
@@ -379,11 +620,13 @@ def reduce_cmd(
                 dt, kind, chosen, cover=cover, progress=lambda d, t: bar.sub(d, t, "facts")
             )
             check = check_rules(rules, dt)
+            if weights is not None:
+                rules = _weighted_supports(dt, rules, weights)
         bar.next("writing")
         if out is not None and rules is not None:
             rules.to_json(out)
         limit = JSON_TABLE_ROWS if as_json else TEXT_TABLE_ROWS
-        merged, n_merged = _reduced_table(dt, chosen, limit)
+        merged, n_merged = _reduced_table(dt, chosen, limit, weights)
     comparison = t3 = t3check = None
     if paper:
         from roughnav.roughsets.paper import paper_table3, table3_comparison
@@ -392,17 +635,21 @@ def reduce_cmd(
         t3check = check_rules(t3, dt)
         comparison = table3_comparison(rules) if kind == "possible" else None
 
+    reading = _reading_summary(loaded, count)
+    search_info = _search_summary(outcome, greedy, quality, epsilon, search)
     if as_json:
         items: list[tuple[str, Any]] = [
             ("table", name),
-            ("objects", dt.n_objects),
+            ("objects", n_objects),
             ("conditions", list(dt.conditions)),
             ("decision", dt.decision),
+            *reading.items(),
             ("consistent", cons),
-            ("positive_region_size", int(pos.size)),
+            ("positive_region_size", pos_size),
             ("dependency", gamma),
             ("method", method),
             ("search", search),
+            *search_info.items(),
             ("core", sorted(the_core)),
             ("reducts", sorted(sorted(r) for r in reds)),
             ("discernibility_function", dfun),
@@ -436,20 +683,33 @@ def reduce_cmd(
 
     echo = click.echo
     echo(click.style(f"Decision table: {name}", bold=True))
-    echo(f"  {dt.n_objects} objects; conditions {', '.join(dt.conditions)}; decision {dt.decision}")
+    rows_note = "" if weights is None else f" in {dt.n_objects:,} rows (column {count!r} counts them)"
+    echo(f"  {n_objects} objects{rows_note}; conditions {', '.join(dt.conditions)}; "
+         f"decision {dt.decision}")
+    for line in _reading_lines(loaded):
+        echo(f"  {line}")
     echo(f"  consistent (Definition 2): {'yes' if cons else 'no'}")
-    echo(f"  positive region POS_C(D): {pos.size} objects; dependency γ_C(D) = {gamma:.3f}")
+    echo(f"  positive region POS_C(D): {pos_size} objects; dependency γ_C(D) = {gamma:.3f}")
     echo("")
     echo(click.style(f"Attribute reduction — method {method}: {METHODS[method]}", bold=True))
+    if outcome is not None and not outcome.complete:
+        echo(click.style(f"  stopped early: {outcome.message}", bold=True))
     if dfun is not None:
         echo(f"  discernibility function: {dfun}")
     echo(f"  core: {_names(the_core)}")
-    label = "reducts" if search == "exact" else "greedy reduct"
+    if search == "exact":
+        label = "reducts" if outcome is not None and outcome.complete else "reducts found"
+    else:
+        label = "greedy reduct" if epsilon == 0 else f"greedy ε-approximate reduct (ε = {epsilon:g})"
+        label += "" if quality == "dependency" else f", quality {quality}"
     echo(
         f"  {label} ({len(reds)}): "
         + "; ".join(_names(r) for r in reds[:20])
         + (" …" if len(reds) > 20 else "")
     )
+    if greedy is not None:
+        q = "" if quality == "dependency" else f", quality {quality}"
+        echo(f"  greedy reduct{q}: {_names(greedy)}" + (" (the rules use it)" if chosen is greedy else ""))
     removed = [a for a in dt.conditions if a not in chosen]
     echo(f"  removed attributes: {_names(removed)}")
     echo("")

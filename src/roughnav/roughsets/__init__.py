@@ -1,7 +1,8 @@
 """Rough-set engine: decision tables, approximations, discernibility, reducts, core, rules.
 
 Vocabulary after R's RoughSets: basic concepts (:mod:`.concepts`), feature selection
-(:mod:`.reducts`), rule induction (:mod:`.rules`).
+(:mod:`.reducts`), rule induction (:mod:`.rules`), discretisation (:mod:`.discretize`, R's D.*),
+missing values (:mod:`.missing`, R's MV.*).
 """
 
 from roughnav.roughsets.concepts import (
@@ -22,29 +23,46 @@ from roughnav.roughsets.discernibility import (
     discernibility_function,
     discernibility_matrix,
 )
+from roughnav.roughsets.discretize import METHODS as DISCRETIZE_METHODS
+from roughnav.roughsets.discretize import Discretizer
+from roughnav.roughsets.missing import STRATEGIES as MISSING_STRATEGIES
+from roughnav.roughsets.missing import Completion, MissingValues, complete
 from roughnav.roughsets.reducts import (
+    QUALITIES,
+    ReductSearch,
+    ReductSearchStopped,
     all_reducts,
     core,
     greedy_reduct,
     is_reduct,
     preserves,
     reducts,
+    search_reducts,
 )
 from roughnav.roughsets.rules import KINDS, Rule, RuleCheck, RuleSet, check_rules, induce_rules
 from roughnav.roughsets.table import DecisionTable
 
 __all__ = [
     "DEFAULT_METHOD",
+    "DISCRETIZE_METHODS",
     "KINDS",
     "METHODS",
+    "MISSING_STRATEGIES",
+    "QUALITIES",
+    "Completion",
     "DecisionTable",
     "DiscernibilityFunction",
+    "Discretizer",
+    "MissingValues",
+    "ReductSearch",
+    "ReductSearchStopped",
     "Rule",
     "RuleCheck",
     "RuleSet",
     "all_reducts",
     "boundary",
     "check_rules",
+    "complete",
     "core",
     "decision_classes",
     "dependency",
@@ -60,5 +78,6 @@ __all__ = [
     "positive_region",
     "preserves",
     "reducts",
+    "search_reducts",
     "upper_approximation",
 ]

@@ -302,13 +302,19 @@ class Discretizer:
         names = [f"a{j}" for j in range(x.shape[1])] if names is None else [str(a) for a in names]
         if x.shape[1] != len(names):
             raise InputError(f"expected {len(names)} columns ({', '.join(names)}), got {x.shape[1]}")
-        bad = np.isinf(x) | (np.isnan(x) if self.missing == "raise" else False)
-        if bad.any():
-            r, c = (int(v[0]) for v in np.nonzero(bad))
-            what = "missing value (NaN)" if np.isnan(x[r, c]) else f"infinite value {float(x[r, c])!r}"
-            total = int(bad.sum())
+        inf = np.isinf(x)
+        if inf.any():
+            r, c = (int(v[0]) for v in np.nonzero(inf))
+            total = int(inf.sum())
             more = f" ({total} such cells)" if total > 1 else ""
-            raise InputError(f"row {r + 1}, column {names[c]!r}: {what}{more}")
+            raise InputError(f"row {r + 1}, column {names[c]!r}: infinite value {float(x[r, c])!r}{more}")
+        if self.missing == "raise":
+            from roughnav.roughsets.missing import count_missing, missing_message
+
+            count = count_missing(np.isnan(x), names)
+            if count is not None:
+                raise InputError(missing_message(count, what="NaN", hint=(
+                    '; with missing="keep" they are left out of fitting and coded -1')))
         return x, names
 
     def fit(self, X: Any, y: Any = None, names: Sequence[str] | None = None) -> Discretizer:

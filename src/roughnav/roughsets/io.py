@@ -21,6 +21,7 @@ import contextlib
 import csv
 import io
 import os
+import re
 import stat
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
@@ -210,7 +211,7 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         return f"line {physical(_line_of_row(raw[data_start:], i, delimiter) + header_line)}"
 
     if not raw[data_start : data_start + 65536].strip() and not raw[data_start:].strip():
-        return Source(name, names, [pa.array([], pa.string()) for _ in names], place)
+        return Source(name, names, [_strings([]) for _ in names], place)
     quoted = raw.find(b'"', data_start) >= 0
     # each column straight into a dictionary of its distinct texts (no string per cell)
     convert = pcsv.ConvertOptions(
@@ -253,7 +254,6 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
                 f"has {row.expected_columns}{hint}"
             ) from None
         raise InputError(f"{name}: malformed CSV ({_arrow_error(err)})") from None
-    table = table.unify_dictionaries()  # one dictionary per column across the parsed blocks
     return Source(name, names, [table.column(i) for i in range(len(names))], place)
 
 
@@ -294,7 +294,8 @@ def _check_names(names: Sequence[str], where: str) -> None:
 
 # ---------------------------------------------------------------------------------- frames
 def frame_source(df: Any, name: str = "DataFrame") -> Source | None:
-    """A pandas, polars or pyarrow table as Arrow columns; None for other objects."""
+    """A pandas, polars or pyarrow table as Arrow columns; None for other objects. pandas
+    Interval columns (what ``pd.cut`` and ``pd.qcut`` give) become their text, ``(4.3, 5.1]``."""
     pa = _pa()
     if isinstance(df, pa.Table):
         table = df
@@ -302,7 +303,7 @@ def frame_source(df: Any, name: str = "DataFrame") -> Source | None:
         table = df.to_arrow()
     elif type(df).__module__.startswith("pandas"):
         try:
-            table = pa.Table.from_pandas(df, preserve_index=False)
+            table = pa.Table.from_pandas(_intervals_as_text(df), preserve_index=False)
         except (pa.ArrowException, TypeError, ValueError):
             return None  # e.g. an object column mixing ints and strings: cell by cell
     else:
@@ -313,21 +314,149 @@ def frame_source(df: Any, name: str = "DataFrame") -> Source | None:
                   lambda i: f"row {i + 1}")
 
 
+def _intervals_as_text(df: Any) -> Any:
+    """The frame with every Interval or Categorical-of-Interval column as a categorical of the
+    intervals' text (missing cells stay missing)."""
+    import pandas as pd  # the frame is a pandas object: pandas is loaded
+
+    def interval(dtype: Any) -> bool:
+        return isinstance(dtype, pd.IntervalDtype) or (
+            isinstance(dtype, pd.CategoricalDtype) and isinstance(dtype.categories.dtype, pd.IntervalDtype))
+
+    if not hasattr(df, "dtypes") or not any(interval(t) for t in df.dtypes):
+        return df
+    out = df.copy(deep=False)
+    for c, t in zip(df.columns, df.dtypes, strict=True):
+        if interval(t):
+            cat = df[c].astype("category") if not isinstance(t, pd.CategoricalDtype) else df[c]
+            out[c] = cat.cat.rename_categories([str(v) for v in cat.cat.categories])
+    return out
+
+
 def python_column(values: Sequence[Any]) -> Any:
     """A list of Python values as an Arrow array of a type :func:`encode` takes, or None (mixed
-    or other types: then the caller goes cell by cell)."""
+    or other types: then the caller goes cell by cell). None and NaN are nulls.
+
+    Built from buffers, not by ``pa.array``, which imports pandas (when installed) to look for
+    its missing-value objects."""
+    kinds = set()
+    for v in values:
+        if v is None or (isinstance(v, float) and v != v):
+            continue
+        if isinstance(v, bool | np.bool_):
+            kinds.add("bool")
+        elif isinstance(v, int | np.integer):
+            kinds.add("int")
+        elif isinstance(v, float | np.floating):
+            kinds.add("float")
+        elif isinstance(v, str):
+            kinds.add("str")
+        else:
+            return None
+        if len(kinds) > 1 and not kinds <= {"int", "float"}:
+            return None
+    valid = np.fromiter((v is not None and not (isinstance(v, float) and v != v) for v in values),
+                        dtype=bool, count=len(values))
+    if kinds == {"str"}:
+        return _strings([v if ok else "" for v, ok in zip(values, valid, strict=True)], valid)
+    if not kinds:
+        return _pa().nulls(len(values))
+    if kinds == {"int"} or kinds == {"bool"}:
+        try:
+            ints = np.fromiter((int(v) if ok else 0 for v, ok in zip(values, valid, strict=True)),
+                               dtype=np.int64, count=len(values))
+        except OverflowError:
+            return None
+        return _arrow_numbers(ints, valid)
+    floats = np.fromiter((float(v) if ok else np.nan for v, ok in zip(values, valid, strict=True)),
+                         dtype=np.float64, count=len(values))
+    return _arrow_numbers(floats, valid)
+
+
+# ---------------------------------------------------------------------------------- arrays
+# pyarrow's to_numpy and pa.array import pandas when it is installed (0.2–0.5 s at every start):
+# fixed-width arrays are read and made through their buffers instead.
+def _values(arr: Any) -> np.ndarray:
+    """The values of a fixed-width (integer, float, boolean) Arrow array, whatever a null slot
+    holds; a view where possible."""
     pa = _pa()
-    try:
-        arr = pa.array(values, from_pandas=True)
-    except (pa.ArrowException, TypeError, ValueError, OverflowError):
+    n, off = len(arr), arr.offset
+    buf = arr.buffers()[1]
+    if pa.types.is_boolean(arr.type):
+        if buf is None or n == 0:
+            return np.zeros(n, dtype=bool)
+        bits = np.frombuffer(buf, dtype=np.uint8)
+        return np.unpackbits(bits, bitorder="little", count=off + n)[off:].astype(bool)
+    dtype = np.dtype(arr.type.to_pandas_dtype())
+    if buf is None or n == 0:
+        return np.zeros(n, dtype=dtype)
+    return np.frombuffer(buf, dtype=dtype, count=n, offset=off * dtype.itemsize)
+
+
+def _valid(arr: Any) -> np.ndarray | None:
+    """The validity of each slot (None when no slot is null)."""
+    if arr.null_count == 0:
         return None
-    t = arr.type
-    ok = (pa.types.is_string(t) or pa.types.is_integer(t) or pa.types.is_floating(t)
-          or pa.types.is_boolean(t) or pa.types.is_null(t))
-    return arr if ok else None
+    n, off = len(arr), arr.offset
+    if _pa().types.is_null(arr.type):
+        return np.zeros(n, dtype=bool)
+    bits = np.frombuffer(arr.buffers()[0], dtype=np.uint8)
+    return np.unpackbits(bits, bitorder="little", count=off + n)[off:].astype(bool)
+
+
+def _ints(arr: Any) -> np.ndarray:
+    """An Arrow integer array as int64, nulls as −1."""
+    out = _values(arr).astype(np.int64)
+    valid = _valid(arr)
+    if valid is not None:
+        out[~valid] = -1
+    return out
+
+
+def _bitmap(valid: np.ndarray | None) -> Any:
+    return None if valid is None or valid.all() else _pa().py_buffer(
+        np.packbits(valid, bitorder="little"))
+
+
+def _arrow_numbers(values: np.ndarray, valid: np.ndarray | None = None) -> Any:
+    """An int64 or float64 Arrow array over a numpy array (no copy), nulls where not valid."""
+    pa = _pa()
+    values = np.ascontiguousarray(values)
+    t = pa.int64() if values.dtype.kind in "iu" else pa.float64()
+    values = values.astype(np.int64 if t == pa.int64() else np.float64, copy=False)
+    return pa.Array.from_buffers(t, len(values), [_bitmap(valid), pa.py_buffer(values)])
+
+
+def _strings(texts: Sequence[str], valid: np.ndarray | None = None) -> Any:
+    """A string Arrow array of Python strings, nulls where not valid."""
+    pa = _pa()
+    data = [t.encode("utf-8") for t in texts]
+    offsets = np.zeros(len(data) + 1, dtype=np.int64)
+    np.cumsum([len(b) for b in data], out=offsets[1:])
+    return pa.Array.from_buffers(pa.large_string(), len(data), [
+        _bitmap(valid), pa.py_buffer(offsets), pa.py_buffer(b"".join(data))])
+
+
+def _single(arr: Any) -> Any:
+    """A chunked array as one array (a single chunk is taken as it is)."""
+    pa = _pa()
+    if isinstance(arr, pa.ChunkedArray):
+        if arr.num_chunks == 1:
+            return arr.chunk(0)
+        if arr.num_chunks == 0:
+            return _strings([]) if pa.types.is_string(arr.type) else arr.combine_chunks()
+        if pa.types.is_dictionary(arr.type):
+            arr = arr.unify_dictionaries()
+        return arr.combine_chunks()
+    return arr
 
 
 # ---------------------------------------------------------------------------------- encoding
+#: Up to this many distinct texts a column's dictionary is checked, parsed and sorted in Python;
+#: beyond, by pyarrow.compute (whose import alone costs more than a small table's encoding).
+PY_TEXTS_MAX = 4096
+
+
 def encode(
     arr: Any,
     name: str,
@@ -339,16 +468,13 @@ def encode(
 ) -> Column:
     """Codes and sorted labels of one Arrow column (array or chunked array)."""
     pa = _pa()
-    import pyarrow.compute as pc
-
     if labels not in LABEL_MODES:
         raise InputError(f"unknown label mode {labels!r} (choose from: {', '.join(LABEL_MODES)})")
 
     def bad(i: int, problem: str) -> InputError:
         return InputError(f"{where}{place(i)}, column {name!r}: {problem}")
 
-    if isinstance(arr, pa.ChunkedArray):
-        arr = arr.combine_chunks() if arr.num_chunks != 1 else arr.chunk(0)
+    arr = _single(arr)
     t = arr.type
     n = len(arr)
     if pa.types.is_dictionary(t):
@@ -363,39 +489,53 @@ def encode(
     if pa.types.is_null(t):
         return Column(name, np.full(n, -1, dtype=np.int64), (), "null" if n else None)
     if pa.types.is_string(t) or pa.types.is_large_string(t):
-        return _encode_text(arr, name, set(na), labels, bad)
-    missing_text = "null"
-    if pa.types.is_boolean(t):
-        arr = pc.cast(arr, pa.int8())
-        t = arr.type
-    if pa.types.is_floating(t):
-        values = arr.to_numpy(zero_copy_only=False).astype(np.float64)  # nulls come as NaN
-        nan = np.isnan(values)
-        frac = ~nan & ((values != np.floor(values)) | ~np.isfinite(values))
+        return _encode_text(_texts(arr, set(na)), name, labels, bad)
+    if not (pa.types.is_boolean(t) or pa.types.is_integer(t) or pa.types.is_floating(t)):
+        raise InputError(f"{where}column {name!r} has type {t}: attribute values must be text, "
+                         "integers or integral numbers")
+    values, known, missing_text = _fixed_width(arr)
+    if values.dtype.kind == "f":
+        frac = known & ((values != np.floor(values)) | np.isinf(values))
         if frac.any():
             i = int(np.argmax(frac))
-            raise bad(i, f"continuous value {float(values[i])!r}: attribute values must be discrete "
-                         "labels; discretise the column first")
-        if nan.any():
-            ints = np.where(nan, 0, values).astype(np.int64)
-            arr = pa.array(ints, mask=nan)
-            missing_text = "NaN"
-        else:
-            arr = pa.array(values.astype(np.int64))
-        t = arr.type
-    if pa.types.is_integer(t):
-        enc = arr.dictionary_encode()
-        idx = _ints(enc.indices)
-        vals = enc.dictionary.to_numpy(zero_copy_only=False).astype(np.int64)
-        order = np.argsort(vals, kind="stable")
-        rank = np.empty(order.size, dtype=_code_type(order.size))
-        rank[order] = np.arange(order.size)
-        codes = rank[idx] if enc.indices.null_count == 0 else (
-            np.where(idx >= 0, rank[np.maximum(idx, 0)], -1) if n else idx)
-        missing = missing_text if arr.null_count else None
-        return Column(name, codes, tuple(int(v) for v in vals[order]), missing)
-    raise InputError(f"{where}column {name!r} has type {t}: attribute values must be text, "
-                     "integers or integral numbers")
+            raise bad(i, f"continuous value {float(values[i])!r}: attribute values must be "
+                         "discrete labels; discretise the column first")
+        values = np.where(known, values, 0).astype(np.int64)
+    uniq, codes = _rank(values, known)
+    missing = missing_text if not known.all() else None
+    return Column(name, codes, tuple(int(v) for v in uniq), missing)
+
+
+def _fixed_width(arr: Any) -> tuple[np.ndarray, np.ndarray, str]:
+    """(values, known cells, how a missing cell is named) of a boolean, integer or float array:
+    booleans as 0/1, floats as float64 (an infinity is known, and not integral)."""
+    values = _values(arr)
+    valid = _valid(arr)
+    known = np.ones(len(arr), dtype=bool) if valid is None else valid
+    if values.dtype.kind == "f":
+        values = values.astype(np.float64)
+        nan = np.isnan(values)
+        known = known & ~nan
+        return values, known, "NaN"  # nulls and NaN alike, as pandas writes them
+    return values.astype(np.int64), known, "null"
+
+
+def _rank(values: np.ndarray, known: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sorted distinct known values, each cell's rank among them; −1 where unknown)."""
+    kv = values[known]
+    if kv.size and int(kv.max()) - int(kv.min()) < max(4 * kv.size, 1 << 16):
+        lo = int(kv.min())  # a small range: count, don't sort
+        present = np.zeros(int(kv.max()) - lo + 1, dtype=bool)
+        present[kv - lo] = True
+        uniq = np.flatnonzero(present) + lo
+        rank = np.cumsum(present) - 1
+        codes = np.full(values.shape[0], -1, dtype=_code_type(uniq.size))
+        codes[known] = rank[kv - lo]
+        return uniq, codes
+    uniq, inv = np.unique(kv, return_inverse=True)
+    codes = np.full(values.shape[0], -1, dtype=_code_type(uniq.size))
+    codes[known] = inv.reshape(-1)
+    return uniq, codes
 
 
 def _code_type(k: int) -> type:
@@ -403,90 +543,191 @@ def _code_type(k: int) -> type:
     return np.int8 if k <= 127 else np.int16 if k <= 32767 else np.int32 if k < 2**31 else np.int64
 
 
-def _ints(arr: Any) -> np.ndarray:
-    """An Arrow integer array as int64, nulls as −1 (pyarrow's fill_null would import pandas)."""
-    if arr.null_count == 0:
-        return arr.to_numpy(zero_copy_only=False).astype(np.int64, copy=False)
-    valid = ~arr.is_null().to_numpy(zero_copy_only=False)
-    out = np.full(len(arr), -1, dtype=np.int64)
-    out[valid] = arr.drop_null().to_numpy(zero_copy_only=False)
-    return out
+# ---------------------------------------------------------------------------------- text
+_DECIMAL_RE = re.compile(_DECIMAL, re.ASCII)
 
 
-def _encode_text(arr: Any, name: str, na: set[str], labels: str,
-                 bad: Callable[[int, str], InputError]) -> Column:
+class _Texts(NamedTuple):
+    """A text column as entries: ``index[i]`` is cell i's entry (−1: null), ``texts`` the
+    entries' stripped texts (a list; an Arrow array above PY_TEXTS_MAX), ``na[e]`` whether
+    entry e is a missing-value token, ``raw(e)`` its text as written."""
+
+    index: np.ndarray
+    texts: Any
+    na: np.ndarray
+    raw: Callable[[int], Any]
+
+
+def _texts(arr: Any, na: set[str]) -> _Texts:
+    n = len(arr)
+    if n <= PY_TEXTS_MAX:  # few cells: each is an entry, no hashing
+        entries = arr.to_pylist()
+        index = np.arange(n, dtype=np.int64)
+        if arr.null_count:
+            index[~_valid(arr)] = -1  # type: ignore[operator]
+        texts = ["" if s is None else s.strip(" \t\r") for s in entries]
+        # a null cell is no entry of its own (its index is −1): flagged, so it makes no label
+        flags = np.fromiter((s is None or t in na for s, t in zip(entries, texts, strict=True)),
+                            dtype=bool, count=n)
+        return _Texts(index, texts, flags, lambda e: entries[e])
+    enc = arr.dictionary_encode()
+    index = _ints(enc.indices)
+    d = enc.dictionary
+    if len(d) <= PY_TEXTS_MAX:
+        entries = d.to_pylist()
+        texts = [s.strip(" \t\r") for s in entries]
+        flags = np.fromiter((s in na for s in texts), dtype=bool, count=len(texts))
+        return _Texts(index, texts, flags, lambda e: entries[e])
+    import pyarrow.compute as pc
+
+    trimmed = pc.utf8_trim(d, characters=" \t\r")
+    flags = _values(pc.is_in(trimmed, value_set=_strings(sorted(na))))
+    return _Texts(index, trimmed, flags, lambda e: d[e].as_py())
+
+
+def _entry_numbers(tx: _Texts) -> np.ndarray | None:
+    """Each entry's number (NaN for a missing-value token) when every other entry is a decimal
+    number (``7``, ``-0.5``, ``1e3``), else None."""
+    keep = np.flatnonzero(~tx.na)
+    if keep.size == 0:
+        return None
+    out = np.full(len(tx.na), np.nan)
+    if isinstance(tx.texts, list):
+        for e in keep.tolist():
+            s = tx.texts[e]
+            if not _DECIMAL_RE.fullmatch(s):
+                return None
+            out[e] = float(s)
+        return out
     pa = _pa()
     import pyarrow.compute as pc
 
-    n = len(arr)
-    enc = arr.dictionary_encode()
-    idx = _ints(enc.indices)
-    d = enc.dictionary
-    trimmed = pc.utf8_trim(d, characters=" \t\r")
-    if len(d) and not pc.all(pc.equal(trimmed, d)).as_py():  # stripping merged some entries
-        enc2 = trimmed.dictionary_encode()
-        remap = enc2.indices.to_numpy(zero_copy_only=False).astype(np.int64)
-        d = enc2.dictionary
-        idx = np.where(idx >= 0, remap[np.maximum(idx, 0)], -1)
-    else:
-        d = trimmed
-    texts = d
-    is_na = pc.is_in(d, value_set=pa.array(sorted(na), pa.string())).to_numpy(zero_copy_only=False)
-    keep = np.flatnonzero(~is_na)
-    vals = d.take(pa.array(keep, pa.int64())) if keep.size < len(d) else d
-    entry_code = np.full(len(d), -1, dtype=_code_type(len(d)))
-    label_values: tuple[Any, ...]
-    numeric = len(vals) > 0 and pc.all(pc.match_substring_regex(vals, _DECIMAL)).as_py()
-    if numeric:
-        f = pc.cast(vals, pa.float64()).to_numpy(zero_copy_only=False)
+    vals = tx.texts.take(_arrow_numbers(keep))
+    if not pc.all(pc.match_substring_regex(vals, _DECIMAL)).as_py():
+        return None
+    out[keep] = _values(pc.cast(vals, pa.float64()))
+    return out
+
+
+def _encode_text(tx: _Texts, name: str, labels: str, bad: Callable[[int, str], InputError]) -> Column:
+    n_entries = len(tx.na)
+    keep = np.flatnonzero(~tx.na)
+    numbers = _entry_numbers(tx)
+    entry_code = np.full(n_entries, -1, dtype=_code_type(n_entries))
+
+    def first_cell(e: int) -> int:
+        return int(np.argmax(tx.index == e))
+
+    as_int: list[int] | None = None
+    if numbers is not None:
+        f = numbers[keep]
         frac = (f != np.floor(f)) | ~np.isfinite(f)
         if frac.any():
-            e = keep[int(np.argmax(frac))]
-            i = int(np.argmax(idx == e))
-            raise bad(i, f"continuous value {texts[int(e)].as_py()!r}: attribute values must be "
-                         "discrete labels; discretise the column first")
-    as_int = None
-    if numeric and labels == "numbers":
-        # one Python int per distinct text (not per cell): 01, 1, 1.0 and +1 become 1
-        as_int = np.asarray([int(float(s)) if "." in s or "e" in s.lower() else int(s)
-                             for s in vals.to_pylist()], dtype=object)
-    elif numeric:
-        try:
-            ints = pc.cast(vals, pa.int64())
-            if pc.all(pc.equal(pc.cast(ints, pa.string()), vals)).as_py():
-                as_int = ints.to_numpy(zero_copy_only=False).astype(object)
-        except pa.ArrowInvalid:
-            as_int = None
+            # the first cell holding a non-integral entry
+            cells = [first_cell(int(e)) for e in keep[frac]]
+            i = min(cells)
+            e = int(tx.index[i])
+            text = str(tx.raw(e)).strip(" \t\r")
+            raise bad(i, f"continuous value {text!r}: attribute values must be discrete labels; "
+                         "discretise the column first")
+        texts = tx.texts if isinstance(tx.texts, list) else None
+        strs = [texts[e] for e in keep.tolist()] if texts is not None else \
+            tx.texts.take(_arrow_numbers(keep)).to_pylist()
+        if labels == "numbers":  # 01, 1, 1.0 and +1 become 1
+            as_int = [int(float(s)) if "." in s or "e" in s.lower() else int(s) for s in strs]
+        else:  # canonical integers only: lossless
+            ints = [int(s) if "." not in s and "e" not in s.lower() else None for s in strs]
+            if all(v is not None and str(v) == s and -(2**63) <= v < 2**63
+                   for v, s in zip(ints, strs, strict=True)):
+                as_int = ints  # type: ignore[assignment]
+    label_values: tuple[Any, ...]
     if as_int is not None:
-        distinct = sorted(set(as_int.tolist()))
+        distinct = sorted(set(as_int))
         pos = {v: k for k, v in enumerate(distinct)}
-        entry_code[keep] = [pos[v] for v in as_int.tolist()]
+        entry_code[keep] = [pos[v] for v in as_int]
         label_values = tuple(distinct)
+    elif isinstance(tx.texts, list):
+        distinct_t = sorted({tx.texts[e] for e in keep.tolist()})  # code-point order
+        pos_t = {v: k for k, v in enumerate(distinct_t)}
+        entry_code[keep] = [pos_t[tx.texts[e]] for e in keep.tolist()]
+        label_values = tuple(distinct_t)
     else:
-        order = pc.sort_indices(vals).to_numpy(zero_copy_only=False)  # code-point order
+        import pyarrow.compute as pc
+
+        vals = tx.texts.take(_arrow_numbers(keep))
+        enc = vals.dictionary_encode()  # stripping may have merged entries
+        uniq = enc.dictionary
+        order = _values(pc.sort_indices(uniq)).astype(np.int64)  # code-point order
         rank = np.empty(order.size, dtype=np.int64)
         rank[order] = np.arange(order.size)
-        entry_code[keep] = rank
-        label_values = tuple(vals.take(pa.array(order, pa.int64())).to_pylist())
-    codes = entry_code[idx] if enc.indices.null_count == 0 else (
-        np.where(idx >= 0, entry_code[np.maximum(idx, 0)], -1))
+        entry_code[keep] = rank[_ints(enc.indices)]
+        label_values = tuple(uniq.take(_arrow_numbers(order)).to_pylist())
+    idx = tx.index
+    codes = np.append(entry_code, -1)[idx]  # a null cell (index −1) takes the appended −1
     missing = None
-    if n and (is_na.any() or enc.indices.null_count) and (codes < 0).any():
+    if codes.size and (codes < 0).any():
         i = int(np.argmax(codes < 0))
-        missing = "null" if idx[i] < 0 else texts[int(idx[i])].as_py()
-    return Column(name, codes, label_values, missing)
+        missing = "null" if idx[i] < 0 else str(tx.raw(int(idx[i]))).strip(" \t\r")
+    return Column(name, codes.astype(_code_type(len(label_values)), copy=False), label_values, missing)
 
 
-def missing_error(col: Column, where: str, place: Callable[[int], str], na: Iterable[str]) -> InputError:
-    """The one-line message for a column with missing cells: the first place, and how many."""
-    miss = col.codes < 0
-    i = int(np.argmax(miss))
-    count = int(miss.sum())
-    tokens = ", ".join("the empty cell" if t == "" else repr(t) for t in sorted(set(na)))
-    what = "empty cell" if col.missing == "" else col.missing if col.missing in ("null", "NaN") \
-        else repr(col.missing)
-    more = f"; {count:,} missing cells in this column" if count > 1 else ""
-    return InputError(
-        f"{where}{place(i)}, column {col.name!r}: missing value ({what}{more}; missing-value "
-        f"tokens: {tokens}; see --na)"
-    )
+# ---------------------------------------------------------------------------------- numbers
+class Numbers(NamedTuple):
+    """A numeric column for a discretiser: float64 values, NaN where missing; ``missing``: the
+    text of the first missing cell (None if none)."""
+
+    name: str
+    values: np.ndarray
+    missing: str | None
+
+
+def numbers(
+    arr: Any,
+    name: str,
+    *,
+    na: Iterable[str] = DEFAULT_NA,
+    where: str,
+    place: Callable[[int], str],
+) -> Numbers | None:
+    """The column as numbers when every known cell is one (text that reads as a decimal number,
+    or an integer, float or boolean column), else None (a column of labels). An infinite value
+    is an InputError naming its place."""
+    pa = _pa()
+    arr = _single(arr)
+    t = arr.type
+    if pa.types.is_dictionary(t):
+        idx = _ints(arr.indices)
+        inner = numbers(arr.dictionary, name, na=na, where=where,
+                        place=lambda e: place(int(np.argmax(idx == e))))
+        if inner is None:
+            return None
+        values = np.where(idx >= 0, inner.values[np.maximum(idx, 0)], np.nan)
+        missing = "null" if arr.null_count else inner.missing
+        return _checked(Numbers(name, values, missing if np.isnan(values).any() else None),
+                        where, place)
+    if pa.types.is_string(t) or pa.types.is_large_string(t):
+        tx = _texts(arr, set(na))
+        per_entry = _entry_numbers(tx)
+        if per_entry is None:
+            return None
+        idx = tx.index
+        values = np.where(idx >= 0, per_entry[np.maximum(idx, 0)], np.nan)
+        missing = None
+        if np.isnan(values).any():
+            i = int(np.argmax(np.isnan(values)))
+            missing = "null" if idx[i] < 0 else str(tx.raw(int(idx[i]))).strip(" \t\r")
+        return _checked(Numbers(name, values, missing), where, place)
+    if pa.types.is_boolean(t) or pa.types.is_integer(t) or pa.types.is_floating(t):
+        values, known, missing_text = _fixed_width(arr)
+        values = np.where(known, values.astype(np.float64), np.nan)
+        return _checked(Numbers(name, values, None if known.all() else missing_text), where, place)
+    return None
+
+
+def _checked(col: Numbers, where: str, place: Callable[[int], str]) -> Numbers:
+    inf = np.isinf(col.values)
+    if inf.any():
+        i = int(np.argmax(inf))
+        raise InputError(f"{where}{place(i)}, column {col.name!r}: infinite value "
+                         f"{float(col.values[i])!r} cannot be discretised")
+    return col
