@@ -79,7 +79,7 @@ def test_the_discretize_command(tmp_path, capsys):
     cuts = tmp_path / "cuts.json"
     code, out, _ = run(["discretize", str(IRIS), "-d", "species", "--out", str(cuts)], capsys)
     assert code == 0
-    assert "Cuts (md_global)" in out and "7 in 4 attributes, fitted on 150 objects" in out
+    assert "Cuts (md_global)" in out and "7 cuts in 4 attributes, fitted on 150 objects" in out
     assert "petal_length  2     2.45, 4.95  50 / 54 / 46" in out
     saved = json.loads(cuts.read_text())
     assert saved == Discretizer.from_json(cuts).to_dict() and saved["format"] == "roughnav-cuts"

@@ -122,6 +122,7 @@ def test_counts_weigh_objects_as_repeated_rows(tmp_path, capsys):
     ("a,D,n\n1,0,2\n2,1,-1\n", ["--count", "n"], "line 3, column 'n' (the count): -1 is not a non"),
     ("a,D,n\n1,0,2\n2,1,x\n", ["--count", "n"], "line 3, column 'n' (the count): 'x' is not a non"),
     ("a,D,n\n1,0,2\n2,1,\n", ["--count", "n"], "line 3, column 'n' (the count): missing value"),
+    ("a,D,n\n1,0,2\n2,1,2.5\n", ["--count", "n"], "line 3, column 'n' (the count): 2.5 is not a"),
     ("a,D,n\n1,0,0\n2,1,0\n", ["--count", "n"], "every row has count 0"),
     ("a,D,n\n1,0,1\n", ["--count", "m"], "count column 'm' not found"),
     ("a,D,n\n1,0,1\n", ["--count", "D"], "cannot be both the count and the decision"),

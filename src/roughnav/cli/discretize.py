@@ -16,7 +16,6 @@ from roughnav.cli.reduce import (
     discretize_options,
     table_options,
 )
-from roughnav.errors import ConfigError
 from roughnav.roughsets.discretize import Discretizer
 from roughnav.roughsets.table import fit_cuts
 
@@ -26,7 +25,7 @@ TEXT_CUTS = 6
 
 @click.command("discretize")
 @click.argument("table", type=click.Path(dir_okay=False, path_type=Path))
-@table_options
+@table_options(labels=False)
 @click.option(
     "--method", type=click.Choice(list(DISCRETIZE_METHODS)), default="md", show_default=True,
     help="md (= md_global): maximal discernibility over all attributes (Nguyen & Skowron; R's "
@@ -42,7 +41,6 @@ def discretize_cmd(
     decision: str | None,
     conditions: str | None,
     na: tuple[str, ...],
-    labels: str,
     comment: str | None,
     method: str,
     bins: int,
@@ -64,8 +62,6 @@ def discretize_cmd(
       roughnav reduce iris.csv -d species --cuts cuts.json
       roughnav discretize heart.csv -d num --method quantiles --bins 3 --nominal sex,cp
     """
-    if labels != "strings":
-        raise ConfigError("--labels does not apply to discretize (it reads numbers)")
     # missing cells are left out of fitting and coded -1 (counted below)
     d = Discretizer(DISCRETIZE_METHODS[method], bins=bins, max_cuts=max_cuts, missing="keep")
     fitted = fit_cuts(
@@ -80,8 +76,10 @@ def discretize_cmd(
         return
     echo = click.echo
     n_cuts = sum(c.size for c in d.cuts_)
-    echo(click.style(f"Cuts ({d.method}) on {table}: {n_cuts} in {len(d.cuts_)} attributes, "
-                     f"fitted on {fitted.objects:,} objects", bold=True))
+    k = len(d.cuts_)
+    echo(click.style(f"Cuts ({d.method}) on {table}: {n_cuts} cut{'' if n_cuts == 1 else 's'} in "
+                     f"{k} attribute{'' if k == 1 else 's'}, fitted on {fitted.objects:,} objects",
+                     bold=True))
     x = np.column_stack([fitted.numeric[a].values for a in d.attributes_])
     codes = d.transform(x)
     rows = []

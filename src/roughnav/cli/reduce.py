@@ -354,9 +354,10 @@ def _names_list(text: str | None, option: str) -> list[str] | None:
     return names
 
 
-def table_options(f: Any) -> Any:
-    """The options that say how to read a table (shared by reduce and discretize)."""
-    for opt in reversed([
+def table_options(labels: bool = True) -> Any:
+    """The options that say how to read a table (shared by reduce and discretize; ``labels``:
+    with --labels, which a command that reads numbers has no use for)."""
+    options = [
         click.option("--decision", "-d", metavar="COL",
                      help="Decision column (default: the last column)."),
         click.option("--conditions", "-c", metavar="A,B,...",
@@ -371,9 +372,16 @@ def table_options(f: Any) -> Any:
                      "column as numbers."),
         click.option("--comment", metavar="PREFIX",
                      help="Lines starting with PREFIX are comments (default: no comment lines)."),
-    ]):
-        f = opt(f)
-    return f
+    ]
+    if not labels:
+        del options[3]
+
+    def add(f: Any) -> Any:
+        for opt in reversed(options):
+            f = opt(f)
+        return f
+
+    return add
 
 
 def discretize_options(f: Any) -> Any:
@@ -398,7 +406,7 @@ def discretize_options(f: Any) -> Any:
 @click.option(
     "--paper", is_flag=True, help="Run the paper's Table 1 → 2 → 3 pipeline on the packaged table."
 )
-@table_options
+@table_options()
 @click.option(
     "--count", "count", metavar="COL",
     help="A column holding how many objects each row stands for (not a condition): the "

@@ -522,7 +522,7 @@ def load_table(
             progress(done[0], total)
 
     dcol = encoded(decision)
-    counts = None if count is None else _counts(encoded(count), where, src.place)
+    counts = None if count is None else _counts(src, count, where, na_set)
     keep, zero = None, 0
     if counts is not None and (counts == 0).any():
         keep = np.flatnonzero(counts > 0)
@@ -662,22 +662,29 @@ def _drop_unused(cols: list[tio.Column]) -> list[tio.Column]:
     return out
 
 
-def _counts(col: tio.Column, where: str, place: Callable[[int], str]) -> np.ndarray:
+def _counts(src: tio.Source, name: str, where: str, na: set[str]) -> np.ndarray:
     """The values of a count column: non-negative integers, none missing."""
-    miss = col.codes < 0
+    arr = src.arrays[src.columns.index(name)]
+    col = tio.numbers(arr, name, na=na, where=where, place=src.place)
+    if col is None:  # text: name the first cell that is no number
+        text = tio.encode(arr, name, na=na, where=where, place=src.place)
+        bad = [k for k, lab in enumerate(text.labels) if not tio._DECIMAL_RE.fullmatch(str(lab))]
+        i = int(np.argmax(np.isin(text.codes, bad) | (text.codes < 0)))
+        value = "missing value" if text.codes[i] < 0 else f"{text.labels[int(text.codes[i])]!r}"
+        raise InputError(f"{where}{src.place(i)}, column {name!r} (the count): {value} is not a "
+                         "non-negative integer")
+    v = col.values
+    miss = np.isnan(v)
     if miss.any():
-        i = int(np.argmax(miss))
-        raise InputError(f"{where}{place(i)}, column {col.name!r} (the count): missing value; "
-                         f"{int(miss.sum()):,} rows without a count")
-    # a column that mixes numbers and text has text labels: '2' still counts 2
-    values = [lab if isinstance(lab, int) else int(lab) if lab.isascii() and lab.isdigit() else -1
-              for lab in col.labels]
-    bad = [k for k, v in enumerate(values) if v < 0]
-    if bad:
-        i = int(np.argmax(np.isin(col.codes, bad)))
-        raise InputError(f"{where}{place(i)}, column {col.name!r} (the count): "
-                         f"{col.labels[int(col.codes[i])]!r} is not a non-negative integer")
-    return np.asarray(values, dtype=np.int64)[col.codes]
+        i, k = int(np.argmax(miss)), int(miss.sum())
+        raise InputError(f"{where}{src.place(i)}, column {name!r} (the count): missing value; "
+                         f"{k:,} row{'s' if k > 1 else ''} without a count")
+    bad_cells = (v < 0) | (v != np.floor(v))
+    if bad_cells.any():
+        i, k = int(np.argmax(bad_cells)), int(bad_cells.sum())
+        raise InputError(f"{where}{src.place(i)}, column {name!r} (the count): {float(v[i]):g} "
+                         f"is not a non-negative integer ({k:,} such row{'s' if k > 1 else ''})")
+    return v.astype(np.int64)
 
 
 def _numeric_columns(
