@@ -43,6 +43,9 @@ def test_a_reduce_command_loads_no_gymnasium_pandas_or_compute(tmp_path):
     'print(gym.make("roughnav:Nav-complex-v0").spec.id)',
     # gymnasium first, then roughnav: registered at once (and ids work without the prefix)
     'import gymnasium as gym; import roughnav; print(gym.make("Nav-complex-v0").spec.id)',
+    # a library that only asks whether gymnasium is installed does not use the finder up
+    'import importlib.util, roughnav; assert importlib.util.find_spec("gymnasium"); '
+    'import gymnasium as gym; print(gym.spec("Nav-complex-v0").id)',
 ])
 def test_the_gymnasium_ids_are_registered_in_any_order(code):
     assert fresh(code) == "Nav-complex-v0"

@@ -46,16 +46,22 @@ def register_envs() -> None:
 
 
 class _AfterGymnasium:
-    """A ``sys.meta_path`` finder that finds nothing itself: when ``gymnasium`` is about to be
-    imported it takes itself out, lets the other finders find the module, and wraps the
-    loader's ``exec_module`` so that :func:`register_envs` runs once gymnasium is complete."""
+    """A ``sys.meta_path`` finder that finds nothing itself: when ``gymnasium`` is looked for, it
+    lets the other finders find the module and wraps the loader's ``exec_module``, so that
+    :func:`register_envs` runs once gymnasium is complete (and the finder leaves ``sys.meta_path``
+    then: a mere ``importlib.util.find_spec("gymnasium")`` does not use it up)."""
+
+    def __init__(self) -> None:
+        self.busy = False
 
     def find_spec(self, name: str, path: Any = None, target: Any = None) -> Any:
-        if name != "gymnasium":
+        if name != "gymnasium" or self.busy:
             return None
-        with contextlib.suppress(ValueError):
-            sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(name)
+        self.busy = True  # the search below asks this finder too
+        try:
+            spec = importlib.util.find_spec(name)
+        finally:
+            self.busy = False
         loader = None if spec is None else spec.loader
         if loader is None or not hasattr(loader, "exec_module"):
             return spec
@@ -63,6 +69,8 @@ class _AfterGymnasium:
 
         def exec_module(module: Any) -> None:
             run(module)
+            with contextlib.suppress(ValueError):
+                sys.meta_path.remove(self)
             register_envs()
 
         loader.exec_module = exec_module  # type: ignore[method-assign]
