@@ -25,6 +25,7 @@ _SUBCOMMANDS: dict[str, str] = {
     "reproduce": "reproduce_cmd",
     "world": "world_cmd",
     "rules": "rules_cmd",
+    "discretize": "discretize_cmd",
 }
 
 
