@@ -53,7 +53,7 @@ forced, collisions, moved, intervention, back_move), equal to ``SyncVectorEnv``'
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numba as nb
@@ -64,6 +64,7 @@ from gymnasium.vector.utils import batch_space
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.sim import controller as C
+from roughnav.sim.borrow import borrow
 from roughnav.sim.config import ACTION_BACK, DEFAULT_MAX_STEPS
 from roughnav.sim.env import NavEnv, RandomNavEnv, ResetNeeded, jsonable_spec
 from roughnav.sim.fast import draw
@@ -121,6 +122,12 @@ class Moves(NamedTuple):
 # ------------------------------------------------------------------------------------------------
 # compiled: one loop over the robots, each a call of the controller
 # ------------------------------------------------------------------------------------------------
+#: The controller's step (the very function the single env and the learner call) compiled into the
+#: batch loop: a call passes about a hundred machine words of records per robot (measured: the
+#: inlined step is about 12% faster per robot).
+_controller_step = nb.njit(cache=True, inline="always")(C.step.py_func)
+
+
 @nb.njit(cache=True, inline="always")
 def _reset_one(world, params, control, batch, i, x, y, heading):
     C.reset(world, params, control, batch.robots[i:i + 1], x, y, heading,
@@ -135,6 +142,7 @@ def _reset_one(world, params, control, batch, i, x, y, heading):
 def reset_batch(world, params, control, batch, mask, x, y, heading):
     """Reset the envs where ``mask``: the robot at (x, y) facing ``heading`` (radians), sensed
     with the noise already in the batch's rows."""
+    world, params, control, batch, mask = borrow((world, params, control, batch, mask))
     for i in range(mask.shape[0]):
         if mask[i]:
             _reset_one(world, params, control, batch, i, x, y, heading)
@@ -146,6 +154,9 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
     episode ended is reset at the world's start if ``autoreset`` (NEXT_STEP), else it makes
     ``actions[i]`` through :func:`roughnav.sim.controller.step`. An episode ends on reaching the
     goal or after ``max_steps`` decisions (0: never). Returns how many envs were reset."""
+    # the caller owns every array: views without reference counts (roughnav.sim.borrow)
+    world, params, control, batch, actions, out = borrow(
+        (world, params, control, batch, actions, out))
     n_reset = 0
     for i in range(actions.shape[0]):
         if autoreset and batch.done[i]:
@@ -161,7 +172,7 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
             out.moved[i] = 0.0
             out.intervention[i] = False
             continue
-        move, reward, collided, reached, moved, intervention = C.step(
+        move, reward, collided, reached, moved, intervention = _controller_step(
             world, params, control, batch.robots[i:i + 1], actions[i],
             Noise(batch.uniform[i], batch.normal[i]),
             Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
@@ -183,36 +194,41 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
 # ------------------------------------------------------------------------------------------------
 # info arrays, by key (the single env's info keys, one array over the envs each)
 # ------------------------------------------------------------------------------------------------
-def _pose(b: Batch) -> np.ndarray:
-    r = b.robots
+def _pose(e: NavVectorEnv) -> np.ndarray:
+    r = e._batch.robots
     return np.stack((r["x"], r["y"], r["theta"]), axis=1)
 
 
-_STATE_INFO = {
-    "zones": lambda b: b.zones,
-    "sonar": lambda b: b.sonar,
-    "goal_distance": lambda b: b.robots["goal_distance"],
+# Each key's values over the envs; a getter returns the env's own array (copied for the info) or
+# a fresh one (``_FRESH``). Views of the batch are made once (``NavVectorEnv._bind``): making a
+# view per step costs more than copying it.
+_STATE_INFO: dict[str, Callable[[NavVectorEnv], np.ndarray]] = {
+    "zones": lambda e: e._batch.zones,
+    "sonar": lambda e: e._batch.sonar,
+    "goal_distance": lambda e: e._views["goal_distance"],
     "pose": _pose,
-    "action_mask": lambda b: b.allowed.view(np.int8),
-    "forced": lambda b: b.robots["forced"],
+    "action_mask": lambda e: e._views["action_mask"],
+    "forced": lambda e: e._views["forced"],
 }
-_STEP_INFO = {
-    "action_taken": lambda b, m: m.move,
-    "collision": lambda b, m: m.collided,
-    "cost": lambda b, m: m.collided.astype(np.float64),
-    "collisions": lambda b, m: b.collisions,
-    "is_success": lambda b, m: m.terminated,
-    "moved": lambda b, m: m.moved,
-    "intervention": lambda b, m: m.intervention,
-    "back_move": lambda b, m: m.move == ACTION_BACK,
+_STEP_INFO: dict[str, Callable[[NavVectorEnv], np.ndarray]] = {
+    "action_taken": lambda e: e._moves.move,
+    "collision": lambda e: e._moves.collided,
+    "cost": lambda e: e._moves.collided.astype(np.float64),
+    "collisions": lambda e: e._batch.collisions,
+    "is_success": lambda e: e._moves.terminated,
+    "moved": lambda e: e._moves.moved,
+    "intervention": lambda e: e._moves.intervention,
+    "back_move": lambda e: e._moves.move == ACTION_BACK,
 }
+_FRESH = frozenset({"pose", "cost", "back_move"})
+_MASK_KEY = {key: "_" + key for key in (*_STATE_INFO, *_STEP_INFO)}
 
 
-def _masked(values: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
-    """A copy of ``values`` with the rows outside ``mask`` zero, as Gymnasium fills the envs that
-    lack a key (``None``: every env has it)."""
+def _masked(values: np.ndarray, mask: np.ndarray | None, fresh: bool) -> np.ndarray:
+    """``values`` (copied unless ``fresh``) with the rows outside ``mask`` zero, as Gymnasium
+    fills the envs that lack a key (``None``: every env has it)."""
     if mask is None:
-        return np.array(values)
+        return values if fresh else values.copy()
     out = np.zeros_like(values)
     out[mask] = values[mask]
     return out
@@ -312,6 +328,9 @@ class NavVectorEnv(VectorEnv):
         actions = np.zeros(self.num_envs, dtype=np.int64)
         self._step_fn = C.bind(step_batch, *common, actions, 0, True, self._moves)
         self._check_fn = C.bind(first_bad_action, actions, 0)
+        b = self._batch
+        self._views = {"action_mask": b.allowed.view(np.int8),
+                       "goal_distance": b.robots["goal_distance"], "forced": b.robots["forced"]}
 
     # ---- the single env's resolved set-up ----
     @property
@@ -474,17 +493,18 @@ class NavVectorEnv(VectorEnv):
         keys are then left out, as Gymnasium leaves out a key no env has). The step values are
         read from :class:`Moves`, whose rows are zero where an env did not move, unless
         ``mask_steps``."""
-        b, m = self._batch, self._moves
         info: dict[str, Any] = {}
+        state_mask = self._all if state is None else state
         for key in _STATE_INFO if self.full_info else LEAN_STATE_KEYS:
-            info[key] = _masked(_STATE_INFO[key](b), state)
-            info["_" + key] = self._all.copy() if state is None else state.copy()
+            info[key] = _masked(_STATE_INFO[key](self), state, key in _FRESH)
+            info[_MASK_KEY[key]] = state_mask.copy()
         if stepped is False:
             return info
+        step_mask = self._all if stepped is None else stepped
+        values_mask = stepped if mask_steps else None
         for key in _STEP_INFO if self.full_info else LEAN_STEP_KEYS:
-            values = _STEP_INFO[key](b, m)
-            info[key] = _masked(values, stepped if mask_steps else None)  # type: ignore[arg-type]
-            info["_" + key] = self._all.copy() if stepped is None else stepped.copy()
+            info[key] = _masked(_STEP_INFO[key](self), values_mask, key in _FRESH)  # type: ignore[arg-type]
+            info[_MASK_KEY[key]] = step_mask.copy()  # type: ignore[union-attr]
         return info
 
     def action_masks(self) -> np.ndarray:
@@ -503,7 +523,7 @@ class NavVectorEnv(VectorEnv):
     # ---- copies and the recorded spec ----
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_reset_fn", "_step_fn", "_check_fn", "_noise_rows"):
+        for key in ("_reset_fn", "_step_fn", "_check_fn", "_noise_rows", "_views"):
             state.pop(key, None)
         return state
 
