@@ -8,9 +8,10 @@ the vector env's own ``autoreset_mode`` and ``full_info``.
 
 ### One robot, one truth
 
-Each step runs one numba loop over the robots, and the loop calls the controller's compiled
-:func:`roughnav.sim.controller.step` (and ``reset``) for each: there is no second copy of the
-dynamics. Sub-env ``i`` gives exactly the observations, rewards, flags and info of
+Each step runs one numba loop over the robots, and the loop runs the controller's compiled
+:func:`roughnav.sim.controller.step` (inlined: the same function) and ``reset`` for each: there
+is no second copy of the dynamics. The loop passes the records' arrays as borrowed views
+(:mod:`roughnav.sim.borrow`), which numba does not reference-count. Sub-env ``i`` gives exactly the observations, rewards, flags and info of
 ``gym.make(id, **kwargs)`` reset with seed ``seed + i`` and wrapped as
 :class:`gymnasium.vector.SyncVectorEnv` would (tested with noise, shields and autoresets).
 
@@ -19,10 +20,11 @@ dynamics. Sub-env ``i`` gives exactly the observations, rewards, flags and info 
 ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed per env, ``None``
 keeps each env's generator), as ``SyncVectorEnv`` does. Each sub-env owns a
 ``numpy.random.Generator`` (``np_random``, a tuple) made by ``gymnasium.utils.seeding`` like
-``gym.Env``'s, and its sonar noise is drawn from it in the single env's order, with numpy, one
-env after the other, before the compiled call (nothing is drawn when noise is off). A numba
-loop could draw from numba's copy of the same algorithms, but passing N Generators into numba
-unboxes each one on every call (about 8 us apiece, measured), far more than drawing in numpy.
+``gym.Env``'s, and its sonar noise is drawn from it in the single env's order (nothing is drawn
+when noise is off). The compiled loop draws it, with numba's copy of numpy's algorithms (the
+same numbers; the compiled learner draws the same way), from Generators handed over by address
+(:mod:`roughnav.sim.generators`): unboxing N Generators on every call would cost about 8 us
+apiece, and drawing with numpy one env after the other 2-3 us per env and step.
 
 ### Autoreset
 
@@ -64,10 +66,11 @@ from gymnasium.vector.utils import batch_space
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.sim import controller as C
+from roughnav.sim import kernels as K
 from roughnav.sim.borrow import borrow
 from roughnav.sim.config import ACTION_BACK, DEFAULT_MAX_STEPS
 from roughnav.sim.env import NavEnv, RandomNavEnv, ResetNeeded, jsonable_spec
-from roughnav.sim.fast import draw
+from roughnav.sim.generators import N_FIELDS, addresses, generator_at
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
 
 #: the info keys of the lean default: state keys (after reset and step) and step keys
@@ -129,9 +132,18 @@ _controller_step = nb.njit(cache=True, inline="always")(C.step.py_func)
 
 
 @nb.njit(cache=True, inline="always")
-def _reset_one(world, params, control, batch, i, x, y, heading):
+def _noise(params, batch, generators, i):
+    """Env ``i``'s noise of one sensing, drawn from its Generator into its rows of the batch
+    (nothing is drawn when noise is off)."""
+    noise = Noise(batch.uniform[i], batch.normal[i])
+    K.draw_noise(params, generator_at(generators, i), noise)
+    return noise
+
+
+@nb.njit(cache=True, inline="always")
+def _reset_one(world, params, control, batch, generators, i, x, y, heading):
     C.reset(world, params, control, batch.robots[i:i + 1], x, y, heading,
-            Noise(batch.uniform[i], batch.normal[i]),
+            _noise(params, batch, generators, i),
             Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
     batch.elapsed[i] = 0
     batch.collisions[i] = 0
@@ -139,21 +151,22 @@ def _reset_one(world, params, control, batch, i, x, y, heading):
 
 
 @nb.njit(cache=True)
-def reset_batch(world, params, control, batch, mask, x, y, heading):
+def reset_batch(world, params, control, batch, generators, mask, x, y, heading):
     """Reset the envs where ``mask``: the robot at (x, y) facing ``heading`` (radians), sensed
-    with the noise already in the batch's rows."""
+    with noise drawn from its Generator (row ``i`` of ``generators``)."""
     world, params, control, batch, mask = borrow((world, params, control, batch, mask))
     for i in range(mask.shape[0]):
         if mask[i]:
-            _reset_one(world, params, control, batch, i, x, y, heading)
+            _reset_one(world, params, control, batch, generators, i, x, y, heading)
 
 
 @nb.njit(cache=True)
-def step_batch(world, params, control, batch, actions, max_steps, autoreset, out):
-    """One decision of every env, with the noise already in the batch's rows: an env whose
-    episode ended is reset at the world's start if ``autoreset`` (NEXT_STEP), else it makes
-    ``actions[i]`` through :func:`roughnav.sim.controller.step`. An episode ends on reaching the
-    goal or after ``max_steps`` decisions (0: never). Returns how many envs were reset."""
+def step_batch(world, params, control, batch, generators, actions, max_steps, autoreset, out):
+    """One decision of every env, each sensing with noise drawn from its Generator (row ``i`` of
+    ``generators``): an env whose episode ended is reset at the world's start if ``autoreset``
+    (NEXT_STEP), else it makes ``actions[i]`` through :func:`roughnav.sim.controller.step`. An
+    episode ends on reaching the goal or after ``max_steps`` decisions (0: never). Returns how
+    many envs were reset."""
     # the caller owns every array: views without reference counts (roughnav.sim.borrow)
     world, params, control, batch, actions, out = borrow(
         (world, params, control, batch, actions, out))
@@ -161,8 +174,8 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
     for i in range(actions.shape[0]):
         if autoreset and batch.done[i]:
             n_reset += 1
-            _reset_one(world, params, control, batch, i, world.start_x, world.start_y,
-                       world.start_heading)
+            _reset_one(world, params, control, batch, generators, i, world.start_x,
+                       world.start_y, world.start_heading)
             out.stepped[i] = False
             out.move[i] = 0
             out.reward[i] = 0.0
@@ -174,7 +187,7 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
             continue
         move, reward, collided, reached, moved, intervention = _controller_step(
             world, params, control, batch.robots[i:i + 1], actions[i],
-            Noise(batch.uniform[i], batch.normal[i]),
+            _noise(params, batch, generators, i),
             Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
         batch.elapsed[i] += 1
         batch.collisions[i] += collided
@@ -311,10 +324,10 @@ class NavVectorEnv(VectorEnv):
         self._n_choices = int(self.single_action_space.n)
         self._batch = Batch.zeros(n, self._n_choices)
         self._moves = Moves.zeros(n)
-        self._noise_rows = [Noise(self._batch.uniform[i], self._batch.normal[i]) for i in range(n)]
         self._noisy = self.env._noisy
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._seeds: list[int | None] = [None] * n
+        self._generators = np.zeros((n, N_FIELDS), dtype=np.uintp)  # generators.addresses rows
         self._unreset = np.ones(n, dtype=np.bool_)  # never reset yet
         self._ready = False  # every env was reset
         self._all = np.ones(n, dtype=np.bool_)
@@ -323,7 +336,7 @@ class NavVectorEnv(VectorEnv):
     def _bind(self) -> None:
         """The compiled batched reset and step, resolved once for this env's types."""
         sim = self.env.sim
-        common = (sim.record, sim.params, self.env._control, self._batch)
+        common = (sim.record, sim.params, self.env._control, self._batch, self._generators)
         self._reset_fn = C.bind(reset_batch, *common, self._all, 0.0, 0.0, 0.0)
         actions = np.zeros(self.num_envs, dtype=np.int64)
         self._step_fn = C.bind(step_batch, *common, actions, 0, True, self._moves)
@@ -367,8 +380,12 @@ class NavVectorEnv(VectorEnv):
 
     def _rng(self, i: int) -> np.random.Generator:
         if self._rngs[i] is None:
-            self._rngs[i], self._seeds[i] = seeding.np_random()
+            self._set_rng(i, *seeding.np_random())
         return self._rngs[i]  # type: ignore[return-value]
+
+    def _set_rng(self, i: int, rng: np.random.Generator, seed: int | None) -> None:
+        self._rngs[i], self._seeds[i] = rng, seed
+        self._generators[i] = addresses(rng)  # the compiled loop draws from it by address
 
     def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         n = self.num_envs
@@ -381,14 +398,11 @@ class NavVectorEnv(VectorEnv):
                               f"{n} seeds (got {seed!r})", where="seed")
         return list(seed)
 
-    def _draw(self, mask: np.ndarray | None = None) -> None:
-        """One sensing's noise for each env (in ``mask``), from its own generator."""
-        if not self._noisy:
-            return
-        params = self.env.sim.params
-        rows = range(self.num_envs) if mask is None else np.flatnonzero(mask)
-        for i in rows:
-            draw(params, self._rng(i), self._noise_rows[i])
+    def _ensure_rngs(self, mask: np.ndarray) -> None:
+        """A Generator for each env in ``mask`` (the compiled reset draws from it)."""
+        if self._noisy:
+            for i in np.flatnonzero(mask):
+                self._rng(i)
 
     # ---- gymnasium API ----
     def reset(
@@ -409,11 +423,11 @@ class NavVectorEnv(VectorEnv):
         fresh = {i: seeding.np_random(seeds[i]) for i in np.flatnonzero(mask)
                  if seeds[i] is not None}
         for i, (rng, used) in fresh.items():
-            self._rngs[i], self._seeds[i] = rng, used
-        self._draw(mask)
+            self._set_rng(i, rng, used)
+        self._ensure_rngs(mask)
         b = self._batch
-        self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b, mask, x, y,
-                       heading)
+        self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b,
+                       self._generators, mask, x, y, heading)
         self._unreset &= ~mask
         self._ready = not self._unreset.any()
         return b.levels.copy(), self._info(None if mask is self._all else mask, False)
@@ -442,9 +456,9 @@ class NavVectorEnv(VectorEnv):
             raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
                               f"them with reset(options={{'reset_mask': mask}})")
         sim = self.env.sim
-        self._draw()
-        n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, a,
-                                self.max_episode_steps or 0, mode == AutoresetMode.NEXT_STEP, m)
+        n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, self._generators,
+                                a, self.max_episode_steps or 0, mode == AutoresetMode.NEXT_STEP,
+                                m)
         info: dict[str, Any] = {}
         stepped: np.ndarray | bool | None = None
         same_step_reset = False
@@ -458,8 +472,7 @@ class NavVectorEnv(VectorEnv):
             info = {"final_obs": final_obs, "_final_obs": done,
                     "final_info": self._info(done, done, mask_steps=True),
                     "_final_info": done.copy()}
-            self._draw(done)
-            self._reset_fn(sim.record, sim.params, self.env._control, b, done,
+            self._reset_fn(sim.record, sim.params, self.env._control, b, self._generators, done,
                            sim.record.start_x, sim.record.start_y, sim.record.start_heading)
             stepped = False if done.all() else ~done  # the ended envs' step is in final_info
             same_step_reset = True
@@ -523,14 +536,16 @@ class NavVectorEnv(VectorEnv):
     # ---- copies and the recorded spec ----
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_reset_fn", "_step_fn", "_check_fn", "_noise_rows", "_views"):
+        for key in ("_reset_fn", "_step_fn", "_check_fn", "_views", "_generators"):
             state.pop(key, None)
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        b = self._batch
-        self._noise_rows = [Noise(b.uniform[i], b.normal[i]) for i in range(self.num_envs)]
+        self._generators = np.zeros((self.num_envs, N_FIELDS), dtype=np.uintp)
+        for i, rng in enumerate(self._rngs):  # addresses belong to one process: read them anew
+            if rng is not None:
+                self._generators[i] = addresses(rng)
         self._bind()
 
     @property  # type: ignore[override]
