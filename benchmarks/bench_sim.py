@@ -29,7 +29,9 @@ GOAL_ENV = 20_000
 GOAL_FAST = 300_000
 
 
-def bench_env(seconds: float, kwargs: dict) -> float:
+def env_rates(seconds: float, kwargs: dict) -> tuple[float, float]:
+    """Decisions per second of one ``gym.make`` env with random actions, by the wall clock and
+    by this process's CPU time (which other processes on a shared machine do not inflate)."""
     env = gym.make("roughnav:Nav-complex-v0", **kwargs)
     env.action_space.seed(0)
     env.reset(seed=0)
@@ -38,7 +40,7 @@ def bench_env(seconds: float, kwargs: dict) -> float:
         if term or trunc:
             env.reset()
     n = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     deadline = t0 + seconds
     while True:
         for _ in range(1000):
@@ -48,7 +50,11 @@ def bench_env(seconds: float, kwargs: dict) -> float:
         n += 1000
         if time.perf_counter() >= deadline:
             break
-    return n / (time.perf_counter() - t0)
+    return n / (time.perf_counter() - t0), n / max(time.process_time() - c0, 1e-9)
+
+
+def bench_env(seconds: float, kwargs: dict) -> float:
+    return env_rates(seconds, kwargs)[0]
 
 
 def bench_fast(seconds: float, kwargs: dict) -> float:

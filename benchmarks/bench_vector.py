@@ -1,25 +1,41 @@
-"""Transitions per second of the vector envs against one ``gym.make`` env, in one run.
+"""Transitions per second of the vector envs against one ``gym.make`` env, in one run, and where a
+batched step's time goes.
 
-The complex world, random actions (sampled from the action space, as a user's loop does),
-episodes of 500 decisions with autoreset:
+The complex world, random actions sampled from the action space (as a user's loop does), episodes
+of 500 decisions; every env runs the same loop style:
 
-* one ``gym.make("roughnav:Nav-complex-v0")`` env, reset on termination or truncation
-  (``bench_sim.py``'s measurement (a));
-* the native vector env, ``gym.make_vec(id, num_envs=N)`` (roughnav.sim.vector), N = 8 and 64;
+* one ``gym.make("roughnav:Nav-complex-v0")`` env: ``env.step(env.action_space.sample())``,
+  reset on termination or truncation (``bench_sim.py``'s measurement (a)); its info is the full
+  one (the single env has no other);
+* the native vector env, ``gym.make_vec(id, num_envs=N)`` (roughnav.sim.vector), N = 8 and 64,
+  ``envs.step(envs.action_space.sample())`` with NEXT_STEP autoreset and its lean default info;
+  N = 64 also with ``full_info=True`` (the single env's info keys, for a like-for-like info);
 * Gymnasium's own ``SyncVectorEnv`` and ``AsyncVectorEnv`` of 8 ``gym.make`` envs
   (``vectorization_mode="sync"`` / ``"async"``).
 
-A transition is one sub-env's step that moved a robot; a NEXT_STEP autoreset step is not
-counted. Each measurement alternates with the single env's (``--rounds`` times) and the ratio is
-taken to the single env's median, so that the load of a shared machine falls on both alike.
-Issue 8's goal: the native env at N = 64 reaches >= 10x the single env's transitions/s.
+A transition is one sub-env's step that moved a robot: a NEXT_STEP autoreset step is not counted,
+as the single env's resets are not. The machine is shared: each vector measurement sits between
+two of the single env's, its ratio is to their geometric mean, and the figures are medians over
+``--rounds``. Rates are by the wall clock (the issue's goal: the native env at N = 64 reaches
+>= 10x the single env's transitions/s) and by this process's CPU time, which other processes do
+not inflate (not for AsyncVectorEnv: its envs run in subprocesses).
+
+``--breakdown`` adds the cost of one decision along the way from the bare kernels to the env
+(CPU time, the same random actions): ``kernels.step`` replaying the moves the controller made,
+reference-counted as the single env and the learner pass the records, and borrowed
+(roughnav.sim.borrow) as the batch passes them; ``controller.step`` in a numba loop, likewise;
+the native batch's compiled step per robot; the native ``env.step`` per robot; one ``gym.make``
+step. One ``gym.make`` step over the borrowed bare kernels bounds what any serial batch of these
+kernels can reach.
 
     python benchmarks/bench_vector.py [--seconds 1] [--rounds 3] [--noise] [--no-async]
+                                      [--breakdown]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import statistics
@@ -27,42 +43,193 @@ import time
 from collections.abc import Callable
 
 import gymnasium as gym
+import numba as nb
 import numpy as np
 
 import roughnav  # noqa: F401  (registers the env ids)
-from bench_sim import bench_env  # one gym.make env, as benchmarks/bench_sim.py measures it
+from bench_sim import env_rates  # one gym.make env, as benchmarks/bench_sim.py measures it
+from roughnav.sim import controller as C
+from roughnav.sim import kernels as K
+from roughnav.sim import vector as V
+from roughnav.sim.borrow import borrow
+from roughnav.sim.env import NavEnv
+from roughnav.sim.generators import N_FIELDS, addresses
+from roughnav.sim.records import Noise, Sensing, new_robot
 
 ENV_ID = "roughnav:Nav-complex-v0"
 GOAL_RATIO = 10.0
+EPISODE = 500
 
 
-def vector_rate(envs: gym.vector.VectorEnv, seconds: float) -> float:
+def vector_rates(envs: gym.vector.VectorEnv, seconds: float) -> tuple[float, float]:
+    """Transitions per second of ``envs`` (wall clock, CPU time)."""
     envs.action_space.seed(0)
     envs.reset(seed=0)
     for _ in range(50):  # warm-up
         envs.step(envs.action_space.sample())
     ended = np.zeros(envs.num_envs, dtype=np.bool_)  # NEXT_STEP: their next step is a reset
     n = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     deadline = t0 + seconds
     while time.perf_counter() < deadline:
         for _ in range(20):
             _, _, term, trunc, _ = envs.step(envs.action_space.sample())
             n += envs.num_envs - int(ended.sum())
             ended = term | trunc
-    return n / (time.perf_counter() - t0)
+    return n / (time.perf_counter() - t0), n / max(time.process_time() - c0, 1e-9)
 
 
-def measure(make: Callable[[], gym.vector.VectorEnv], seconds: float, rounds: int,
-            kwargs: dict, singles: list[float]) -> float:
-    """Median transitions/s of ``make()``'s env, each round next to one of the single env."""
+class Row:
+    """Median rates (wall, CPU) of one vector env and their ratios to the single env's."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.rates: list[tuple[float, float]] = []
+        self.ratios: list[tuple[float, float]] = []
+
+    def median(self, what: str, k: int) -> float:
+        return statistics.median(x[k] for x in getattr(self, what))
+
+
+def measure(name: str, make: Callable[[], gym.vector.VectorEnv], seconds: float, rounds: int,
+            kwargs: dict, singles: list[tuple[float, float]]) -> Row:
+    """``make()``'s env, each round between two measurements of the single env."""
     envs = make()
-    rates = []
+    row = Row(name)
+    if not singles:
+        singles.append(env_rates(seconds, kwargs))
     for _ in range(rounds):
-        singles.append(bench_env(seconds, kwargs))  # bench_sim's (a)
-        rates.append(vector_rate(envs, seconds))
+        before = singles[-1]
+        rates = vector_rates(envs, seconds)
+        after = env_rates(seconds, kwargs)
+        singles.append(after)
+        row.rates.append(rates)
+        row.ratios.append(tuple(r / math.sqrt(b * a)
+                                for r, b, a in zip(rates, before, after, strict=True)))
     envs.close()
-    return statistics.median(rates)
+    return row
+
+
+# ------------------------------------------------------------------------------------------------
+# per decision: compiled loops around the kernels and the controller (the same functions the
+# envs call; nothing of the dynamics is written here)
+# ------------------------------------------------------------------------------------------------
+@nb.njit(cache=True, inline="always")
+def _replay(world, params, moves, robot, noise, sensing, rng):
+    """The bare kernels: ``moves`` (0..5) from the start, reset at the goal or after EPISODE."""
+    K.draw_noise(params, rng, noise)
+    K.reset(world, params, robot, world.start_x, world.start_y, world.start_heading, noise,
+            sensing)
+    t = 0
+    for i in range(moves.shape[0]):
+        K.draw_noise(params, rng, noise)
+        _, _, reached = K.step(world, params, robot, moves[i], noise, sensing)
+        t += 1
+        if reached or t >= EPISODE:
+            t = 0
+            K.draw_noise(params, rng, noise)
+            K.reset(world, params, robot, world.start_x, world.start_y, world.start_heading,
+                    noise, sensing)
+
+
+@nb.njit(cache=True)
+def replay_counted(world, params, moves, robot, noise, sensing, rng):
+    _replay(world, params, moves, robot, noise, sensing, rng)
+
+
+@nb.njit(cache=True)
+def replay_borrowed(world, params, moves, robot, noise, sensing, rng):
+    world, params, moves, robot, noise, sensing = borrow(
+        (world, params, moves, robot, noise, sensing))
+    _replay(world, params, moves, robot, noise, sensing, rng)
+
+
+@nb.njit(cache=True, inline="always")
+def _control(world, params, control, actions, robot, noise, sensing, allowed, rng, made):
+    """The controller: ``actions`` from the start, reset at the goal or after EPISODE; the moves
+    made into ``made``."""
+    K.draw_noise(params, rng, noise)
+    C.reset(world, params, control, robot, world.start_x, world.start_y, world.start_heading,
+            noise, sensing, allowed)
+    t = 0
+    for i in range(actions.shape[0]):
+        K.draw_noise(params, rng, noise)
+        made[i], _, _, reached, _, _ = C.step(world, params, control, robot, actions[i], noise,
+                                              sensing, allowed)
+        t += 1
+        if reached or t >= EPISODE:
+            t = 0
+            K.draw_noise(params, rng, noise)
+            C.reset(world, params, control, robot, world.start_x, world.start_y,
+                    world.start_heading, noise, sensing, allowed)
+
+
+@nb.njit(cache=True)
+def control_counted(world, params, control, actions, robot, noise, sensing, allowed, rng, made):
+    _control(world, params, control, actions, robot, noise, sensing, allowed, rng, made)
+
+
+@nb.njit(cache=True)
+def control_borrowed(world, params, control, actions, robot, noise, sensing, allowed, rng, made):
+    world, params, control, actions, robot, noise, sensing, allowed, made = borrow(
+        (world, params, control, actions, robot, noise, sensing, allowed, made))
+    _control(world, params, control, actions, robot, noise, sensing, allowed, rng, made)
+
+
+def cpu_us(run: Callable[[], object], decisions: int, repeats: int) -> float:
+    """Median CPU microseconds per decision of ``run()`` (compiled on a first call)."""
+    run()
+    times = []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        run()
+        times.append(time.process_time() - c0)
+    return statistics.median(times) / decisions * 1e6
+
+
+def breakdown(kwargs: dict, decisions: int = 200_000, repeats: int = 5,
+              n_envs: int = 64) -> list[tuple[str, float, float | None]]:
+    """(what, us per decision, us borrowed or None) along the way from kernels to env.step."""
+    env = NavEnv("complex", **kwargs)
+    sim, control = env.sim, env._control
+    world, params = sim.record, sim.params
+    actions = np.random.default_rng(0).integers(0, env.action_space.n, decisions)
+    made = np.zeros(decisions, dtype=np.int64)
+
+    def controller(loop: Callable) -> Callable[[], object]:
+        return lambda: loop(world, params, control, actions, new_robot(), Noise.zeros(),
+                            Sensing.zeros(), np.ones(env.action_space.n, dtype=np.bool_),
+                            np.random.default_rng(1), made)
+
+    def kernels(loop: Callable) -> Callable[[], object]:
+        return lambda: loop(world, params, made, new_robot(), Noise.zeros(), Sensing.zeros(),
+                            np.random.default_rng(1))
+
+    ctrl = (cpu_us(controller(control_counted), decisions, repeats),
+            cpu_us(controller(control_borrowed), decisions, repeats))  # fills `made`
+    bare = (cpu_us(kernels(replay_counted), decisions, repeats),
+            cpu_us(kernels(replay_borrowed), decisions, repeats))
+
+    steps = decisions // n_envs
+    batch, moves = V.Batch.zeros(n_envs, env.action_space.n), V.Moves.zeros(n_envs)
+    generators = np.zeros((n_envs, N_FIELDS), dtype=np.uintp)
+    rngs = [np.random.default_rng(2 + i) for i in range(n_envs)]  # kept alive while used
+    for i, rng in enumerate(rngs):
+        generators[i] = addresses(rng)
+    per_step = actions[:steps * n_envs].reshape(steps, n_envs)
+    V.reset_batch(world, params, control, batch, generators, np.ones(n_envs, dtype=np.bool_),
+                  world.start_x, world.start_y, world.start_heading)
+    step = C.bind(V.step_batch, world, params, control, batch, generators, per_step[0], EPISODE,
+                  True, moves)
+
+    def run_batch() -> None:
+        for a in per_step:
+            step(world, params, control, batch, generators, a, EPISODE, True, moves)
+
+    compiled = cpu_us(run_batch, steps * n_envs, repeats)
+    return [("bare kernels: kernels.step replaying the moves made", *bare),
+            ("controller.step in a numba loop", *ctrl),
+            (f"native batch, compiled step per robot (N = {n_envs})", compiled, None)]
 
 
 def main() -> None:
@@ -71,29 +238,47 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3, help="alternations with the single env")
     ap.add_argument("--noise", action="store_true", help="sonar noise 0.05 m and 5%% drop-outs on")
     ap.add_argument("--no-async", action="store_true", help="skip AsyncVectorEnv (subprocesses)")
+    ap.add_argument("--breakdown", action="store_true", help="cost of one decision, kernels to env")
     args = ap.parse_args()
     kwargs = {"noise_std": 0.05, "dropout": 0.05} if args.noise else {}
+    load = f", load {os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else ""
     print(f"roughnav vector env benchmark: complex world, {platform.machine()}, "
-          f"{os.cpu_count()} cores, noise {'on' if args.noise else 'off'}, random actions")
-    singles: list[float] = []
-    rows: list[tuple[str, float]] = []
-    for n in (8, 64):
-        rows.append((f"native gym.make_vec, N = {n}", measure(
-            lambda n=n: gym.make_vec(ENV_ID, num_envs=n, **kwargs), args.seconds, args.rounds,
-            kwargs, singles)))
-    modes = ("sync",) if args.no_async else ("sync", "async")
-    for mode in modes:
-        rows.append((f"gymnasium {mode.capitalize()}VectorEnv x 8", measure(
-            lambda mode=mode: gym.make_vec(ENV_ID, num_envs=8, vectorization_mode=mode,
-                                           **kwargs), args.seconds, args.rounds, kwargs, singles)))
-    single = statistics.median(singles)
-    print(f"{'one gym.make env':34s} {single:12,.0f} transitions/s   (median of {len(singles)}: "
-          f"{min(singles):,.0f}..{max(singles):,.0f})")
-    for name, rate in rows:
-        print(f"{name:34s} {rate:12,.0f} transitions/s   {rate / single:6.2f}x")
-    ratio = rows[1][1] / single
+          f"{os.cpu_count()} cores{load}, noise {'on' if args.noise else 'off'}, random actions")
+    singles: list[tuple[float, float]] = []
+    configs: list[tuple[str, Callable[[], gym.vector.VectorEnv]]] = [
+        (f"native gym.make_vec, N = {n}", lambda n=n: gym.make_vec(ENV_ID, num_envs=n, **kwargs))
+        for n in (8, 64)]
+    configs.append(("native N = 64, full_info=True",
+                    lambda: gym.make_vec(ENV_ID, num_envs=64, full_info=True, **kwargs)))
+    for mode in ("sync",) if args.no_async else ("sync", "async"):
+        configs.append((f"gymnasium {mode.capitalize()}VectorEnv x 8", lambda mode=mode: gym.make_vec(
+            ENV_ID, num_envs=8, vectorization_mode=mode, **kwargs)))
+    rows = [measure(name, make, args.seconds, args.rounds, kwargs, singles)
+            for name, make in configs]
+    wall = statistics.median(s[0] for s in singles)
+    cpu = statistics.median(s[1] for s in singles)
+    print(f"{'':34s} {'transitions/s':>13s} {'ratio':>7s} {'CPU-time rate':>14s} {'ratio':>7s}")
+    print(f"{'one gym.make env':34s} {wall:13,.0f} {1:6.2f}x {cpu:14,.0f} {1:6.2f}x   (median of "
+          f"{len(singles)}: {min(s[0] for s in singles):,.0f}..{max(s[0] for s in singles):,.0f})")
+    for row in rows:
+        cpu_cols = ("n/a", "") if "Async" in row.name else (
+            f"{row.median('rates', 1):,.0f}", f"{row.median('ratios', 1):.2f}x")
+        print(f"{row.name:34s} {row.median('rates', 0):13,.0f} {row.median('ratios', 0):6.2f}x "
+              f"{cpu_cols[0]:>14s} {cpu_cols[1]:>7s}")
+    ratio = rows[1].median("ratios", 0)
     print(f"goal: native N = 64 >= {GOAL_RATIO:g}x one env: {ratio:.1f}x "
-          f"{'PASS' if ratio >= GOAL_RATIO else 'FAIL'}")
+          f"{'PASS' if ratio >= GOAL_RATIO else 'FAIL'} (CPU time: {rows[1].median('ratios', 1):.1f}x)")
+    if args.breakdown:
+        print("\nper decision, CPU time (us)                          counted   borrowed")
+        costs = breakdown(kwargs)
+        for what, counted, borrowed in costs:
+            print(f"  {what:52s} {counted:6.3f}   {'' if borrowed is None else f'{borrowed:6.3f}'}")
+        env_us = 1e6 / rows[1].median("rates", 1)
+        single_us = 1e6 / cpu
+        print(f"  {'native env.step per robot (N = 64), Python included':52s} {env_us:6.3f}")
+        print(f"  {'one gym.make env.step':52s} {single_us:6.3f}")
+        print(f"bound of a serial batch of these kernels (one gym.make step / borrowed bare "
+              f"kernels): {single_us / costs[0][2]:.1f}x")
 
 
 if __name__ == "__main__":

@@ -11,9 +11,10 @@ the vector env's own ``autoreset_mode`` and ``full_info``.
 Each step runs one numba loop over the robots, and the loop runs the controller's compiled
 :func:`roughnav.sim.controller.step` (inlined: the same function) and ``reset`` for each: there
 is no second copy of the dynamics. The loop passes the records' arrays as borrowed views
-(:mod:`roughnav.sim.borrow`), which numba does not reference-count. Sub-env ``i`` gives exactly the observations, rewards, flags and info of
-``gym.make(id, **kwargs)`` reset with seed ``seed + i`` and wrapped as
-:class:`gymnasium.vector.SyncVectorEnv` would (tested with noise, shields and autoresets).
+(:mod:`roughnav.sim.borrow`), which numba does not reference-count. Sub-env ``i`` gives
+exactly the observations, rewards, flags and info of ``gym.make(id, **kwargs)`` reset with seed
+``seed + i`` and wrapped as :class:`gymnasium.vector.SyncVectorEnv` would (tested with noise,
+shields and autoresets).
 
 ### Seeds and noise
 
@@ -452,33 +453,39 @@ class NavVectorEnv(VectorEnv):
         a = self._actions(actions)
         b, m = self._batch, self._moves
         mode = self.autoreset_mode
-        if mode == AutoresetMode.DISABLED and b.done.any():
+        if mode is AutoresetMode.DISABLED and b.done.any():
             raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
                               f"them with reset(options={{'reset_mask': mask}})")
         sim = self.env.sim
         n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, self._generators,
-                                a, self.max_episode_steps or 0, mode == AutoresetMode.NEXT_STEP,
+                                a, self.max_episode_steps or 0, mode is AutoresetMode.NEXT_STEP,
                                 m)
-        info: dict[str, Any] = {}
-        stepped: np.ndarray | bool | None = None
-        same_step_reset = False
         if n_reset:  # NEXT_STEP: these envs were reset instead of stepped
-            stepped = False if n_reset == self.num_envs else m.stepped.copy()
-        elif mode == AutoresetMode.SAME_STEP and b.done.any():
-            done = b.done.copy()
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            for i in np.flatnonzero(done):
-                final_obs[i] = b.levels[i].copy()
-            info = {"final_obs": final_obs, "_final_obs": done,
-                    "final_info": self._info(done, done, mask_steps=True),
-                    "_final_info": done.copy()}
-            self._reset_fn(sim.record, sim.params, self.env._control, b, self._generators, done,
-                           sim.record.start_x, sim.record.start_y, sim.record.start_heading)
-            stepped = False if done.all() else ~done  # the ended envs' step is in final_info
-            same_step_reset = True
-        # Moves holds the ended envs' step too: mask it out of the top level (SAME_STEP only)
-        info.update(self._info(None, stepped, mask_steps=same_step_reset))
+            info = self._info(None, False if n_reset == self.num_envs else m.stepped.copy())
+        elif mode is AutoresetMode.SAME_STEP and b.done.any():
+            info = self._reset_ended()
+        elif self.full_info:
+            info = self._info(None, None)
+        else:
+            info = self._lean_info()
         return b.levels.copy(), m.reward.copy(), m.terminated.copy(), m.truncated.copy(), info
+
+    def _reset_ended(self) -> dict[str, Any]:
+        """SAME_STEP: reset the envs whose episode this step ended; the step's info, with what
+        they ended with in ``final_obs`` and ``final_info``."""
+        b, sim = self._batch, self.env.sim
+        done = b.done.copy()
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        for i in np.flatnonzero(done):
+            final_obs[i] = b.levels[i].copy()
+        info = {"final_obs": final_obs, "_final_obs": done,
+                "final_info": self._info(done, done, mask_steps=True),
+                "_final_info": done.copy()}
+        self._reset_fn(sim.record, sim.params, self.env._control, b, self._generators, done,
+                       sim.record.start_x, sim.record.start_y, sim.record.start_heading)
+        # the ended envs' step is in final_info; Moves holds it too: masked out of the top level
+        info.update(self._info(None, False if done.all() else ~done, mask_steps=True))
+        return info
 
     def _actions(self, actions: Any) -> np.ndarray:
         """The actions as int64 (N,), checked before anything is drawn or moved."""
@@ -519,6 +526,16 @@ class NavVectorEnv(VectorEnv):
             info[key] = _masked(_STEP_INFO[key](self), values_mask, key in _FRESH)  # type: ignore[arg-type]
             info[_MASK_KEY[key]] = step_mask.copy()  # type: ignore[union-attr]
         return info
+
+    def _lean_info(self) -> dict[str, Any]:
+        """``_info(None, None)`` of the lean keys, written out: the common step (every env moved)
+        of the default info, where the generic loop's cost shows."""
+        m, every = self._moves, self._all
+        return {"action_mask": self._views["action_mask"].copy(), "_action_mask": every.copy(),
+                "action_taken": m.move.copy(), "_action_taken": every.copy(),
+                "collision": m.collided.copy(), "_collision": every.copy(),
+                "cost": m.collided.astype(np.float64), "_cost": every.copy(),
+                "is_success": m.terminated.copy(), "_is_success": every.copy()}
 
     def action_masks(self) -> np.ndarray:
         """(N, n) bool: row i is sub-env i's ``action_masks()`` (the allowed set; on a forced
