@@ -20,13 +20,13 @@ two of the single env's, its ratio is to their geometric mean, and the figures a
 >= 10x the single env's transitions/s) and by this process's CPU time, which other processes do
 not inflate (not for AsyncVectorEnv: its envs run in subprocesses).
 
-``--breakdown`` adds the cost of one decision along the way from the bare kernels to the env
-(CPU time, the same random actions): ``kernels.step`` replaying the moves the controller made,
-reference-counted as the single env and the learner pass the records, and borrowed
-(roughnav.sim.borrow) as the batch passes them; ``controller.step`` in a numba loop, likewise;
-the native batch's compiled step per robot; the native ``env.step`` per robot; one ``gym.make``
-step. One ``gym.make`` step over the borrowed bare kernels bounds what any serial batch of these
-kernels can reach.
+``--breakdown`` adds the CPU time of one decision along the way from the bare kernels to the env,
+each the least of 7 rounds in which they take turns: ``controller.step`` in a numba loop on
+random actions, and ``kernels.step`` replaying the moves it made, each with the records
+reference-counted (as the single env and the learner pass them) and borrowed
+(roughnav.sim.borrow, as the batch passes them); the native batch's compiled step per robot;
+the native ``env.step`` per robot; one ``gym.make`` step. One ``gym.make`` step over the
+borrowed bare kernels bounds what any serial batch of these kernels can reach.
 
     python benchmarks/bench_vector.py [--seconds 1] [--rounds 3] [--noise] [--no-async]
                                       [--breakdown]
@@ -176,42 +176,43 @@ def control_borrowed(world, params, control, actions, robot, noise, sensing, all
     _control(world, params, control, actions, robot, noise, sensing, allowed, rng, made)
 
 
-def cpu_us(run: Callable[[], object], decisions: int, repeats: int) -> float:
-    """Median CPU microseconds per decision of ``run()`` (compiled on a first call)."""
-    run()
-    times = []
-    for _ in range(repeats):
-        c0 = time.process_time()
+def least_cpu_us(runs: dict[str, tuple[Callable[[], object], int]],
+                 repeats: int) -> dict[str, float]:
+    """CPU microseconds per decision of each ``run()`` (``name: (run, decisions)``), compiled
+    and warmed by a first call: the least of ``repeats`` rounds in which the runs take turns, so
+    that the shared machine's load falls on all alike."""
+    for run, _ in runs.values():
         run()
-        times.append(time.process_time() - c0)
-    return statistics.median(times) / decisions * 1e6
+    best = dict.fromkeys(runs, math.inf)
+    for _ in range(repeats):
+        for name, (run, decisions) in runs.items():
+            c0 = time.process_time()
+            run()
+            best[name] = min(best[name], (time.process_time() - c0) / decisions * 1e6)
+    return best
 
 
-def breakdown(kwargs: dict, decisions: int = 200_000, repeats: int = 5,
-              n_envs: int = 64) -> list[tuple[str, float, float | None]]:
-    """(what, us per decision, us borrowed or None) along the way from kernels to env.step."""
+def breakdown(kwargs: dict, decisions: int = 128_000, repeats: int = 7,
+              n_envs: int = 64) -> dict[str, float]:
+    """CPU microseconds per decision along the way from the bare kernels to ``env.step``."""
     env = NavEnv("complex", **kwargs)
     sim, control = env.sim, env._control
     world, params = sim.record, sim.params
-    actions = np.random.default_rng(0).integers(0, env.action_space.n, decisions)
-    made = np.zeros(decisions, dtype=np.int64)
+    n_actions = int(env.action_space.n)
+    actions = np.random.default_rng(0).integers(0, n_actions, decisions)
+    made = np.zeros(decisions, dtype=np.int64)  # the controller's moves, replayed by the kernels
 
     def controller(loop: Callable) -> Callable[[], object]:
         return lambda: loop(world, params, control, actions, new_robot(), Noise.zeros(),
-                            Sensing.zeros(), np.ones(env.action_space.n, dtype=np.bool_),
+                            Sensing.zeros(), np.ones(n_actions, dtype=np.bool_),
                             np.random.default_rng(1), made)
 
     def kernels(loop: Callable) -> Callable[[], object]:
         return lambda: loop(world, params, made, new_robot(), Noise.zeros(), Sensing.zeros(),
                             np.random.default_rng(1))
 
-    ctrl = (cpu_us(controller(control_counted), decisions, repeats),
-            cpu_us(controller(control_borrowed), decisions, repeats))  # fills `made`
-    bare = (cpu_us(kernels(replay_counted), decisions, repeats),
-            cpu_us(kernels(replay_borrowed), decisions, repeats))
-
     steps = decisions // n_envs
-    batch, moves = V.Batch.zeros(n_envs, env.action_space.n), V.Moves.zeros(n_envs)
+    batch, moves = V.Batch.zeros(n_envs, n_actions), V.Moves.zeros(n_envs)
     generators = np.zeros((n_envs, N_FIELDS), dtype=np.uintp)
     rngs = [np.random.default_rng(2 + i) for i in range(n_envs)]  # kept alive while used
     for i, rng in enumerate(rngs):
@@ -222,14 +223,42 @@ def breakdown(kwargs: dict, decisions: int = 200_000, repeats: int = 5,
     step = C.bind(V.step_batch, world, params, control, batch, generators, per_step[0], EPISODE,
                   True, moves)
 
-    def run_batch() -> None:
+    def compiled_batch() -> None:
         for a in per_step:
             step(world, params, control, batch, generators, a, EPISODE, True, moves)
 
-    compiled = cpu_us(run_batch, steps * n_envs, repeats)
-    return [("bare kernels: kernels.step replaying the moves made", *bare),
-            ("controller.step in a numba loop", *ctrl),
-            (f"native batch, compiled step per robot (N = {n_envs})", compiled, None)]
+    envs = gym.make_vec(ENV_ID, num_envs=n_envs, **kwargs)
+    envs.action_space.seed(0)
+    envs.reset(seed=0)
+
+    def vector_env() -> None:
+        for _ in range(steps):
+            envs.step(envs.action_space.sample())
+
+    single = gym.make(ENV_ID, **kwargs)
+    single.action_space.seed(0)
+    single.reset(seed=0)
+    n_single = decisions // 8
+
+    def single_env() -> None:
+        for _ in range(n_single):
+            _, _, term, trunc, _ = single.step(single.action_space.sample())
+            if term or trunc:
+                single.reset()
+
+    return least_cpu_us({  # the controller first: its moves are the kernels' to replay
+        "controller.step in a numba loop, counted": (controller(control_counted), decisions),
+        "controller.step in a numba loop, borrowed": (controller(control_borrowed), decisions),
+        "bare kernels: kernels.step replaying its moves, counted": (kernels(replay_counted),
+                                                                    decisions),
+        "bare kernels: kernels.step replaying its moves, borrowed": (kernels(replay_borrowed),
+                                                                     decisions),
+        f"native batch: compiled step per robot (N = {n_envs})": (compiled_batch,
+                                                                  steps * n_envs),
+        f"native env.step per robot (N = {n_envs}), Python included": (vector_env,
+                                                                       steps * n_envs),
+        "one gym.make env.step": (single_env, n_single),
+    }, repeats)
 
 
 def main() -> None:
@@ -269,16 +298,13 @@ def main() -> None:
     print(f"goal: native N = 64 >= {GOAL_RATIO:g}x one env: {ratio:.1f}x "
           f"{'PASS' if ratio >= GOAL_RATIO else 'FAIL'} (CPU time: {rows[1].median('ratios', 1):.1f}x)")
     if args.breakdown:
-        print("\nper decision, CPU time (us)                          counted   borrowed")
+        print("\nper decision, CPU time (least of 7 rounds taking turns), us")
         costs = breakdown(kwargs)
-        for what, counted, borrowed in costs:
-            print(f"  {what:52s} {counted:6.3f}   {'' if borrowed is None else f'{borrowed:6.3f}'}")
-        env_us = 1e6 / rows[1].median("rates", 1)
-        single_us = 1e6 / cpu
-        print(f"  {'native env.step per robot (N = 64), Python included':52s} {env_us:6.3f}")
-        print(f"  {'one gym.make env.step':52s} {single_us:6.3f}")
+        for what, us in costs.items():
+            print(f"  {what:60s} {us:6.3f}")
+        bare = costs["bare kernels: kernels.step replaying its moves, borrowed"]
         print(f"bound of a serial batch of these kernels (one gym.make step / borrowed bare "
-              f"kernels): {single_us / costs[0][2]:.1f}x")
+              f"kernels): {costs['one gym.make env.step'] / bare:.1f}x")
 
 
 if __name__ == "__main__":
