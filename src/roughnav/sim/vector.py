@@ -127,8 +127,8 @@ class Moves(NamedTuple):
 # compiled: one loop over the robots, each a call of the controller
 # ------------------------------------------------------------------------------------------------
 #: The controller's step (the very function the single env and the learner call) compiled into the
-#: batch loop: a call passes about a hundred machine words of records per robot (measured: the
-#: inlined step is about 12% faster per robot).
+#: batch loop: a call would pass about a hundred machine words of records per robot (measured: the
+#: inlined step is about 10% faster per robot; compiling it takes about 10 s more, once).
 _controller_step = nb.njit(cache=True, inline="always")(C.step.py_func)
 
 
@@ -528,8 +528,8 @@ class NavVectorEnv(VectorEnv):
         return info
 
     def _lean_info(self) -> dict[str, Any]:
-        """``_info(None, None)`` of the lean keys, written out: the common step (every env moved)
-        of the default info, where the generic loop's cost shows."""
+        """``_info(None, None)`` of the lean keys, written out for the common step of the default
+        info (every env moved): the generic loop costs about 1 us more per step."""
         m, every = self._moves, self._all
         return {"action_mask": self._views["action_mask"].copy(), "_action_mask": every.copy(),
                 "action_taken": m.move.copy(), "_action_taken": every.copy(),
