@@ -8,21 +8,24 @@ the vector env's own ``autoreset_mode`` and ``full_info``.
 
 ### One robot, one truth
 
-Each step runs one numba loop over the robots, and the loop calls the controller's compiled
-:func:`roughnav.sim.controller.step` (and ``reset``) for each: there is no second copy of the
-dynamics. Sub-env ``i`` gives exactly the observations, rewards, flags and info of
-``gym.make(id, **kwargs)`` reset with seed ``seed + i`` and wrapped as
-:class:`gymnasium.vector.SyncVectorEnv` would (tested with noise, shields and autoresets).
+Each step runs one numba loop over the robots, and the loop runs the controller's compiled
+:func:`roughnav.sim.controller.step` (inlined: the same function) and ``reset`` for each: there
+is no second copy of the dynamics. The loop passes the records' arrays as borrowed views
+(:mod:`roughnav.sim.borrow`), which numba does not reference-count. Sub-env ``i`` gives
+exactly the observations, rewards, flags and info of ``gym.make(id, **kwargs)`` reset with seed
+``seed + i`` and wrapped as :class:`gymnasium.vector.SyncVectorEnv` would (tested with noise,
+shields and autoresets).
 
 ### Seeds and noise
 
 ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed per env, ``None``
 keeps each env's generator), as ``SyncVectorEnv`` does. Each sub-env owns a
 ``numpy.random.Generator`` (``np_random``, a tuple) made by ``gymnasium.utils.seeding`` like
-``gym.Env``'s, and its sonar noise is drawn from it in the single env's order, with numpy, one
-env after the other, before the compiled call (nothing is drawn when noise is off). A numba
-loop could draw from numba's copy of the same algorithms, but passing N Generators into numba
-unboxes each one on every call (about 8 us apiece, measured), far more than drawing in numpy.
+``gym.Env``'s, and its sonar noise is drawn from it in the single env's order (nothing is drawn
+when noise is off). The compiled loop draws it, with numba's copy of numpy's algorithms (the
+same numbers; the compiled learner draws the same way), from Generators handed over by address
+(:mod:`roughnav.sim.generators`): unboxing N Generators on every call would cost about 8 us
+apiece, and drawing with numpy one env after the other 2-3 us per env and step.
 
 ### Autoreset
 
@@ -53,7 +56,7 @@ forced, collisions, moved, intervention, back_move), equal to ``SyncVectorEnv``'
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numba as nb
@@ -64,9 +67,11 @@ from gymnasium.vector.utils import batch_space
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.sim import controller as C
+from roughnav.sim import kernels as K
+from roughnav.sim.borrow import borrow
 from roughnav.sim.config import ACTION_BACK, DEFAULT_MAX_STEPS
 from roughnav.sim.env import NavEnv, RandomNavEnv, ResetNeeded, jsonable_spec
-from roughnav.sim.fast import draw
+from roughnav.sim.generators import N_FIELDS, addresses, generator_at
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
 
 #: the info keys of the lean default: state keys (after reset and step) and step keys
@@ -121,10 +126,25 @@ class Moves(NamedTuple):
 # ------------------------------------------------------------------------------------------------
 # compiled: one loop over the robots, each a call of the controller
 # ------------------------------------------------------------------------------------------------
+#: The controller's step (the very function the single env and the learner call) compiled into the
+#: batch loop: a call would pass about a hundred machine words of records per robot (measured: the
+#: inlined step is about 10% faster per robot; compiling it takes about 10 s more, once).
+_controller_step = nb.njit(cache=True, inline="always")(C.step.py_func)
+
+
 @nb.njit(cache=True, inline="always")
-def _reset_one(world, params, control, batch, i, x, y, heading):
+def _noise(params, batch, generators, i):
+    """Env ``i``'s noise of one sensing, drawn from its Generator into its rows of the batch
+    (nothing is drawn when noise is off)."""
+    noise = Noise(batch.uniform[i], batch.normal[i])
+    K.draw_noise(params, generator_at(generators, i), noise)
+    return noise
+
+
+@nb.njit(cache=True, inline="always")
+def _reset_one(world, params, control, batch, generators, i, x, y, heading):
     C.reset(world, params, control, batch.robots[i:i + 1], x, y, heading,
-            Noise(batch.uniform[i], batch.normal[i]),
+            _noise(params, batch, generators, i),
             Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
     batch.elapsed[i] = 0
     batch.collisions[i] = 0
@@ -132,26 +152,31 @@ def _reset_one(world, params, control, batch, i, x, y, heading):
 
 
 @nb.njit(cache=True)
-def reset_batch(world, params, control, batch, mask, x, y, heading):
+def reset_batch(world, params, control, batch, generators, mask, x, y, heading):
     """Reset the envs where ``mask``: the robot at (x, y) facing ``heading`` (radians), sensed
-    with the noise already in the batch's rows."""
+    with noise drawn from its Generator (row ``i`` of ``generators``)."""
+    world, params, control, batch, mask = borrow((world, params, control, batch, mask))
     for i in range(mask.shape[0]):
         if mask[i]:
-            _reset_one(world, params, control, batch, i, x, y, heading)
+            _reset_one(world, params, control, batch, generators, i, x, y, heading)
 
 
 @nb.njit(cache=True)
-def step_batch(world, params, control, batch, actions, max_steps, autoreset, out):
-    """One decision of every env, with the noise already in the batch's rows: an env whose
-    episode ended is reset at the world's start if ``autoreset`` (NEXT_STEP), else it makes
-    ``actions[i]`` through :func:`roughnav.sim.controller.step`. An episode ends on reaching the
-    goal or after ``max_steps`` decisions (0: never). Returns how many envs were reset."""
+def step_batch(world, params, control, batch, generators, actions, max_steps, autoreset, out):
+    """One decision of every env, each sensing with noise drawn from its Generator (row ``i`` of
+    ``generators``): an env whose episode ended is reset at the world's start if ``autoreset``
+    (NEXT_STEP), else it makes ``actions[i]`` through :func:`roughnav.sim.controller.step`. An
+    episode ends on reaching the goal or after ``max_steps`` decisions (0: never). Returns how
+    many envs were reset."""
+    # the caller owns every array: views without reference counts (roughnav.sim.borrow)
+    world, params, control, batch, actions, out = borrow(
+        (world, params, control, batch, actions, out))
     n_reset = 0
     for i in range(actions.shape[0]):
         if autoreset and batch.done[i]:
             n_reset += 1
-            _reset_one(world, params, control, batch, i, world.start_x, world.start_y,
-                       world.start_heading)
+            _reset_one(world, params, control, batch, generators, i, world.start_x,
+                       world.start_y, world.start_heading)
             out.stepped[i] = False
             out.move[i] = 0
             out.reward[i] = 0.0
@@ -161,9 +186,9 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
             out.moved[i] = 0.0
             out.intervention[i] = False
             continue
-        move, reward, collided, reached, moved, intervention = C.step(
+        move, reward, collided, reached, moved, intervention = _controller_step(
             world, params, control, batch.robots[i:i + 1], actions[i],
-            Noise(batch.uniform[i], batch.normal[i]),
+            _noise(params, batch, generators, i),
             Sensing(batch.sonar[i], batch.zones[i], batch.levels[i]), batch.allowed[i])
         batch.elapsed[i] += 1
         batch.collisions[i] += collided
@@ -183,36 +208,41 @@ def step_batch(world, params, control, batch, actions, max_steps, autoreset, out
 # ------------------------------------------------------------------------------------------------
 # info arrays, by key (the single env's info keys, one array over the envs each)
 # ------------------------------------------------------------------------------------------------
-def _pose(b: Batch) -> np.ndarray:
-    r = b.robots
+def _pose(e: NavVectorEnv) -> np.ndarray:
+    r = e._batch.robots
     return np.stack((r["x"], r["y"], r["theta"]), axis=1)
 
 
-_STATE_INFO = {
-    "zones": lambda b: b.zones,
-    "sonar": lambda b: b.sonar,
-    "goal_distance": lambda b: b.robots["goal_distance"],
+# Each key's values over the envs; a getter returns the env's own array (copied for the info) or
+# a fresh one (``_FRESH``). Views of the batch are made once (``NavVectorEnv._bind``): making a
+# view per step costs more than copying it.
+_STATE_INFO: dict[str, Callable[[NavVectorEnv], np.ndarray]] = {
+    "zones": lambda e: e._batch.zones,
+    "sonar": lambda e: e._batch.sonar,
+    "goal_distance": lambda e: e._views["goal_distance"],
     "pose": _pose,
-    "action_mask": lambda b: b.allowed.view(np.int8),
-    "forced": lambda b: b.robots["forced"],
+    "action_mask": lambda e: e._views["action_mask"],
+    "forced": lambda e: e._views["forced"],
 }
-_STEP_INFO = {
-    "action_taken": lambda b, m: m.move,
-    "collision": lambda b, m: m.collided,
-    "cost": lambda b, m: m.collided.astype(np.float64),
-    "collisions": lambda b, m: b.collisions,
-    "is_success": lambda b, m: m.terminated,
-    "moved": lambda b, m: m.moved,
-    "intervention": lambda b, m: m.intervention,
-    "back_move": lambda b, m: m.move == ACTION_BACK,
+_STEP_INFO: dict[str, Callable[[NavVectorEnv], np.ndarray]] = {
+    "action_taken": lambda e: e._moves.move,
+    "collision": lambda e: e._moves.collided,
+    "cost": lambda e: e._moves.collided.astype(np.float64),
+    "collisions": lambda e: e._batch.collisions,
+    "is_success": lambda e: e._moves.terminated,
+    "moved": lambda e: e._moves.moved,
+    "intervention": lambda e: e._moves.intervention,
+    "back_move": lambda e: e._moves.move == ACTION_BACK,
 }
+_FRESH = frozenset({"pose", "cost", "back_move"})
+_MASK_KEY = {key: "_" + key for key in (*_STATE_INFO, *_STEP_INFO)}
 
 
-def _masked(values: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
-    """A copy of ``values`` with the rows outside ``mask`` zero, as Gymnasium fills the envs that
-    lack a key (``None``: every env has it)."""
+def _masked(values: np.ndarray, mask: np.ndarray | None, fresh: bool) -> np.ndarray:
+    """``values`` (copied unless ``fresh``) with the rows outside ``mask`` zero, as Gymnasium
+    fills the envs that lack a key (``None``: every env has it)."""
     if mask is None:
-        return np.array(values)
+        return values if fresh else values.copy()
     out = np.zeros_like(values)
     out[mask] = values[mask]
     return out
@@ -295,10 +325,10 @@ class NavVectorEnv(VectorEnv):
         self._n_choices = int(self.single_action_space.n)
         self._batch = Batch.zeros(n, self._n_choices)
         self._moves = Moves.zeros(n)
-        self._noise_rows = [Noise(self._batch.uniform[i], self._batch.normal[i]) for i in range(n)]
         self._noisy = self.env._noisy
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._seeds: list[int | None] = [None] * n
+        self._generators = np.zeros((n, N_FIELDS), dtype=np.uintp)  # generators.addresses rows
         self._unreset = np.ones(n, dtype=np.bool_)  # never reset yet
         self._ready = False  # every env was reset
         self._all = np.ones(n, dtype=np.bool_)
@@ -307,11 +337,14 @@ class NavVectorEnv(VectorEnv):
     def _bind(self) -> None:
         """The compiled batched reset and step, resolved once for this env's types."""
         sim = self.env.sim
-        common = (sim.record, sim.params, self.env._control, self._batch)
+        common = (sim.record, sim.params, self.env._control, self._batch, self._generators)
         self._reset_fn = C.bind(reset_batch, *common, self._all, 0.0, 0.0, 0.0)
         actions = np.zeros(self.num_envs, dtype=np.int64)
         self._step_fn = C.bind(step_batch, *common, actions, 0, True, self._moves)
         self._check_fn = C.bind(first_bad_action, actions, 0)
+        b = self._batch
+        self._views = {"action_mask": b.allowed.view(np.int8),
+                       "goal_distance": b.robots["goal_distance"], "forced": b.robots["forced"]}
 
     # ---- the single env's resolved set-up ----
     @property
@@ -348,8 +381,12 @@ class NavVectorEnv(VectorEnv):
 
     def _rng(self, i: int) -> np.random.Generator:
         if self._rngs[i] is None:
-            self._rngs[i], self._seeds[i] = seeding.np_random()
+            self._set_rng(i, *seeding.np_random())
         return self._rngs[i]  # type: ignore[return-value]
+
+    def _set_rng(self, i: int, rng: np.random.Generator, seed: int | None) -> None:
+        self._rngs[i], self._seeds[i] = rng, seed
+        self._generators[i] = addresses(rng)  # the compiled loop draws from it by address
 
     def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         n = self.num_envs
@@ -362,14 +399,11 @@ class NavVectorEnv(VectorEnv):
                               f"{n} seeds (got {seed!r})", where="seed")
         return list(seed)
 
-    def _draw(self, mask: np.ndarray | None = None) -> None:
-        """One sensing's noise for each env (in ``mask``), from its own generator."""
-        if not self._noisy:
-            return
-        params = self.env.sim.params
-        rows = range(self.num_envs) if mask is None else np.flatnonzero(mask)
-        for i in rows:
-            draw(params, self._rng(i), self._noise_rows[i])
+    def _ensure_rngs(self, mask: np.ndarray) -> None:
+        """A Generator for each env in ``mask`` (the compiled reset draws from it)."""
+        if self._noisy:
+            for i in np.flatnonzero(mask):
+                self._rng(i)
 
     # ---- gymnasium API ----
     def reset(
@@ -390,11 +424,11 @@ class NavVectorEnv(VectorEnv):
         fresh = {i: seeding.np_random(seeds[i]) for i in np.flatnonzero(mask)
                  if seeds[i] is not None}
         for i, (rng, used) in fresh.items():
-            self._rngs[i], self._seeds[i] = rng, used
-        self._draw(mask)
+            self._set_rng(i, rng, used)
+        self._ensure_rngs(mask)
         b = self._batch
-        self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b, mask, x, y,
-                       heading)
+        self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b,
+                       self._generators, mask, x, y, heading)
         self._unreset &= ~mask
         self._ready = not self._unreset.any()
         return b.levels.copy(), self._info(None if mask is self._all else mask, False)
@@ -419,34 +453,39 @@ class NavVectorEnv(VectorEnv):
         a = self._actions(actions)
         b, m = self._batch, self._moves
         mode = self.autoreset_mode
-        if mode == AutoresetMode.DISABLED and b.done.any():
+        if mode is AutoresetMode.DISABLED and b.done.any():
             raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
                               f"them with reset(options={{'reset_mask': mask}})")
         sim = self.env.sim
-        self._draw()
-        n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, a,
-                                self.max_episode_steps or 0, mode == AutoresetMode.NEXT_STEP, m)
-        info: dict[str, Any] = {}
-        stepped: np.ndarray | bool | None = None
-        same_step_reset = False
+        n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, self._generators,
+                                a, self.max_episode_steps or 0, mode is AutoresetMode.NEXT_STEP,
+                                m)
         if n_reset:  # NEXT_STEP: these envs were reset instead of stepped
-            stepped = False if n_reset == self.num_envs else m.stepped.copy()
-        elif mode == AutoresetMode.SAME_STEP and b.done.any():
-            done = b.done.copy()
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            for i in np.flatnonzero(done):
-                final_obs[i] = b.levels[i].copy()
-            info = {"final_obs": final_obs, "_final_obs": done,
-                    "final_info": self._info(done, done, mask_steps=True),
-                    "_final_info": done.copy()}
-            self._draw(done)
-            self._reset_fn(sim.record, sim.params, self.env._control, b, done,
-                           sim.record.start_x, sim.record.start_y, sim.record.start_heading)
-            stepped = False if done.all() else ~done  # the ended envs' step is in final_info
-            same_step_reset = True
-        # Moves holds the ended envs' step too: mask it out of the top level (SAME_STEP only)
-        info.update(self._info(None, stepped, mask_steps=same_step_reset))
+            info = self._info(None, False if n_reset == self.num_envs else m.stepped.copy())
+        elif mode is AutoresetMode.SAME_STEP and b.done.any():
+            info = self._reset_ended()
+        elif self.full_info:
+            info = self._info(None, None)
+        else:
+            info = self._lean_info()
         return b.levels.copy(), m.reward.copy(), m.terminated.copy(), m.truncated.copy(), info
+
+    def _reset_ended(self) -> dict[str, Any]:
+        """SAME_STEP: reset the envs whose episode this step ended; the step's info, with what
+        they ended with in ``final_obs`` and ``final_info``."""
+        b, sim = self._batch, self.env.sim
+        done = b.done.copy()
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        for i in np.flatnonzero(done):
+            final_obs[i] = b.levels[i].copy()
+        info = {"final_obs": final_obs, "_final_obs": done,
+                "final_info": self._info(done, done, mask_steps=True),
+                "_final_info": done.copy()}
+        self._reset_fn(sim.record, sim.params, self.env._control, b, self._generators, done,
+                       sim.record.start_x, sim.record.start_y, sim.record.start_heading)
+        # the ended envs' step is in final_info; Moves holds it too: masked out of the top level
+        info.update(self._info(None, False if done.all() else ~done, mask_steps=True))
+        return info
 
     def _actions(self, actions: Any) -> np.ndarray:
         """The actions as int64 (N,), checked before anything is drawn or moved."""
@@ -474,18 +513,29 @@ class NavVectorEnv(VectorEnv):
         keys are then left out, as Gymnasium leaves out a key no env has). The step values are
         read from :class:`Moves`, whose rows are zero where an env did not move, unless
         ``mask_steps``."""
-        b, m = self._batch, self._moves
         info: dict[str, Any] = {}
+        state_mask = self._all if state is None else state
         for key in _STATE_INFO if self.full_info else LEAN_STATE_KEYS:
-            info[key] = _masked(_STATE_INFO[key](b), state)
-            info["_" + key] = self._all.copy() if state is None else state.copy()
+            info[key] = _masked(_STATE_INFO[key](self), state, key in _FRESH)
+            info[_MASK_KEY[key]] = state_mask.copy()
         if stepped is False:
             return info
+        step_mask = self._all if stepped is None else stepped
+        values_mask = stepped if mask_steps else None
         for key in _STEP_INFO if self.full_info else LEAN_STEP_KEYS:
-            values = _STEP_INFO[key](b, m)
-            info[key] = _masked(values, stepped if mask_steps else None)  # type: ignore[arg-type]
-            info["_" + key] = self._all.copy() if stepped is None else stepped.copy()
+            info[key] = _masked(_STEP_INFO[key](self), values_mask, key in _FRESH)  # type: ignore[arg-type]
+            info[_MASK_KEY[key]] = step_mask.copy()  # type: ignore[union-attr]
         return info
+
+    def _lean_info(self) -> dict[str, Any]:
+        """``_info(None, None)`` of the lean keys, written out for the common step of the default
+        info (every env moved): the generic loop costs about 1 us more per step."""
+        m, every = self._moves, self._all
+        return {"action_mask": self._views["action_mask"].copy(), "_action_mask": every.copy(),
+                "action_taken": m.move.copy(), "_action_taken": every.copy(),
+                "collision": m.collided.copy(), "_collision": every.copy(),
+                "cost": m.collided.astype(np.float64), "_cost": every.copy(),
+                "is_success": m.terminated.copy(), "_is_success": every.copy()}
 
     def action_masks(self) -> np.ndarray:
         """(N, n) bool: row i is sub-env i's ``action_masks()`` (the allowed set; on a forced
@@ -503,14 +553,16 @@ class NavVectorEnv(VectorEnv):
     # ---- copies and the recorded spec ----
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_reset_fn", "_step_fn", "_check_fn", "_noise_rows"):
+        for key in ("_reset_fn", "_step_fn", "_check_fn", "_views", "_generators"):
             state.pop(key, None)
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        b = self._batch
-        self._noise_rows = [Noise(b.uniform[i], b.normal[i]) for i in range(self.num_envs)]
+        self._generators = np.zeros((self.num_envs, N_FIELDS), dtype=np.uintp)
+        for i, rng in enumerate(self._rngs):  # addresses belong to one process: read them anew
+            if rng is not None:
+                self._generators[i] = addresses(rng)
         self._bind()
 
     @property  # type: ignore[override]
