@@ -637,3 +637,53 @@ def group_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
                 break
             s = (s + np.uint64(1)) & mask
     return group, rep[:ng].copy()
+
+
+@numba.njit(cache=True, nogil=True)
+def rule_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes):
+    """Vote sums of the rows of ``codes`` (n × attributes, value numbers, −1 matching nothing):
+    rule r has the conditions ``cond_attr/cond_val[start[r]:start[r+1]]`` and votes
+    ``vweight[u]`` for class ``vclass[u]``, u in ``vstart[r]:vstart[r+1]``. Returns (scores
+    n × n_classes, number of rules fired per row)."""
+    n = codes.shape[0]
+    n_rules = start.shape[0] - 1
+    scores = np.zeros((n, n_classes), dtype=np.float64)
+    fired = np.zeros(n, dtype=np.int32)
+    for i in range(n):
+        row = codes[i]
+        for r in range(n_rules):
+            ok = True
+            for t in range(start[r], start[r + 1]):
+                if row[cond_attr[t]] != cond_val[t]:
+                    ok = False
+                    break
+            if ok:
+                fired[i] += 1
+                for u in range(vstart[r], vstart[r + 1]):
+                    scores[i, vclass[u]] += vweight[u]
+    return scores, fired
+
+
+@numba.njit(cache=True, nogil=True)
+def partial_votes(codes, rows, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes):
+    """LERS' partial matching for the rows ``rows`` of ``codes`` (those no rule matches
+    completely): each rule with at least one satisfied condition votes its weights times the
+    share of its conditions the row satisfies. Returns (scores len(rows) × n_classes, number of
+    rules that matched partly)."""
+    n_rules = start.shape[0] - 1
+    scores = np.zeros((rows.shape[0], n_classes), dtype=np.float64)
+    fired = np.zeros(rows.shape[0], dtype=np.int32)
+    for k in range(rows.shape[0]):
+        row = codes[rows[k]]
+        for r in range(n_rules):
+            length = start[r + 1] - start[r]
+            hit = 0
+            for t in range(start[r], start[r + 1]):
+                if row[cond_attr[t]] == cond_val[t]:
+                    hit += 1
+            if hit > 0:
+                fired[k] += 1
+                share = hit / length
+                for u in range(vstart[r], vstart[r + 1]):
+                    scores[k, vclass[u]] += share * vweight[u]
+    return scores, fired

@@ -55,14 +55,24 @@ FORMAT = "roughnav-rules"
 
 @dataclass(frozen=True)
 class Rule:
-    """``if conditions then decisions``; ``decisions`` is a set (one value for certain rules)."""
+    """``if conditions then decisions``; ``decisions`` is a set (one value for certain rules).
+
+    ``support``: the training objects matching the conditions. ``counts`` (None until measured,
+    see :mod:`roughnav.roughsets.quality`): per decision, in label order, those of them with that
+    decision.
+    """
 
     conditions: tuple[tuple[str, Label], ...]
     decisions: frozenset[Label]
     support: int = 0
+    counts: tuple[int, ...] | None = None
 
     def matches(self, state: Mapping[str, Any]) -> bool:
         return all(state[a] == v for a, v in self.conditions)
+
+    @property
+    def sorted_decisions(self) -> tuple[Label, ...]:
+        return tuple(sorted(self.decisions, key=_label_key))
 
     @property
     def condition_dict(self) -> dict[str, Label]:
@@ -92,6 +102,12 @@ class RuleSet:
     ``decisions(state)`` (alias ``forbidden``) is the union of the decisions of the rules that
     match ``state`` — with the paper's table, the forbidden actions — and is empty outside the
     domain.
+
+    As a classifier (:meth:`predict`, :meth:`predict_proba`, see
+    :mod:`roughnav.roughsets.predict`) the rules vote and the domain is ignored unless asked for.
+    ``classes`` (the training decision labels with their object counts, in label order) and
+    ``default`` (the class predicted where no rule fires) are set when the rules are measured on
+    their training table (:func:`roughnav.roughsets.quality.measure_rules`).
     """
 
     rules: list[Rule]
@@ -100,6 +116,8 @@ class RuleSet:
     kind: str = "possible"
     domain: frozenset[tuple[Label, ...]] | None = None
     domain_attributes: tuple[str, ...] = field(default=())
+    classes: tuple[tuple[Label, int], ...] | None = None
+    default: Label | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -141,15 +159,52 @@ class RuleSet:
 
     forbidden = decisions
 
+    # ------------------------------------------------------------------ prediction
+    @property
+    def class_labels(self) -> tuple[Label, ...]:
+        """The classes a prediction can give, in label order: the training classes when known,
+        else the decisions the rules name (and the default)."""
+        if self.classes is not None:
+            return tuple(v for v, _ in self.classes)
+        found = {v for r in self.rules for v in r.decisions}
+        if self.default is not None:
+            found.add(self.default)
+        return tuple(sorted(found, key=_label_key))
+
+    @property
+    def measured(self) -> bool:
+        """Do the rules carry their quality measures (counts and the training class sizes)?"""
+        return self.classes is not None and all(r.counts is not None for r in self.rules)
+
+    def predict(self, rows: Any, **options: Any) -> np.ndarray:
+        """The class of each row by rule voting; see :func:`roughnav.roughsets.predict.predict`
+        (``voting``, ``default``, ``within_domain``, ``columns``)."""
+        from roughnav.roughsets.predict import predict
+
+        return predict(self, rows, **options)
+
+    def predict_proba(self, rows: Any, **options: Any) -> np.ndarray:
+        """(n, len(class_labels)) class probabilities from the votes; see
+        :func:`roughnav.roughsets.predict.predict_proba`."""
+        from roughnav.roughsets.predict import predict_proba
+
+        return predict_proba(self, rows, **options)
+
     # ------------------------------------------------------------------ files
     def _header(self) -> dict[str, Any]:
-        return {
+        head: dict[str, Any] = {
             "format": FORMAT,
-            "version": 1,
+            "version": 2 if self.measured else 1,
             "kind": self.kind,
             "decision": self.decision,
             "attributes": list(self.attributes),
         }
+        if self.measured:  # version 2: the training classes, the default and rule measures
+            assert self.classes is not None
+            head["classes"] = {"values": [v for v, _ in self.classes],
+                               "counts": [c for _, c in self.classes]}
+            head["default"] = self.default
+        return head
 
     def _domain_values(self) -> list[tuple[Label, ...]] | None:
         if self.domain is None:
@@ -157,15 +212,24 @@ class RuleSet:
         return sorted(self.domain, key=lambda t: [_label_key(v) for v in t])
 
     def rule_dicts(self) -> Iterable[dict[str, Any]]:
-        """The rules as the JSON file lists them, one at a time."""
+        """The rules as the JSON file lists them, one at a time (with their measures when the
+        rule set is measured: scalars for a certain rule, else lists in the order of "then")."""
+        measured = self.measured
+        if measured:
+            from roughnav.roughsets.quality import rule_quality
         for r in self.rules:
-            yield {
+            single = self.kind == "certain"
+            out = {
                 "if": dict(r.conditions),
-                "then": sorted(r.decisions, key=_label_key)
-                if self.kind != "certain"
-                else next(iter(r.decisions)),
+                "then": next(iter(r.decisions)) if single else list(r.sorted_decisions),
                 "support": r.support,
             }
+            if measured:
+                q = rule_quality(self, r)
+                for key in ("counts", "confidence", "coverage", "laplace"):
+                    vals = [x.support if key == "counts" else getattr(x, key) for x in q]
+                    out[key] = vals[0] if single else vals
+            yield out
 
     def to_dict(self) -> dict[str, Any]:
         values = self._domain_values()
@@ -242,14 +306,18 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
 
     if not isinstance(data, dict):
         raise bad("top level must be a JSON object")
-    allowed = {"format", "version", "kind", "decision", "attributes", "domain", "rules"}
+    allowed = {"format", "version", "kind", "decision", "attributes", "domain", "rules",
+               "classes", "default"}
     unknown = sorted(set(data) - allowed)
     if unknown:
         raise bad(f"unknown key {unknown[0]!r}")
     if data.get("format", FORMAT) != FORMAT:
         raise bad(f"'format' must be {FORMAT!r}")
-    if data.get("version", 1) != 1:
-        raise bad("unsupported 'version' (this roughnav reads version 1)")
+    version = data.get("version", 1)
+    if version not in (1, 2) or isinstance(version, bool):
+        raise bad("unsupported 'version' (this roughnav reads versions 1 and 2)")
+    if version == 1 and ("classes" in data or "default" in data):
+        raise bad("'classes' and 'default' need 'version': 2")
     kind = data.get("kind", "possible")
     if kind not in KINDS:
         raise bad(f"'kind' must be one of {', '.join(KINDS)}")
@@ -261,15 +329,17 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
         raise bad("'attributes' must be a list of attribute names")
     if len(set(attrs)) != len(attrs):
         raise bad("'attributes' lists a name twice")
+    classes = _parse_classes(data, version, bad)
     raw_rules = data.get("rules")
     if not isinstance(raw_rules, list):
         raise bad("'rules' must be a list")
     rules = []
+    measured_keys = ("counts", "confidence", "coverage", "laplace")
     for i, r in enumerate(raw_rules):
         where = f"rules[{i}]"
         if not isinstance(r, dict):
             raise bad(f"{where} must be an object")
-        extra = sorted(set(r) - {"if", "then", "support"})
+        extra = sorted(set(r) - {"if", "then", "support", *(measured_keys if version == 2 else ())})
         if extra:
             raise bad(f"{where}: unknown key {extra[0]!r}")
         cond = r.get("if", {})
@@ -286,13 +356,21 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
         values = then if isinstance(then, list) else [then]
         if not values or not all(_is_label(v) for v in values):
             raise bad(f"{where}.then must be a decision value or a non-empty list of them")
+        if version == 2 and len(set(values)) != len(values):
+            raise bad(f"{where}.then lists a decision twice")
         if kind == "certain" and len(values) != 1:
             raise bad(f"{where}.then: a certain rule has exactly one decision")
         support = r.get("support", 0)
-        if not isinstance(support, int) or isinstance(support, bool) or support < 0:
+        if not _count(support):
             raise bad(f"{where}.support must be a non-negative integer")
         conditions = tuple((a, cond[a]) for a in attrs if a in cond)
-        rules.append(Rule(conditions, frozenset(values), support))
+        counts = None
+        if version == 2:
+            counts = _parse_measures(r, values, support, classes, where, bad)
+        rules.append(Rule(conditions, frozenset(values), support, counts))
+    default = data.get("default")
+    if version == 2 and (classes is None or not _is_label(default) or default not in dict(classes)):
+        raise bad("'default' must be one of the classes")
     dom = data.get("domain")
     domain = None
     dattrs: tuple[str, ...] = ()
@@ -318,7 +396,69 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
             tuples.add(tuple(t))
         domain = frozenset(tuples)
         dattrs = tuple(dattrs_raw)
-    return RuleSet(rules, tuple(attrs), decision, kind, domain, dattrs)
+    return RuleSet(rules, tuple(attrs), decision, kind, domain, dattrs, classes,
+                   default if version == 2 else None)
+
+
+def _count(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
+def _parse_classes(
+    data: dict[str, Any], version: int, bad: Callable[[str], InputError]
+) -> tuple[tuple[Label, int], ...] | None:
+    """The training classes of a version 2 file: labels in label order with object counts."""
+    if version == 1:
+        return None
+    raw = data.get("classes")
+    if not isinstance(raw, dict) or set(raw) != {"values", "counts"}:
+        raise bad("'classes' must be an object with 'values' and 'counts'")
+    values, counts = raw["values"], raw["counts"]
+    if not isinstance(values, list) or not values or not all(_is_label(v) for v in values):
+        raise bad("classes.values must be a non-empty list of decision values")
+    if len(set(values)) != len(values) or values != sorted(values, key=_label_key):
+        raise bad("classes.values must list distinct values in label order")
+    if not isinstance(counts, list) or len(counts) != len(values) or not all(map(_count, counts)):
+        raise bad("classes.counts must give a non-negative integer per class")
+    return tuple(zip(values, counts, strict=True))
+
+
+def _parse_measures(
+    r: dict[str, Any],
+    values: list[Label],
+    support: int,
+    classes: tuple[tuple[Label, int], ...] | None,
+    where: str,
+    bad: Callable[[str], InputError],
+) -> tuple[int, ...]:
+    """A version 2 rule's counts (per decision, in label order), checked against its measures,
+    which must be what the counts give (a file edited by hand is not trusted half-way)."""
+    from roughnav.roughsets.quality import measures
+
+    single = not isinstance(r["then"], list)
+    sizes = dict(classes or ())
+    got: dict[str, list[Any]] = {}
+    for key in ("counts", "confidence", "coverage", "laplace"):
+        if key not in r:
+            raise bad(f"{where}: missing {key!r} (a version 2 rule carries its measures)")
+        v = r[key]
+        v = [v] if single else v
+        if not isinstance(v, list) or len(v) != len(values):
+            raise bad(f"{where}.{key} must give one value per decision of 'then'")
+        got[key] = v
+    counts = got["counts"]
+    if not all(_count(c) and c <= support for c in counts):
+        raise bad(f"{where}.counts must be integers from 0 to the rule's support")
+    for j, v in enumerate(values):
+        if v not in sizes:
+            raise bad(f"{where}.then names {v!r}, which is not one of the classes")
+        want = measures(support, counts[j], sizes[v], len(sizes))
+        for key, w in zip(("confidence", "coverage", "laplace"), want, strict=True):
+            x = got[key][j]
+            if isinstance(x, bool) or not isinstance(x, int | float) or not abs(x - w) <= 1e-9:
+                raise bad(f"{where}.{key} must be {w!r} (from the counts), got {x!r}")
+    order = sorted(range(len(values)), key=lambda j: _label_key(values[j]))
+    return tuple(counts[j] for j in order)
 
 
 # ---------------------------------------------------------------------- induction
@@ -595,6 +735,16 @@ def induce_rules(
             (names[c], table.labels[c][v]) for c, v in zip(cond_cols, cond_vals, strict=True)
         )
         rules.append(Rule(conditions, decisions, support_of[g]))
+    sort_rules(rules, names)
+    used_cols = sorted(used)
+    attrs = tuple(names[c] for c in used_cols)
+    dom = table_domain(table, used_cols, uniq) if domain == "table" else None
+    return RuleSet(rules, attrs, table.decision, kind, dom, attrs if dom is not None else ())
+
+
+def sort_rules(rules: list[Rule], names: Sequence[str]) -> None:
+    """The order rule sets list their rules in: by decisions, then length, then the conditions
+    (attributes in column order, then labels)."""
     order_of = {a: i for i, a in enumerate(names)}
     rules.sort(
         key=lambda r: (
@@ -603,14 +753,18 @@ def induce_rules(
             [(order_of[a], _label_key(v)) for a, v in r.conditions],
         )
     )
-    used_cols = sorted(used)
-    attrs = tuple(names[c] for c in used_cols)
-    dom = None
-    if domain == "table":
-        proj = _patterns(uniq[:, used_cols])[0]
-        columns = [np.asarray(table.labels[c], dtype=object)[proj[:, k]] for k, c in enumerate(used_cols)]
-        dom = frozenset(zip(*columns, strict=True)) if columns else frozenset({()})
-    return RuleSet(rules, attrs, table.decision, kind, dom, attrs if dom is not None else ())
+
+
+def table_domain(
+    table: DecisionTable, cols: Sequence[int], uniq: np.ndarray | None = None
+) -> frozenset[tuple[Label, ...]]:
+    """The value combinations the table shows on the columns ``cols`` (``uniq``: its distinct
+    condition rows, if at hand)."""
+    if uniq is None:
+        uniq = _patterns(np.asarray(table.codes, dtype=np.int64))[0]
+    proj = _patterns(uniq[:, list(cols)])[0]
+    columns = [np.asarray(table.labels[c], dtype=object)[proj[:, k]] for k, c in enumerate(cols)]
+    return frozenset(zip(*columns, strict=True)) if columns else frozenset({()})
 
 
 class _Ticker:
