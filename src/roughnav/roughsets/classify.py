@@ -1,0 +1,195 @@
+"""Rules for classification: which inducer, on which attributes.
+
+:func:`induce` runs one inducer and returns the rules measured on the table (open world: no
+domain, so they fire on new value combinations):
+
+``lem2``
+    LEM2's covering rules (:mod:`roughnav.roughsets.lem2`; R: RI.LEM2Rules.RST).
+``minimal``
+    Minimal rules (local reducts) with a greedy set cover (:func:`induce_rules`,
+    ``cover="minimal"``).
+``exhaustive``
+    Every minimal rule (``cover="all"``): the "exhaustive" rule set of RSES/Rseslib, which votes
+    with many overlapping rules.
+
+``kind`` is ``certain`` (rules of the lower approximations) or ``possible`` (of the upper
+approximations: on inconsistent data, rules for the boundary too).
+
+:func:`choose_attributes` picks the attribute set the rules are induced on:
+
+``"all"``
+    every condition attribute;
+``"reduct"``
+    one reduct (the greedy reduct of the ``pos`` method);
+``"best"``
+    the best of several candidates — all attributes, the greedy reducts of the three quality
+    measures, and up to ``n_reducts`` shortest reducts of the exact search — by accuracy on a
+    held-out part of the table (``validation``, stratified, drawn from ``seed``): each candidate's
+    rules are induced on the rest and predict the held-out objects; ties go to the candidate
+    listed first (all attributes, then the greedy reducts, then the exact ones);
+a list of names
+    exactly those attributes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from roughnav.errors import ConfigError
+from roughnav.roughsets.lem2 import lem2_rules
+from roughnav.roughsets.predict import DEFAULT_VOTING, predict
+from roughnav.roughsets.quality import measure_rules
+from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
+from roughnav.roughsets.rules import RuleSet, induce_rules
+from roughnav.roughsets.table import DecisionTable
+
+INDUCERS: dict[str, str] = {
+    "lem2": "LEM2 covering rules (Grzymala-Busse; R: RI.LEM2Rules.RST)",
+    "minimal": "minimal rules with a greedy set cover (induce_rules, cover='minimal')",
+    "exhaustive": "every minimal rule (induce_rules, cover='all'; RSES' exhaustive rules)",
+}
+RULE_KINDS = ("certain", "possible")
+ATTRIBUTE_CHOICES = ("all", "reduct", "best")
+
+
+def induce(
+    table: DecisionTable,
+    inducer: str = "lem2",
+    kind: str = "certain",
+    attributes: Sequence[str] | None = None,
+) -> RuleSet:
+    """Rules of ``inducer`` and ``kind`` on ``attributes`` (default: all), measured on the table,
+    without a domain (open world)."""
+    if inducer not in INDUCERS:
+        raise ConfigError(f"unknown inducer {inducer!r} (choose from: {', '.join(INDUCERS)})")
+    if kind not in RULE_KINDS:
+        raise ConfigError(f"unknown rule kind {kind!r} (choose from: {', '.join(RULE_KINDS)})")
+    if inducer == "lem2":
+        return lem2_rules(table, kind, attributes, domain=None)
+    cover = "minimal" if inducer == "minimal" else "all"
+    return measure_rules(induce_rules(table, kind, attributes, cover=cover, domain=None), table)
+
+
+class AttributeChoice(NamedTuple):
+    """The chosen attributes, and for ``"best"`` every candidate with its held-out accuracy."""
+
+    attributes: list[str]
+    candidates: list[tuple[str, list[str], float]]  # (where from, attributes, accuracy)
+
+
+def candidate_sets(table: DecisionTable, n_reducts: int = 5) -> list[tuple[str, list[str]]]:
+    """All attributes, the greedy reducts of each quality measure, then up to ``n_reducts``
+    shortest reducts (exact search, no time limit: the same on every machine), without
+    repeats."""
+    out: list[tuple[str, list[str]]] = [("all", list(table.conditions))]
+    seen = {tuple(sorted(table.conditions))}
+    for q in QUALITIES:
+        red = greedy_reduct(table, "pos", quality=q)
+        if tuple(red) not in seen:
+            seen.add(tuple(red))
+            out.append((f"greedy {q}", red))
+    if n_reducts > 0:
+        found = search_reducts(table, "pos", max_reducts=n_reducts, time_limit=None)
+        for red in found.reducts[:n_reducts]:
+            if tuple(red) not in seen:
+                seen.add(tuple(red))
+                out.append(("exact", red))
+    return out
+
+
+def holdout_split(dcodes: np.ndarray, fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(fit, held-out) object numbers: ``fraction`` of each class held out (at least one object
+    of a class with two or more), drawn from ``seed``."""
+    rng = np.random.default_rng(seed)
+    fit, held = [], []
+    for c in np.unique(dcodes):
+        objs = rng.permutation(np.flatnonzero(dcodes == c))
+        k = round(fraction * objs.size) if objs.size > 1 else 0
+        k = min(max(k, 1 if objs.size > 1 else 0), objs.size - 1)
+        held.append(objs[:k])
+        fit.append(objs[k:])
+    return np.sort(np.concatenate(fit)), np.sort(np.concatenate(held))
+
+
+def subtable(table: DecisionTable, objects: np.ndarray) -> DecisionTable:
+    """The objects' rows as a table with the same labels (codes unchanged)."""
+    codes = np.ascontiguousarray(table.codes[objects])
+    dcodes = np.ascontiguousarray(table.dcodes[objects])
+    codes.setflags(write=False)
+    dcodes.setflags(write=False)
+    return DecisionTable(table.conditions, table.decision, codes, dcodes, table.labels,
+                         table.dlabels, table.source)
+
+
+def choose_attributes(
+    table: DecisionTable,
+    attributes: str | Sequence[str] = "all",
+    *,
+    inducer: str = "lem2",
+    kind: str = "certain",
+    voting: str = DEFAULT_VOTING,
+    n_reducts: int = 5,
+    validation: float = 0.3,
+    seed: int = 0,
+) -> AttributeChoice:
+    """The attribute set to induce rules on (see the module docstring)."""
+    if not isinstance(attributes, str):
+        names = list(attributes)
+        table.index_of(names)  # unknown names: one InputError
+        return AttributeChoice(names, [])
+    if attributes not in ATTRIBUTE_CHOICES:
+        raise ConfigError(
+            f"unknown attribute choice {attributes!r} (choose from: {', '.join(ATTRIBUTE_CHOICES)}, "
+            "or a list of attribute names)"
+        )
+    if attributes == "all":
+        return AttributeChoice(list(table.conditions), [])
+    if attributes == "reduct":
+        return AttributeChoice(greedy_reduct(table, "pos"), [])
+    if not 0.0 < validation < 1.0:
+        raise ConfigError(f"validation must lie strictly between 0 and 1, got {validation!r}")
+    cands = candidate_sets(table, n_reducts)
+    fit, held = holdout_split(np.asarray(table.dcodes), validation, seed)
+    if held.size == 0 or fit.size == 0:
+        return AttributeChoice(list(table.conditions), [(w, a, float("nan")) for w, a in cands])
+    train, test = subtable(table, fit), subtable(table, held)
+    truth = np.asarray(test.dlabels, dtype=object)[test.dcodes]
+    scored = []
+    for where, names in cands:
+        rules = induce(train, inducer, kind, names)
+        guess = predict(rules, test, voting=voting)
+        scored.append((where, names, float(np.mean(guess.astype(object) == truth))))
+    best = max(range(len(scored)), key=lambda i: (scored[i][2], -i))
+    return AttributeChoice(scored[best][1], scored)
+
+
+def fit_rules(
+    table: DecisionTable,
+    *,
+    inducer: str = "lem2",
+    kind: str = "certain",
+    attributes: str | Sequence[str] = "all",
+    voting: str = DEFAULT_VOTING,
+    **choice: Any,
+) -> RuleSet:
+    """Choose the attributes, then induce and measure the rules on the whole table."""
+    chosen = choose_attributes(table, attributes, inducer=inducer, kind=kind, voting=voting,
+                               **choice)
+    return induce(table, inducer, kind, chosen.attributes)
+
+
+__all__ = [
+    "ATTRIBUTE_CHOICES",
+    "INDUCERS",
+    "RULE_KINDS",
+    "AttributeChoice",
+    "candidate_sets",
+    "choose_attributes",
+    "fit_rules",
+    "holdout_split",
+    "induce",
+    "subtable",
+]
