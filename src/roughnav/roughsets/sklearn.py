@@ -1,0 +1,413 @@
+"""scikit-learn estimators of the rough-set engine (``pip install 'roughnav[sklearn]'``).
+
+* :class:`RoughSetClassifier` — discretise, choose the attributes, induce rules, vote;
+* :class:`ReductSelector` — keep the attributes of a reduct (a feature selector,
+  ``get_support()``);
+* :class:`RoughSetDiscretizer` — the cuts of :class:`~roughnav.roughsets.discretize.Discretizer`
+  as a transformer (interval codes).
+
+They follow scikit-learn's conventions: the constructor stores its parameters, ``fit`` checks
+them and learns attributes ending in ``_``; they clone, pickle, work in ``Pipeline``,
+``GridSearchCV`` and ``cross_val_score``, and pass ``check_estimator`` except for the checks in
+:func:`expected_failed_checks` (each with its reason).
+
+**Columns.** X may hold numbers and labels (strings, or any value; a pandas DataFrame keeps its
+column names). With ``categorical="auto"`` a column is a *label* column when it holds a value
+that is not a number, or when its numbers are all integers with at most ``max_labels``
+distinct values (a code such as MONK's 1..4, a 0/1 flag); every other column is *continuous*
+and discretised, with cuts fitted on the training data (``discretizer``). ``categorical`` may
+instead be "all", "none", a boolean mask or column indices. A label never seen in training
+satisfies no rule condition; a continuous value outside the training range falls into an outer
+interval.
+
+scikit-learn is optional: nothing else in roughnav imports this module.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin
+from sklearn.feature_selection import SelectorMixin
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from roughnav.errors import ConfigError, InputError
+from roughnav.roughsets.classify import ATTRIBUTE_CHOICES, INDUCERS, RULE_KINDS, fit_rules
+from roughnav.roughsets.discretize import METHODS, Discretizer
+from roughnav.roughsets.predict import VOTING, encode_labels, predict_proba
+from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
+from roughnav.roughsets.table import DecisionTable
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
+
+
+def _label_columns(x: np.ndarray, categorical: Any, max_labels: int) -> np.ndarray:
+    """Which columns are label columns (see the module docstring)."""
+    m = x.shape[1]
+    if isinstance(categorical, str):
+        if categorical == "all":
+            return np.ones(m, dtype=bool)
+        if categorical == "none":
+            return np.zeros(m, dtype=bool)
+        if categorical != "auto":
+            raise ConfigError(
+                f"categorical must be 'auto', 'all', 'none', a boolean mask or column indices, "
+                f"got {categorical!r}"
+            )
+        out = np.zeros(m, dtype=bool)
+        for j in range(m):
+            col = x[:, j]
+            if col.dtype.kind in "fiub" or all(_is_number(v) for v in col):
+                vals = col.astype(np.float64)
+            else:
+                out[j] = True
+                continue
+            if col.dtype.kind == "b":
+                out[j] = True
+            else:
+                finite = vals[np.isfinite(vals)]
+                out[j] = bool(np.all(finite == np.round(finite))) and np.unique(finite).size <= max_labels
+        return out
+    mask = np.asarray(categorical)
+    if mask.dtype == bool:
+        if mask.shape != (m,):
+            raise ConfigError(f"the categorical mask must have one entry per column ({m})")
+        return mask.copy()
+    out = np.zeros(m, dtype=bool)
+    try:
+        idx = [int(i) for i in mask.reshape(-1)]
+    except (TypeError, ValueError):
+        raise ConfigError("categorical column indices must be integers") from None
+    if any(not -m <= i < m for i in idx):
+        raise ConfigError(f"a categorical column index is out of range (the data have {m} columns)")
+    out[idx] = True
+    return out
+
+
+class _Coder:
+    """Turns X into integer codes: label columns by their (normalised) labels, continuous columns
+    by the fitted cuts. Shared by the classifier and the selector."""
+
+    def __init__(self, discretizer: Any, categorical: Any, max_labels: int) -> None:
+        self.discretizer = discretizer
+        self.categorical = categorical
+        self.max_labels = max_labels
+
+    def fit(self, x: np.ndarray, y: np.ndarray) -> _Coder:
+        if not isinstance(self.max_labels, numbers.Integral) or self.max_labels < 0:
+            raise ConfigError(f"max_labels must be a non-negative integer, got {self.max_labels!r}")
+        self.labels_ = _label_columns(x, self.categorical, int(self.max_labels))
+        cont = np.flatnonzero(~self.labels_)
+        self.discretizer_ = None
+        if cont.size:
+            d = self.discretizer
+            if d is None:
+                raise ConfigError(
+                    "the data have continuous columns but discretizer=None: give a "
+                    "discretisation method or mark the columns categorical"
+                )
+            if isinstance(d, str):
+                d = Discretizer(d)
+            elif isinstance(d, RoughSetDiscretizer):
+                d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts)
+            elif not isinstance(d, Discretizer):
+                raise ConfigError(
+                    f"discretizer must be a method name ({', '.join(METHODS)}), a "
+                    f"RoughSetDiscretizer or None, got {d!r}"
+                )
+            else:
+                d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts, missing=d.missing)
+            self.discretizer_ = d.fit(x[:, cont].astype(np.float64), y)
+        self.categories_: list[dict[Any, int] | None] = []
+        for j in range(x.shape[1]):
+            if self.labels_[j]:
+                _, labels = encode_labels(x[:, j])
+                self.categories_.append({v: k for k, v in enumerate(labels)})
+            else:
+                self.categories_.append(None)
+        return self
+
+    def transform(self, x: np.ndarray) -> np.ndarray:
+        """Codes (n, m) int64; a label not seen in training gets a code no rule names."""
+        out = np.empty(x.shape, dtype=np.int64)
+        cont = np.flatnonzero(~self.labels_)
+        if cont.size:
+            assert self.discretizer_ is not None
+            out[:, cont] = self.discretizer_.transform(x[:, cont].astype(np.float64))
+        for j, cats in enumerate(self.categories_):
+            if cats is not None:
+                codes, labels = encode_labels(x[:, j])
+                lut = np.asarray([cats.get(v, len(cats)) for v in labels] + [len(cats)],
+                                 dtype=np.int64)  # unseen and missing: a code no rule names
+                out[:, j] = lut[codes]
+        return out
+
+
+def _check_choice(name: str, value: Any, choices: Sequence[str]) -> None:
+    if not isinstance(value, str) or value not in choices:
+        raise ConfigError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+
+
+def _names(est: BaseEstimator, m: int) -> list[str]:
+    names = getattr(est, "feature_names_in_", None)
+    return [str(c) for c in names] if names is not None else [f"x{j}" for j in range(m)]
+
+
+class RoughSetClassifier(ClassifierMixin, BaseEstimator):
+    """Rough-set rule classifier: discretise continuous columns, choose the attributes, induce
+    rules, classify by their votes.
+
+    Parameters
+    ----------
+    inducer : "lem2" (default), "minimal" or "exhaustive" (see :mod:`roughnav.roughsets.classify`).
+    kind : "certain" (rules of the lower approximations, default) or "possible" (of the upper
+        approximations).
+    voting : how a matching rule votes (:data:`roughnav.roughsets.predict.VOTING`); default
+        "laplace".
+    partial : where no rule matches completely, let rules vote in proportion to the share of
+        their conditions the row satisfies (LERS' partial matching; default True).
+    attributes : "all" (default), "reduct", "best" (by held-out accuracy) or a list of column
+        names or indices.
+    n_reducts, validation : for attributes="best": how many exact reducts to try, and the share
+        of the training data held out.
+    discretizer : a method name ("md_local", default: at most 2 MD cuts per attribute;
+        "md_global", "equal_width", "quantiles"), a :class:`RoughSetDiscretizer` (its settings
+        are used), or None (no continuous columns allowed).
+    categorical, max_labels : which columns are labels (see the module docstring).
+    random_state : seed of the held-out split (attributes="best"); the only randomness.
+
+    Attributes
+    ----------
+    classes_, n_features_in_, feature_names_in_ (pandas input) : as every classifier.
+    rules_ : the measured :class:`~roughnav.roughsets.rules.RuleSet`, on integer codes.
+    attributes_ : names of the columns the rules were induced on.
+    label_columns_ : boolean mask of the label columns.
+    discretizer_ : the fitted Discretizer of the continuous columns (None if there are none).
+    """
+
+    def __init__(
+        self,
+        inducer: str = "lem2",
+        kind: str = "certain",
+        voting: str = "laplace",
+        partial: bool = True,
+        attributes: Any = "all",
+        n_reducts: int = 5,
+        validation: float = 0.3,
+        discretizer: Any = "md_local",
+        categorical: Any = "auto",
+        max_labels: int = 10,
+        random_state: int = 0,
+    ) -> None:
+        self.inducer = inducer
+        self.kind = kind
+        self.voting = voting
+        self.partial = partial
+        self.attributes = attributes
+        self.n_reducts = n_reducts
+        self.validation = validation
+        self.discretizer = discretizer
+        self.categorical = categorical
+        self.max_labels = max_labels
+        self.random_state = random_state
+
+    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+        tags = super().__sklearn_tags__()
+        tags.input_tags.string = True
+        tags.input_tags.categorical = True
+        return tags
+
+    def _check_params(self) -> None:
+        _check_choice("inducer", self.inducer, list(INDUCERS))
+        _check_choice("kind", self.kind, RULE_KINDS)
+        _check_choice("voting", self.voting, list(VOTING))
+        if not isinstance(self.partial, bool | np.bool_):
+            raise ConfigError(f"partial must be True or False, got {self.partial!r}")
+        if not isinstance(self.n_reducts, numbers.Integral) or self.n_reducts < 0:
+            raise ConfigError(f"n_reducts must be a non-negative integer, got {self.n_reducts!r}")
+        if not isinstance(self.random_state, numbers.Integral):
+            raise ConfigError(f"random_state must be an integer, got {self.random_state!r}")
+
+    def _attribute_choice(self, names: list[str]) -> Any:
+        a = self.attributes
+        if isinstance(a, str):
+            _check_choice("attributes", a, ATTRIBUTE_CHOICES)
+            return a
+        try:
+            items = list(a)
+        except TypeError:
+            raise ConfigError("attributes must be 'all', 'reduct', 'best' or a list of columns") from None
+        out = []
+        for item in items:
+            if isinstance(item, numbers.Integral) and not isinstance(item, bool):
+                if not 0 <= item < len(names):
+                    raise ConfigError(f"attribute index {item} is out of range")
+                out.append(names[int(item)])
+            elif str(item) in names:
+                out.append(str(item))
+            else:
+                raise ConfigError(f"unknown attribute {item!r}")
+        return out
+
+    def fit(self, X: Any, y: Any) -> RoughSetClassifier:
+        self._check_params()
+        X, y = validate_data(self, X, y, dtype=None, accept_sparse=False)
+        check_classification_targets(y)
+        self.classes_, ycodes = np.unique(y, return_inverse=True)
+        self.coder_ = _Coder(self.discretizer, self.categorical, self.max_labels).fit(X, ycodes)
+        self.label_columns_ = self.coder_.labels_
+        self.discretizer_ = self.coder_.discretizer_
+        names = _names(self, X.shape[1])
+        table = DecisionTable.from_arrays(self.coder_.transform(X), ycodes.reshape(-1), names, "__y")
+        self.rules_ = fit_rules(
+            table, inducer=self.inducer, kind=self.kind, voting=self.voting,
+            attributes=self._attribute_choice(names), n_reducts=int(self.n_reducts),
+            validation=self.validation, seed=int(self.random_state),
+        )
+        self.attributes_ = list(self.rules_.attributes) if self.rules_.rules else []
+        return self
+
+    def predict_proba(self, X: Any) -> np.ndarray:
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=None, accept_sparse=False, reset=False)
+        codes = self.coder_.transform(X)
+        proba = predict_proba(self.rules_, codes, columns=_names(self, X.shape[1]),
+                              voting=self.voting, partial=bool(self.partial))
+        # the rules know the training classes 0..k-1 in order: columns match classes_
+        return proba
+
+    def predict(self, X: Any) -> np.ndarray:
+        check_is_fitted(self)
+        return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+
+class ReductSelector(SelectorMixin, BaseEstimator):
+    """Keep the columns of a reduct: a subset of the attributes that discerns the classes as
+    well as all of them (for the ``pos`` method: keeps the positive region).
+
+    Parameters
+    ----------
+    method : discernibility method ("pos", "gd", "skowron").
+    search : "greedy" (default: :func:`greedy_reduct`) or "exact" (the first — shortest, then
+        alphabetical — of all reducts; can be slow on wide tables).
+    quality, epsilon : of the greedy search (``epsilon > 0``: an ε-approximate reduct).
+    discretizer, categorical, max_labels : as for :class:`RoughSetClassifier`.
+
+    Attributes
+    ----------
+    support_ : boolean mask of the kept columns (``get_support()``); reduct_ : their names.
+    """
+
+    def __init__(
+        self,
+        method: str = "pos",
+        search: str = "greedy",
+        quality: str = "dependency",
+        epsilon: float = 0.0,
+        discretizer: Any = "md_global",
+        categorical: Any = "auto",
+        max_labels: int = 10,
+    ) -> None:
+        self.method = method
+        self.search = search
+        self.quality = quality
+        self.epsilon = epsilon
+        self.discretizer = discretizer
+        self.categorical = categorical
+        self.max_labels = max_labels
+
+    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+        tags = super().__sklearn_tags__()
+        tags.input_tags.string = True
+        tags.input_tags.categorical = True
+        tags.target_tags.required = True
+        return tags
+
+    def fit(self, X: Any, y: Any) -> ReductSelector:
+        _check_choice("search", self.search, ["greedy", "exact"])
+        _check_choice("quality", self.quality, list(QUALITIES))
+        X, y = validate_data(self, X, y, dtype=None, accept_sparse=False)
+        check_classification_targets(y)
+        _, ycodes = np.unique(y, return_inverse=True)
+        coder = _Coder(self.discretizer, self.categorical, self.max_labels).fit(X, ycodes)
+        names = _names(self, X.shape[1])
+        table = DecisionTable.from_arrays(coder.transform(X), ycodes.reshape(-1), names, "__y")
+        if self.search == "greedy":
+            red = greedy_reduct(table, self.method, quality=self.quality, epsilon=self.epsilon)
+        else:
+            red = search_reducts(table, self.method, max_reducts=1, time_limit=None).reducts[0]
+        self.reduct_ = red
+        self.support_ = np.isin(np.asarray(names, dtype=object), np.asarray(red, dtype=object))
+        return self
+
+    def _get_support_mask(self) -> np.ndarray:
+        check_is_fitted(self)
+        return self.support_
+
+
+class RoughSetDiscretizer(TransformerMixin, BaseEstimator):
+    """Interval codes from cuts fitted on training data
+    (:class:`~roughnav.roughsets.discretize.Discretizer`): code k = the number of an attribute's
+    cuts at or below the value.
+
+    Parameters
+    ----------
+    method : "md_global" (default), "md_local", "equal_width" or "quantiles".
+    bins, max_cuts : as for Discretizer.
+
+    Attributes
+    ----------
+    discretizer_ : the fitted Discretizer (``cuts_``: per column its sorted cuts).
+    """
+
+    def __init__(self, method: str = "md_global", bins: int = 4, max_cuts: int | None = None) -> None:
+        self.method = method
+        self.bins = bins
+        self.max_cuts = max_cuts
+
+    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+        tags = super().__sklearn_tags__()
+        tags.target_tags.required = isinstance(self.method, str) and self.method.startswith("md")
+        tags.transformer_tags.preserves_dtype = []
+        return tags
+
+    def fit(self, X: Any, y: Any = None) -> RoughSetDiscretizer:
+        X = validate_data(self, X, dtype=np.float64, accept_sparse=False)
+        if y is None and isinstance(self.method, str) and self.method.startswith("md"):
+            raise InputError(f"{type(self).__name__} requires y to be passed, but the target y is "
+                             f"None (method {self.method!r} is supervised)")
+        if y is not None:
+            _, y = np.unique(np.asarray(y).reshape(-1), return_inverse=True)
+        self.discretizer_ = Discretizer(self.method, bins=self.bins, max_cuts=self.max_cuts).fit(
+            X, y, _names(self, X.shape[1]))
+        return self
+
+    def transform(self, X: Any) -> np.ndarray:
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, accept_sparse=False, reset=False)
+        return self.discretizer_.transform(X)
+
+    def get_feature_names_out(self, input_features: Any = None) -> np.ndarray:
+        check_is_fitted(self)
+        return np.asarray(_names(self, self.n_features_in_) if input_features is None
+                          else [str(f) for f in input_features], dtype=object)
+
+
+def expected_failed_checks(estimator: BaseEstimator) -> dict[str, str]:
+    """The ``check_estimator`` checks each estimator is expected to fail, with the reason (pass
+    as ``check_estimator(est, expected_failed_checks=expected_failed_checks(est))``)."""
+    return {}
+
+
+__all__ = [
+    "ReductSelector",
+    "RoughSetClassifier",
+    "RoughSetDiscretizer",
+    "expected_failed_checks",
+]

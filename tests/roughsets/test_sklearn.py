@@ -1,0 +1,90 @@
+"""The scikit-learn estimators: the library's own checks, pipelines, cross-validation, and the
+column handling (labels, continuous values, unseen labels)."""
+
+import numpy as np
+import pytest
+
+sklearn = pytest.importorskip("sklearn")
+
+from sklearn.model_selection import cross_val_score  # noqa: E402
+from sklearn.pipeline import make_pipeline  # noqa: E402
+from sklearn.utils.estimator_checks import check_estimator  # noqa: E402
+
+from roughnav.errors import ConfigError  # noqa: E402
+from roughnav.roughsets.discretize import Discretizer  # noqa: E402
+from roughnav.roughsets.sklearn import (  # noqa: E402
+    ReductSelector,
+    RoughSetClassifier,
+    RoughSetDiscretizer,
+    expected_failed_checks,
+)
+
+
+@pytest.mark.parametrize("est", [RoughSetClassifier(), ReductSelector(), RoughSetDiscretizer()],
+                         ids=lambda e: type(e).__name__)
+def test_check_estimator(est):
+    check_estimator(est, expected_failed_checks=expected_failed_checks(est))
+
+
+def iris():
+    from sklearn.datasets import load_iris
+
+    d = load_iris()
+    return d.data, d.target
+
+
+def test_pipeline_and_cross_validation():
+    x, y = iris()
+    pipe = make_pipeline(ReductSelector(), RoughSetClassifier())
+    scores = cross_val_score(pipe, x, y, cv=3)
+    assert scores.shape == (3,) and scores.mean() > 0.8
+    sel = ReductSelector().fit(x, y)
+    assert sel.get_support().dtype == bool and sel.transform(x).shape[1] == sel.get_support().sum()
+    assert sel.get_support(indices=True).tolist() == [
+        j for j, n in enumerate([f"x{j}" for j in range(4)]) if n in sel.reduct_]
+
+
+def test_labels_numbers_and_unseen_values():
+    pd = pytest.importorskip("pandas")
+    rng = np.random.default_rng(0)
+    n = 200
+    colour = rng.choice(["red", "green", "blue"], size=n)
+    size = rng.normal(size=n)
+    code = rng.integers(1, 4, size=n)
+    y = np.where((colour == "red") | (code == 3), "yes", "no")
+    X = pd.DataFrame({"colour": colour, "size": size, "code": code})
+    clf = RoughSetClassifier().fit(X, y)
+    assert clf.label_columns_.tolist() == [True, False, True]  # text, continuous, few integers
+    assert clf.feature_names_in_.tolist() == ["colour", "size", "code"]
+    assert clf.discretizer_ is not None and len(clf.discretizer_.cuts_) == 1
+    assert (clf.predict(X) == y).all()
+    new = pd.DataFrame({"colour": ["purple", "red", "green"], "size": [5.0, -9.0, 0.0],
+                        "code": [3, 7, 1]})
+    assert clf.predict(new).tolist() == ["yes", "yes", "no"]  # unseen labels, out of range
+    proba = clf.predict_proba(new)
+    assert np.allclose(proba.sum(axis=1), 1) and clf.classes_.tolist() == ["no", "yes"]
+    forced = RoughSetClassifier(categorical=[0]).fit(X, y)
+    assert forced.label_columns_.tolist() == [True, False, False]
+
+
+def test_parameters_are_checked_in_fit_not_in_init():
+    x, y = iris()
+    bad = RoughSetClassifier(inducer="c4.5")
+    assert bad.get_params()["inducer"] == "c4.5"
+    with pytest.raises(ConfigError, match="inducer must be one of"):
+        bad.fit(x, y)
+    with pytest.raises(ConfigError, match="continuous columns but discretizer=None"):
+        RoughSetClassifier(discretizer=None).fit(x, y)
+    with pytest.raises(ConfigError, match="voting must be one of"):
+        RoughSetClassifier(voting="loud").fit(x, y)
+
+
+def test_discretizer_wraps_the_library_and_best_attributes_run():
+    x, y = iris()
+    ours = RoughSetDiscretizer("md_global").fit(x, y)
+    lib = Discretizer("md_global").fit(x, y)
+    assert [c.tolist() for c in ours.discretizer_.cuts_] == [c.tolist() for c in lib.cuts_]
+    assert (ours.transform(x) == lib.transform(x)).all()
+    clf = RoughSetClassifier(attributes="best", discretizer=RoughSetDiscretizer("md_local")).fit(x, y)
+    assert set(clf.attributes_) <= {f"x{j}" for j in range(4)}
+    assert RoughSetClassifier(attributes=[2, 3]).fit(x, y).attributes_ == ["x2", "x3"]
