@@ -21,6 +21,7 @@ from roughnav.errors import RoughnavError, describe_os_error
 # module name in roughnav.cli -> attribute holding the click command
 _SUBCOMMANDS: dict[str, str] = {
     "reduce": "reduce_cmd",
+    "predict": "predict_cmd",
     "train": "train_cmd",
     "reproduce": "reproduce_cmd",
     "world": "world_cmd",
