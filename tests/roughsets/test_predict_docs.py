@@ -1,0 +1,63 @@
+"""docs/roughsets.md's section on prediction is checked, not trusted: its examples run, and its
+tables of voting methods and of RoughSetClassifier's parameters are the code's."""
+
+import inspect
+import re
+from pathlib import Path
+
+import pytest
+
+from roughnav.roughsets.predict import VOTING
+
+ROOT = Path(__file__).resolve().parents[2]
+DOC = ROOT / "docs" / "roughsets.md"
+TITLE = "## Prediction, rule quality, LEM2 and scikit-learn"
+
+
+def section() -> str:
+    text = DOC.read_text(encoding="utf-8")
+    start = text.index(TITLE)
+    end = text.find("\n## ", start + len(TITLE))
+    return text[start:] if end < 0 else text[start:end]
+
+
+@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(), re.S))
+def test_examples_run(block, tmp_path, monkeypatch, capsys):
+    if "sklearn" in block:
+        pytest.importorskip("sklearn")
+    monkeypatch.chdir(tmp_path)
+    block = block.replace('"tests/roughsets/data/', f'"{ROOT}/tests/roughsets/data/')
+    exec(compile(block, str(DOC), "exec"), {})
+    out = capsys.readouterr().out
+    for comment in re.findall(r"print\(.*?\)\s+# (.+)", block):  # printed values as documented
+        for piece in comment.split("; "):
+            assert piece.strip() in out, (piece, out)
+
+
+def rows(heading: str) -> dict[str, str]:
+    """First column (a `name`) -> second column of the table after ``heading``."""
+    text = section()
+    part = text[text.index(heading):]
+    out = {}
+    for line in part.splitlines()[1:]:
+        m = re.match(r"\| `(\w+)` \| ([^|]+) \|", line)
+        if m:
+            out[m.group(1)] = m.group(2).strip()
+        elif out and not line.startswith("|"):
+            break
+    return out
+
+
+def test_voting_table_is_the_code():
+    assert list(rows("| `voting` |")) == list(VOTING)
+
+
+def test_parameter_table_is_the_code():
+    pytest.importorskip("sklearn")
+    from roughnav.roughsets.sklearn import RoughSetClassifier
+
+    params = inspect.signature(RoughSetClassifier).parameters
+    table = rows("`RoughSetClassifier` parameters")
+    assert list(table) == list(params)
+    for name, cell in table.items():
+        assert cell == f"`{params[name].default!r}`".replace("'", '"'), name
