@@ -14,10 +14,14 @@ Three agents, the same budget of environment steps:
 
 For each agent and seed: training (collisions and episodes counted from every step's ``info``),
 a greedy evaluation every ``eval_every`` steps (the learning curve) and at the end, and a
-sampled-policy evaluation at the end. Output folder::
+sampled-policy evaluation at the end. Both evaluations are made of the final policy and of the
+best checkpoint: the policy of the best greedy evaluation of the curve (success, then fewer
+steps; the first of equals), kept as SB3's ``EvalCallback`` keeps ``best_model.zip``. Output
+folder::
 
     OUT/config.json                         the hyperparameters of this folder
     OUT/<agent>/seed<N>/model.zip           the trained policy (SB3's own format)
+    OUT/<agent>/seed<N>/best_model.zip      the best checkpoint of the curve
     OUT/<agent>/seed<N>/episodes.csv        every training episode: end step, steps, return,
                                             collisions, success
     OUT/<agent>/seed<N>/curve.csv           greedy evaluation every eval_every steps
@@ -228,6 +232,8 @@ def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -
             super().__init__()
             self.collisions = 0
             self.next_eval = args.eval_every
+            self.best: tuple[float, float] | None = None  # (success, -steps) of best_model.zip
+            self.best_at = 0
 
         def _on_step(self) -> bool:
             for info in self.locals["infos"]:
@@ -241,6 +247,11 @@ def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -
                 res = evaluate(model, eval_env, agent, 1, deterministic=True)
                 curve.append({"timesteps": self.num_timesteps,
                               "train_collisions": self.collisions, **res})
+                score = (res["success"], -res["steps"])
+                if self.best is None or score > self.best:
+                    self.best, self.best_at = score, self.num_timesteps
+                    with atomic_path(run_dir / "best_model.zip") as tmp:
+                        model.save(tmp)
             progress(venv.num_envs)
             return True
 
@@ -251,6 +262,16 @@ def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -
 
     greedy = evaluate(model, eval_env, agent, args.eval_episodes, deterministic=True)
     sampled = evaluate(model, eval_env, agent, args.eval_episodes, deterministic=False)
+    best = {}
+    if record.best is not None:  # the curve's best checkpoint, evaluated as the final policy
+        best_model = algo.load(run_dir / "best_model.zip", device="cpu")
+        best = {f"best_{k}": v for k, v in {
+            **{f"greedy_{k}": v for k, v in evaluate(
+                best_model, eval_env, agent, args.eval_episodes, deterministic=True).items()},
+            **{f"sampled_{k}": v for k, v in evaluate(
+                best_model, eval_env, agent, args.eval_episodes, deterministic=False).items()},
+        }.items()}
+        best["best_at"] = record.best_at
     venv.close()
     eval_env.close()
 
@@ -274,6 +295,7 @@ def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -
         "first_greedy_success_at": first_greedy,
         **{f"greedy_{k}": v for k, v in greedy.items()},
         **{f"sampled_{k}": v for k, v in sampled.items()},
+        **best,
         "versions": versions(),
     }
 
@@ -323,6 +345,8 @@ def to_csv(rows: list[dict[str, Any]], fields: list[str]) -> str:
 COLUMNS = (  # (header, summary key, format)
     ("greedy success", "greedy_success", "{:.0%}"),
     ("sampled success", "sampled_success", "{:.0%}"),
+    ("greedy success, best checkpoint", "best_greedy_success", "{:.0%}"),
+    ("sampled success, best checkpoint", "best_sampled_success", "{:.0%}"),
     ("training collisions", "train_collisions", "{:,.0f}"),
     ("training episodes", "train_episodes", "{:,.0f}"),
     ("training success, last 10%", "train_success_last10pct", "{:.0%}"),
@@ -343,7 +367,8 @@ def table(rows: list[dict[str, Any]], per_run: bool = False) -> str:
         for group in groups:
             cells = [agent, str(group[0]["seed"] if per_run else len(group))]
             for _, key, fmt in COLUMNS:
-                vals = [float(r[key]) for r in group if not math.isnan(float(r[key]))]
+                vals = [float(r[key]) for r in group  # (older summaries lack best_*)
+                        if not math.isnan(float(r.get(key, math.nan)))]
                 if not vals:  # e.g. no training episode ended
                     cells.append("–")
                     continue
@@ -402,7 +427,8 @@ def main(argv: list[str] | None = None) -> None:
                   f"{summary['wall_s']:.0f} s", flush=True)
     if bar is not None:
         bar.render_finish()
-    atomic_write_text(out / "results.csv", to_csv(rows, [k for k in rows[0] if k != "versions"]))
+    fields = list(dict.fromkeys(k for r in rows for k in r if k != "versions"))
+    atomic_write_text(out / "results.csv", to_csv(rows, fields))
     atomic_write_text(out / "results.md", f"{table(rows)}\nPer run:\n\n{table(rows, per_run=True)}")
     print(table(rows), end="")
     print(f"wrote {out}/results.md, results.csv and one folder per run")

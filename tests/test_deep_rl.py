@@ -104,8 +104,10 @@ def test_example_trains_a_few_hundred_steps(tmp_path: Path, capsys) -> None:
         assert row["timesteps"] == 384
         assert 0 <= row["greedy_success"] <= 1 and row["greedy_steps"] <= 500
         assert row["train_collisions"] >= 0, agent
-        for name in ("model.zip", "episodes.csv", "curve.csv"):
+        for name in ("model.zip", "best_model.zip", "episodes.csv", "curve.csv"):
             assert (out / agent / "seed3" / name).stat().st_size > 0
+        # the best checkpoint is one of the curve's evaluations, and is evaluated like the end
+        assert row["best_at"] in (256, 384) and 0 <= row["best_greedy_success"] <= 1
     table = (out / "results.md").read_text()
     assert all(f"| {a} | 1 |" in table for a in script.AGENTS)
     assert "wrote" in capsys.readouterr().out
