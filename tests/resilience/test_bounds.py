@@ -46,6 +46,23 @@ def test_an_endless_input_is_refused_at_once(option: str, tmp_path: Path, capsys
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize("what", ["rule file", "cuts file"])
+def test_an_endless_rule_or_cuts_file_is_refused(what: str, tmp_path: Path, capsys, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """`predict /dev/zero` once read until the kernel killed it at 22 GB (limits made small here
+    so that the test reads little)."""
+    from roughnav.roughsets import discretize, rules
+
+    monkeypatch.setattr(rules, "MAX_RULE_FILE_BYTES", 2**20)
+    monkeypatch.setattr(discretize, "MAX_JSON_BYTES", 2**20)
+    data = tmp_path / "t.csv"
+    data.write_text("a,d\n1,0\n2,1\n")
+    args = (["predict", "/dev/zero", str(data)] if what == "rule file"
+            else ["reduce", str(data), "-d", "d", "--cuts", "/dev/zero"])
+    code, _, err = cli(args, capsys)
+    assert code == 2
+    assert err == f"roughnav: error: /dev/zero: larger than 1 MiB; not a {what}\n"
+
+
 def test_a_large_world_file_is_refused_unread(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     """10^5 circles once took 125 s and 1.2 GB in ``world show``."""
     path = tmp_path / "w.yaml"

@@ -102,8 +102,11 @@ def test_yaml_floats_with_an_exponent_are_numbers(tmp_path: Path) -> None:
     cfg = tmp_path / "c.yaml"
     cfg.write_text("learner: {temperature: 1.0e6}\n")
     assert ExperimentConfig.from_dict(load_config_file(cfg)).learner.temperature == 1e6
-    cfg.write_text("simple_cycles: 1.0e6\n")  # a number, but not an integer
-    with pytest.raises(Exception, match="simple_cycles: must be an integer"):
+    cfg.write_text("simple_cycles: 1.0e6\n")  # a whole number, written as a float
+    assert ExperimentConfig.from_dict(load_config_file(cfg)).simple_cycles == 1_000_000
+    assert type(ExperimentConfig.from_dict(load_config_file(cfg)).simple_cycles) is int
+    cfg.write_text("simple_cycles: 2.5e0\n")  # a number, but not an integer
+    with pytest.raises(Exception, match=r"simple_cycles: must be an integer .*\(got 2\.5\)"):
         ExperimentConfig.from_dict(load_config_file(cfg))
     world = tmp_path / "w.yaml"
     world.write_text("arena: {width: 1.0e1, height: 1e1}\nstart: {x: 1, y: 1, heading: 0}\n"

@@ -84,6 +84,10 @@ class ExperimentConfig:
 
         limits = {"seeds": MAX_SEEDS, "simple_cycles": MAX_CYCLES, "complex_cycles": MAX_CYCLES,
                   "last": MAX_CYCLES}
+        for name in (*limits, "walk_cycles"):  # YAML's 1.0e6 is a float: a whole one counts
+            v = getattr(self, name)
+            if isinstance(v, float) and v.is_integer():
+                object.__setattr__(self, name, int(v))
         for name, limit in limits.items():
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= limit:

@@ -67,13 +67,12 @@ import json
 import math
 import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from roughnav.errors import ConfigError, InputError
-from roughnav.fileio import atomic_write_json
+from roughnav.fileio import atomic_write_json, read_text
 
 METHODS: dict[str, str] = {
     "equal_width": "equal-width intervals (R: D.discretize.equal.intervals.RST)",
@@ -469,25 +468,13 @@ class Discretizer:
         """Read cuts saved by :meth:`to_json`; anything wrong is one InputError naming the file
         and the field."""
         name = str(path)
-        try:
-            with Path(path).open("rb") as fh:
-                raw = fh.read(MAX_JSON_BYTES + 1)  # a stream such as /dev/zero stops here
-        except FileNotFoundError:
-            raise InputError(f"{name}: file not found") from None
-        except IsADirectoryError:
-            raise InputError(f"{name}: is a directory, not a cuts file") from None
-        except OSError as err:
-            raise InputError(f"{name}: cannot read ({err.strerror})") from None
-        if len(raw) > MAX_JSON_BYTES:
-            raise InputError(f"{name}: larger than {MAX_JSON_BYTES // 2**20} MiB: not a cuts file")
+        text = read_text(path, MAX_JSON_BYTES, "cuts file")  # bounded: /dev/zero ends
 
         def no_constant(token: str) -> Any:
             raise ValueError(f"{token} is not a number in JSON")
 
         try:
-            data = json.loads(raw.decode("utf-8"), parse_constant=no_constant)
-        except UnicodeDecodeError as err:
-            raise InputError(f"{name}: not UTF-8 text (byte {err.start})") from None
+            data = json.loads(text, parse_constant=no_constant)
         except json.JSONDecodeError as err:
             where = f"line {err.lineno}, column {err.colno}"
             raise InputError(f"{name}: invalid JSON at {where}: {err.msg}") from None

@@ -34,13 +34,12 @@ import os
 from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from roughnav.errors import ConfigError, InputError, SearchLimitError
-from roughnav.fileio import atomic_open
+from roughnav.fileio import atomic_open, read_text
 from roughnav.roughsets import _rule_kernels as K
 from roughnav.roughsets.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
@@ -269,12 +268,7 @@ class RuleSet:
     @classmethod
     def from_json(cls, path: str | os.PathLike[str]) -> RuleSet:
         name = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError(f"{name}: file not found") from None
-        except (OSError, UnicodeDecodeError) as err:
-            raise InputError(f"{name}: cannot read as UTF-8 text ({err})") from None
+        text = read_text(path, MAX_RULE_FILE_BYTES, "rule file")  # bounded: /dev/zero ends
         try:
             data = json.loads(text)
         except json.JSONDecodeError as err:
@@ -465,6 +459,8 @@ def _parse_measures(
 #: Rules are searched per distinct condition row against all the others (quadratic work): above
 #: this many distinct rows induce_rules stops at once with a SearchLimitError.
 MAX_PATTERNS = 100_000
+#: Rule files larger than this are refused (read at most this + 1 bytes).
+MAX_RULE_FILE_BYTES = 256 * 2**20
 #: Candidate rules (minimal local reducts) kept for the cover step before it stops cleanly.
 MAX_CANDIDATES = 5_000_000
 
