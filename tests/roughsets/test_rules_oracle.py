@@ -94,6 +94,41 @@ def test_limits_stop_cleanly_with_one_line():
     assert "\n" not in str(e.value)
 
 
+def _random_table(n, m, seed):
+    rng = np.random.default_rng(seed)
+    return DecisionTable.from_arrays(rng.integers(0, 4, size=(n, m)), rng.integers(0, 3, size=n))
+
+
+def test_a_clearly_exceeded_limit_stops_before_the_search():
+    t = _random_table(1_200, 10, 1)
+    seen = []
+    with pytest.raises(SearchLimitError, match="before the search: about [0-9,]+ minimal") as e:
+        induce_rules(t, "possible", max_candidates=1_000, progress=lambda d, n: seen.append(d))
+    assert "\n" not in str(e.value) and "--rules none" in str(e.value)
+    assert seen == []  # no fact was searched
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_estimate_stops_no_search_within_the_limit(monkeypatch, kind):
+    from roughnav.roughsets import rules as R
+
+    t = _random_table(1_100, 9, 2)
+    found = []
+    search = R._search
+
+    def counting(*args):
+        out = search(*args)
+        found.append(out[0].size)
+        return out
+
+    monkeypatch.setattr(R, "_search", counting)
+    induce_rules(t, kind, max_candidates=10**9)
+    assert len(found) >= 2  # the sample's search, then the search of all facts (and fallback)
+    total = sum(found[1:])
+    monkeypatch.setattr(R, "_search", search)
+    assert induce_rules(t, kind, max_candidates=total).to_dict() == induce_rules(t, kind).to_dict()
+
+
 def test_progress_reports_every_fact():
     t = paper_table()
     seen = []

@@ -467,6 +467,10 @@ def _parse_measures(
 MAX_PATTERNS = 100_000
 #: Candidate rules (minimal local reducts) kept for the cover step before it stops cleanly.
 MAX_CANDIDATES = 5_000_000
+#: From this many facts the candidate count is first estimated on a sample of ESTIMATE_SAMPLE
+#: (see _foresee_candidates); below, the search is quick and the limit is checked as it goes.
+ESTIMATE_MIN_FACTS = 1_024
+ESTIMATE_SAMPLE = 64
 
 
 def _patterns(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -581,6 +585,41 @@ def _search(
     return np.concatenate(owners), np.concatenate(sets), np.concatenate(lost)
 
 
+def _foresee_candidates(
+    uniq: np.ndarray,
+    cols: Sequence[int],
+    violates: Callable[[int], np.ndarray],
+    fact_p: np.ndarray,
+    fact_c: np.ndarray,
+    max_candidates: int,
+) -> None:
+    """Stop at once, with the count, when the candidate rules would clearly exceed the limit.
+
+    On random-like rows every fact has thousands of minimal rules (random 100,000 × 20: about
+    1,700 each, 1.3·10^8 distinct), and the search would only find that out after seconds at the
+    limit. The minimal rules of an evenly spaced sample of ESTIMATE_SAMPLE facts (the same on
+    every run) are counted; the search stops when their lower quartile, times the number of
+    facts, is over twice the limit — so most facts would each bring more than their share.
+    Facts the searched attributes cannot separate count as none (an underestimate)."""
+    n = fact_p.shape[0]
+    if n < ESTIMATE_MIN_FACTS or len(cols) > BITMAP_MAX_ATTRIBUTES:
+        return
+    sample = np.unique(np.linspace(0, n - 1, ESTIMATE_SAMPLE).astype(np.int64))
+    unlimited = np.iinfo(np.int64).max
+    owners, _, _ = _search(uniq, cols, violates, sample, fact_p, fact_c, [unlimited] * 2, None)
+    counts = np.bincount(np.searchsorted(sample, owners), minlength=sample.size)
+    if np.quantile(counts, 0.25) * n <= 2 * max_candidates:
+        return
+    total = float(f"{counts.mean() * n:.3g}")
+    raise SearchLimitError(
+        f"rule induction stopped before the search: about {int(np.median(counts)):,} minimal "
+        f"rules per object (a sample of {sample.size} of {n:,} facts), some {total:,.0f} "
+        f"candidates in all, over max_candidates={max_candidates:,}: rows this random-like have "
+        "no small rule set; induce rules on fewer attributes (--conditions) or on a sample of "
+        "the rows, or skip them (--rules none)"
+    )
+
+
 def induce_rules(
     table: DecisionTable,
     kind: str = "possible",
@@ -599,7 +638,8 @@ def induce_rules(
 
     The search is quadratic in the distinct condition rows and, on random-like rows, a fact can
     have thousands of minimal rules: above ``max_patterns`` distinct rows, or past
-    ``max_candidates`` candidate rules, it stops with a :class:`SearchLimitError`.
+    ``max_candidates`` candidate rules, it stops with a :class:`SearchLimitError` (at once when
+    a sample of the facts shows the limit would clearly be passed).
     ``progress(done, total)`` is called as facts are searched.
     """
     if kind not in KINDS:
@@ -650,6 +690,7 @@ def induce_rules(
             return ~(singleton[pat_g] & has[pat_g, c])
         return pat_g != c  # generalized: the pattern's ∂ differs from the fact's (number c)
 
+    _foresee_candidates(uniq, rule_cols, violates, fact_p, fact_c, max_candidates)
     tick = None if progress is None else _Ticker(progress, n_facts)
     budget = [max_candidates, max_candidates]
     rule_fact, sets, lost = _search(
