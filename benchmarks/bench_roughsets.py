@@ -285,7 +285,7 @@ def main() -> None:
     ap.add_argument("--keep", type=Path, help="write the tables here and keep them")
     ap.add_argument("--peer-src", type=Path,
                     help="another checkout's src folder (e.g. `git archive main src | tar -x`): "
-                    "the start-up, 5,000 x 15 and reading commands also run from it, "
+                    "the start-up, 5,000 x 15, 100,000 x 20 and reading commands also run from it, "
                     "interleaved with ours, as 'before'")
     ap.add_argument("--only-commands", action="store_true",
                     help="whole commands only (no library calls)")
@@ -337,13 +337,15 @@ def main() -> None:
                       None, None))
     for label, (fname, *opts), goal_s, goal_mb in cases:
         argv = [*ROUGHNAV, "reduce", str(files[fname]), "-d", "d", *opts, "--json"]
-        small = "5,000" in label
-        r, p = command(argv, rep if small else 1, peer_src if small else None)
+        beside_peer = "5,000" in label or "100,000" in label  # the quick ones, run from both
+        r, p = command(argv, rep if beside_peer else 1, peer_src if beside_peer else None)
         ok = r["exit"] == 0 and (goal_s is None or r["seconds"] <= goal_s) and (
             goal_mb is None or r["peak_mb"] <= goal_mb)
         goal = "" if goal_s is None else f"<= {goal_s:g} s" + (f", {goal_mb / 1024:g} GB" if goal_mb else "")
-        row("  " + label, fmt(r), before(p, r) if r["exit"] == 0 else f"exit {r['exit']}", goal,
-            ok if goal else None)
+        peer_col = before(p, r)
+        if r["exit"] != 0:
+            peer_col = f"exit {r['exit']}" + (f"; {peer_col}" if peer_col else "")
+        row("  " + label, fmt(r), peer_col, goal, ok if goal else None)
         if r["exit"] != 0:
             print(f"      {r['stderr'][-200:]}")
     read_code = ("import sys; from roughnav.roughsets import DecisionTable; "
@@ -400,8 +402,8 @@ def main() -> None:
         out100 = f"{time.perf_counter() - t0:.2f} s"
         ok100 = time.perf_counter() - t0 <= 10
     except SearchLimitError as err:
-        out100 = f"stopped {time.perf_counter() - t0:.1f} s"
-        ok100, n100 = False, str(err)[:60]
+        out100 = f"stopped {time.perf_counter() - t0:.2f} s"
+        ok100, n100 = False, str(err)  # why, in numbers: benchmarks/rule_cliff.py
     row("  rules 100,000 x 20 (greedy reduct)", out100, "", "<= 10 s", ok100)
     if not ok100:
         print(f"      {n100}")

@@ -102,7 +102,7 @@ def _random_table(n, m, seed):
 def test_a_clearly_exceeded_limit_stops_before_the_search():
     t = _random_table(1_200, 10, 1)
     seen = []
-    with pytest.raises(SearchLimitError, match="before the search: about [0-9,]+ minimal") as e:
+    with pytest.raises(SearchLimitError, match=r"before the search: about [0-9,]+ minimal") as e:
         induce_rules(t, "possible", max_candidates=1_000, progress=lambda d, n: seen.append(d))
     assert "\n" not in str(e.value) and "--rules none" in str(e.value)
     assert seen == []  # no fact was searched
