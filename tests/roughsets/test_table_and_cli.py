@@ -277,6 +277,8 @@ def test_the_limits_table_in_the_docs_is_the_code():
     assert rows["cli.reduce.RULES_MAX_OBJECTS"] == f"{red.RULES_MAX_OBJECTS:,}"
     assert rows["rules.MAX_PATTERNS"] == f"{rules.MAX_PATTERNS:,}"
     assert rows["rules.MAX_CANDIDATES"] == f"{rules.MAX_CANDIDATES:,}"
+    assert rows["rules.ESTIMATE_MIN_FACTS"] == f"{rules.ESTIMATE_MIN_FACTS:,}"
+    assert rows["rules.ESTIMATE_SAMPLE"] == f"{rules.ESTIMATE_SAMPLE:,}"
     assert rows["cli.reduce.JSON_TABLE_ROWS"] == f"{red.JSON_TABLE_ROWS:,}"
     assert rows["cli.reduce.TEXT_TABLE_ROWS"] == f"{red.TEXT_TABLE_ROWS} / {red.TEXT_RULES}"
     assert rows["cli.reduce.CORE_FAST_MIN_OBJECTS"] == f"{red.CORE_FAST_MIN_OBJECTS:,}"
