@@ -49,3 +49,42 @@ def test_a_reduce_command_loads_no_gymnasium_pandas_or_compute(tmp_path):
 ])
 def test_the_gymnasium_ids_are_registered_in_any_order(code):
     assert fresh(code) == "Nav-complex-v0"
+
+
+def test_roughnav_help_lists_every_command_without_importing_one():
+    code = (
+        "import json, sys\n"
+        "from roughnav.cli import _SUBCOMMANDS, main\n"
+        "try:\n"
+        "    main(['--help'])\n"
+        "except SystemExit as e:\n"
+        "    assert e.code == 0\n"
+        "loaded = [m for m in sys.modules if m.startswith('roughnav.cli.') or m in ('numba', "
+        "'numpy', 'roughnav.roughsets')]\n"
+        "print(json.dumps([loaded, sorted(_SUBCOMMANDS)]))\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    loaded, names = json.loads(res.stdout.strip().splitlines()[-1])
+    assert loaded == []
+    listed = res.stdout.split("Commands:")[1].splitlines()[1:-1]
+    assert [ln.split()[0] for ln in listed] == names
+
+
+def test_the_listed_help_is_each_commands_own():
+    """`roughnav --help` shortens the help kept in _SUBCOMMANDS: it must be the first paragraph of
+    the command's help, so the listing is what click would print from the loaded commands."""
+    import click
+
+    from roughnav.cli import _SUBCOMMANDS, _Group, _register, cli
+
+    _register()
+    for name, (_, summary) in _SUBCOMMANDS.items():
+        own = " ".join(cli.commands[name].help.partition("\n\n")[0].split())
+        assert summary == own, name
+    for width in (60, 80, 100):
+        eager, lazy = click.HelpFormatter(width=width), click.HelpFormatter(width=width)
+        click.Group.format_commands(cli, click.Context(cli), eager)  # from the loaded commands
+        unloaded = _Group("roughnav")
+        unloaded.format_commands(click.Context(unloaded), lazy)
+        assert lazy.getvalue() == eager.getvalue() != ""

@@ -1,6 +1,10 @@
 """The ``roughnav`` command line.
 
-Each subcommand lives in its own module of this package and is listed in ``_SUBCOMMANDS``.
+Each subcommand lives in its own module of this package and is listed in ``_SUBCOMMANDS`` with
+the first paragraph of its help. A command's module is imported only when that command runs (or
+its own ``--help`` is asked for): ``roughnav reduce`` loads no simulator, agents or experiments,
+and ``roughnav --help`` lists every command from ``_SUBCOMMANDS`` without importing any (the
+tests check that the listed help is the command's own).
 Every user-facing failure ends as one line on stderr, ``roughnav: error: ...``, and exit status 2:
 the project's own errors, and what the operating system refuses (a full disk, a read-only folder,
 a file-size limit, memory). SIGINT, SIGTERM and SIGHUP end a command with one line too, and exit
@@ -18,15 +22,24 @@ import click
 from roughnav import __version__
 from roughnav.errors import RoughnavError, describe_os_error
 
-# module name in roughnav.cli -> attribute holding the click command
-_SUBCOMMANDS: dict[str, str] = {
-    "reduce": "reduce_cmd",
-    "predict": "predict_cmd",
-    "train": "train_cmd",
-    "reproduce": "reproduce_cmd",
-    "world": "world_cmd",
-    "rules": "rules_cmd",
-    "discretize": "discretize_cmd",
+# command name (= module in roughnav.cli) -> (attribute holding the click command, the first
+# paragraph of its help, which `roughnav --help` shortens to one line)
+_SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "reduce": ("reduce_cmd", "Reduce a decision table: consistency, core, reducts, reduced table "
+               "and minimal rules."),
+    "predict": ("predict_cmd", "Classify every row of DATA with the rules of RULES.json."),
+    "train": ("train_cmd", "Train one agent and save q_table.npz, metrics.csv, config.json, "
+              "provenance.json and trajectories.png in OUT."),
+    "reproduce": ("reproduce_cmd", "Run the paper's protocol (simple world 150 cycles; complex "
+                  "world 300 cycles from scratch and continued from the simple-world Q-table; "
+                  "every method; every seed) and write figures, summary.json and report.md to "
+                  "OUT."),
+    "world": ("world_cmd", "Navigation worlds: show a built-in world or a YAML file, make random "
+              "solvable worlds."),
+    "rules": ("rules_cmd", "Rules learned from experience: practise, tabulate, reduce with rough "
+              "sets."),
+    "discretize": ("discretize_cmd", "Fit cuts on the numeric condition columns of TABLE and "
+                   "print them per attribute."),
 }
 
 
@@ -40,6 +53,30 @@ class _Stopped(Exception):
 
 
 class _Group(click.Group):
+    """The command group, loading each command's module when the command is first looked up
+    (click's lazy-group pattern)."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*self.commands, *_SUBCOMMANDS})
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in _SUBCOMMANDS:
+            module = importlib.import_module(f"roughnav.cli.{cmd_name}")
+            self.add_command(getattr(module, _SUBCOMMANDS[cmd_name][0]), cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """The command list of ``--help``, each command shortened by click as usual, from the
+        help in ``_SUBCOMMANDS`` for the commands not loaded."""
+        stand_ins = {name: click.Command(name, help=text) for name, (_, text) in _SUBCOMMANDS.items()}
+        listed = {name: self.commands.get(name) or stand_ins[name] for name in self.list_commands(ctx)}
+        names = [name for name, cmd in listed.items() if not cmd.hidden]
+        if not names:
+            return
+        limit = formatter.width - 6 - max(len(name) for name in names)
+        with formatter.section("Commands"):
+            formatter.write_dl([(name, listed[name].get_short_help_str(limit)) for name in names])
+
     def invoke(self, ctx: click.Context) -> object:
         try:
             return super().invoke(ctx)
@@ -61,11 +98,11 @@ def cli() -> None:
 
 
 def _register() -> None:
-    """Add the subcommands (imported here, inside ``main``'s error handling, so that even a
-    Ctrl-C while numba and matplotlib load ends in the one-line message)."""
-    for module, attr in _SUBCOMMANDS.items():
-        if module not in cli.commands:
-            cli.add_command(getattr(importlib.import_module(f"roughnav.cli.{module}"), attr), module)
+    """Load every subcommand now (for code that reads ``cli.commands``; ``main`` loads only the
+    one it runs)."""
+    with click.Context(cli) as ctx:
+        for name in _SUBCOMMANDS:
+            cli.get_command(ctx, name)
 
 
 def fail(message: str) -> NoReturn:
@@ -87,8 +124,7 @@ def main(argv: list[str] | None = None) -> None:
     from roughnav.signals import install
 
     install()
-    try:
-        _register()
+    try:  # the command's module is imported in here: even a Ctrl-C while numba loads ends in one line
         rv = cli.main(args=argv, prog_name="roughnav", standalone_mode=False)
     except RoughnavError as err:
         fail(str(err))
