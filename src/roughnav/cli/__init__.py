@@ -13,8 +13,11 @@ status 130, 143 and 129.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import importlib
 import sys
+from collections.abc import Iterator
 from typing import NoReturn
 
 import click
@@ -43,6 +46,32 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+_STARTED: set[str] = set()
+
+
+@contextlib.contextmanager
+def start_up(what: str) -> Iterator[None]:
+    """Run a step of a command's start-up — importing its modules, the first call of the
+    compiled kernels (numba then loads its compiler and the cached machine code) — without
+    cycle collection, then freeze what it allocated (``gc.freeze``: never scanned again).
+
+    Such a step allocates some 10^5 objects that live as long as the process and next to no
+    garbage, and the collector would scan them again and again: about 0.14 s of a 1 s
+    ``roughnav reduce``. Each step pauses collection once per process (``what`` names it); a
+    kernel compiled on a cold cache leaves its compiler's garbage frozen (about 25 MB, once).
+    """
+    if what in _STARTED or not gc.isenabled():
+        yield
+        return
+    _STARTED.add(what)
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        gc.enable()
+
+
 class _Stopped(Exception):
     """Carries a KeyboardInterrupt past click, which would turn it into ``Abort`` and print an
     empty line first."""
@@ -61,7 +90,8 @@ class _Group(click.Group):
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         if cmd_name not in self.commands and cmd_name in _SUBCOMMANDS:
-            module = importlib.import_module(f"roughnav.cli.{cmd_name}")
+            with start_up(f"import {cmd_name}"):
+                module = importlib.import_module(f"roughnav.cli.{cmd_name}")
             self.add_command(getattr(module, _SUBCOMMANDS[cmd_name][0]), cmd_name)
         return super().get_command(ctx, cmd_name)
 

@@ -14,6 +14,7 @@ from typing import IO, Any
 import click
 import numpy as np
 
+from roughnav.cli import start_up
 from roughnav.errors import ConfigError
 from roughnav.roughsets import (
     QUALITIES,
@@ -593,7 +594,8 @@ def reduce_cmd(
             else:
                 kind = "possible"
         bar.next("positive region")
-        pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
+        with start_up("compiled kernels"):  # the first compiled call: numba loads
+            pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
         cons = bool(pos.size == dt.n_objects)
         pos_size = int(pos.size) if weights is None else int(weights[pos].sum())
         gamma = pos_size / n_objects
