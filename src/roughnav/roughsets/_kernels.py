@@ -162,13 +162,6 @@ def final_state(codes_t, cards, cols, lab, nlab, mode):
 
 
 @numba.njit(cache=True)
-def evaluate(codes_t, cards, cols, lab, nlab, mode):
-    """(objects in label-pure classes, conflicting pairs) of U/IND(cols), from scratch."""
-    st = final_state(codes_t, cards, cols, lab, nlab, mode)
-    return st[0], st[1]
-
-
-@numba.njit(cache=True)
 def decision_masks(codes_t, cards, dcodes, nd):
     """Per object the bitset of ∂_C (decisions met in its C-class); needs nd <= 62."""
     cols = np.arange(codes_t.shape[0])

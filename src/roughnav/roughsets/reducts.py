@@ -66,11 +66,15 @@ class _Scorer:
         self.target = self.of(range(self.m)) if self.mode == 1 else (int(self.lab.shape[0]), 0)
 
     def of(self, cols: Sequence[int]) -> tuple[int, int]:
+        return self.state(cols)[:2]
+
+    def state(self, cols: Sequence[int]) -> tuple:  # type: ignore[type-arg]
+        """(retired, pairs, cls, obj, alab, k) of U/IND(cols), from scratch."""
         cols_ = np.asarray(list(cols), dtype=np.int64)
-        retired, pairs = _kernels.evaluate(
+        retired, pairs, *rest = _kernels.final_state(
             self.codes_t, self.cards, cols_, self.lab, self.nlab, self.mode
         )
-        return int(retired), int(pairs)
+        return (int(retired), int(pairs), *rest)
 
     def preserves(self, cols: Sequence[int]) -> bool:
         return self.of(cols) == self.target
@@ -388,18 +392,18 @@ def greedy_reduct(
             return 0.0
         return float(_kernels.state_impurity(cls, k, alab, sc.nlab, measure))
 
-    state = _kernels.start_state(sc.lab, sc.nlab, sc.mode)
-    retired, pairs = int(state[0]), int(state[1])
+    # The steps below call only the kernels final_state, score_candidates and refine_all (and
+    # positive_region calls final_state too): each kernel a command calls costs it a load from
+    # numba's cache, ~10 ms.
     # states[i]: (retired so far, pairs, active cls, obj, alab, k) after the first i chosen attributes
-    states = [(retired, pairs, *state[2:])]
+    states = [sc.state([])]
+    retired, pairs = states[0][:2]
     if epsilon == 0.0:
 
         def enough(st: tuple) -> bool:  # type: ignore[type-arg]
             return (int(st[0]), int(st[1])) == sc.target
     else:
-        full = _kernels.final_state(
-            sc.codes_t, sc.cards, np.arange(sc.m, dtype=np.int64), sc.lab, sc.nlab, sc.mode
-        )
+        full = sc.state(range(sc.m))
         h_empty = impurity(states[0])
         q_full = h_empty - impurity(full)
         floor = (1.0 - epsilon) * q_full - 1e-9 * abs(q_full)
@@ -425,11 +429,12 @@ def greedy_reduct(
                 scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, measure, candidates)
             )
         a = int(candidates[int(best)])
-        r, p, *rest = _kernels.split(
-            cls, k, obj, alab, sc.codes_t[a], int(sc.cards[a]), sc.nlab, sc.mode, True
+        r, p, *rest = _kernels.refine_all(
+            cls, k, obj, alab, pairs, sc.codes_t, sc.cards, np.asarray([a], dtype=np.int64),
+            sc.nlab, sc.mode,
         )
         retired += int(r)
-        pairs = int(p) if rest[1].shape[0] else 0
+        pairs = int(p)
         chosen.append(a)
         remaining[a] = False
         states.append((retired, pairs, *rest))
