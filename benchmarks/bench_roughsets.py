@@ -26,6 +26,7 @@ all attributes ≤ 2 s (issue 2: greedy 5,000 × 15 ≤ 10 ms, all reducts + cor
 from __future__ import annotations
 
 import argparse
+import compileall
 import itertools
 import json
 import os
@@ -41,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+import roughnav
 from roughnav.errors import SearchLimitError
 from roughnav.roughsets import (
     DecisionTable,
@@ -161,9 +163,13 @@ def command(args: list[str], repeat: int, peer_src: Path | None = None
     ``peer_src`` (another checkout's ``src`` folder) the same command is run from it too,
     interleaved run by run, so both see the same load: (ours, the peer's)."""
     runs: dict[str, list[tuple[float, float, float, int, str]]] = {"ours": [], "peer": []}
+    envs = {"ours": None}
+    if peer_src is not None:
+        envs["peer"] = {**os.environ, "PYTHONPATH": str(peer_src)}
+        # one untimed run first: the peer's numba cache may be cold (ours was loaded above)
+        subprocess.run(args, capture_output=True, env=envs["peer"])
     for _ in range(repeat):
-        for who in ("ours", "peer") if peer_src is not None else ("ours",):
-            env = None if who == "ours" else {**os.environ, "PYTHONPATH": str(peer_src)}
+        for who, env in envs.items():
             res = subprocess.run([sys.executable, "-c", _WRAP, *args], capture_output=True,
                                  text=True, env=env)
             e, rss, code, cpu = res.stdout.split()
@@ -266,6 +272,20 @@ def import_breakdown(argv: list[str]) -> str:
     return ", ".join(f"{m} {first[m] / 1000:.0f}" if m in first else f"{m} -" for m in IMPORTS)
 
 
+def byte_compile(peer_src: Path | None) -> str:
+    """Byte-compile roughnav's sources (ours and the peer's) as ``pip install`` does, so that a
+    whole command is timed as an installed copy runs. An editable checkout compiles them on
+    first import, unless PYTHONDONTWRITEBYTECODE is set; then every command would compile its
+    ~10,000 lines again (about 0.1 s), which no installed copy does."""
+    folders = [Path(roughnav.__file__).parent]
+    if peer_src is not None:
+        folders.append(peer_src / "roughnav")
+    for folder in folders:
+        compileall.compile_dir(folder, quiet=1)
+    unset = "" if not os.environ.get("PYTHONDONTWRITEBYTECODE") else " (PYTHONDONTWRITEBYTECODE is set here)"
+    return f"sources byte-compiled as pip install does{unset}: {', '.join(map(str, folders))}"
+
+
 def verdict(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
@@ -306,11 +326,13 @@ def main() -> None:
     files["mushroom_like.csv"] = folder / "mushroom_like.csv"
     write_csv(files["mushroom_like.csv"], mx, md, [f"m{j}" for j in range(mx.shape[1])] + ["class"])
 
+    compiled = byte_compile(args.peer_src)
     greedy_reduct(random_table(200, 5))  # compile / load the numba cache first
     induce_rules(random_table(200, 5), "possible")
     subprocess.run([*ROUGHNAV, "reduce", "--paper"], capture_output=True, check=True)
     print(f"roughnav rough-set engine benchmark ({os.cpu_count()} cores; tables in {folder})")
     print(f"load average before: {os.getloadavg()[0]:.1f} (a shared machine inflates wall times)")
+    print(compiled)
     print(f"{'case':<46}{'roughnav':>30}  {'peer (same run)':>38}  {'goal':<18}")
     rep = args.repeat
 

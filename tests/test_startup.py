@@ -88,3 +88,24 @@ def test_the_listed_help_is_each_commands_own():
         unloaded = _Group("roughnav")
         unloaded.format_commands(click.Context(unloaded), lazy)
         assert lazy.getvalue() == eager.getvalue() != ""
+
+
+def test_start_up_steps_pause_cycle_collection_once():
+    import gc
+
+    from roughnav.cli import start_up
+
+    assert gc.isenabled()
+    try:
+        with start_up("a test step"):
+            assert not gc.isenabled()
+        assert gc.isenabled() and gc.get_freeze_count() > 0
+        with start_up("a test step"):  # once per process
+            assert gc.isenabled()
+        gc.disable()
+        with start_up("another test step"):  # a caller's own setting is left alone
+            pass
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+        gc.unfreeze()
