@@ -109,3 +109,25 @@ def test_start_up_steps_pause_cycle_collection_once():
     finally:
         gc.enable()
         gc.unfreeze()
+
+
+def test_within_entries_kept_a_tables_entries_are_built_once():
+    import numpy as np
+
+    from roughnav.roughsets import DecisionTable
+    from roughnav.roughsets import discernibility as disc
+
+    rng = np.random.default_rng(3)
+    t = DecisionTable.from_arrays(rng.integers(0, 3, (40, 5)), rng.integers(0, 2, 40))
+    wide = DecisionTable.from_arrays(rng.integers(0, 2, (12, 70)), rng.integers(0, 2, 12))
+    with disc.entries_kept():
+        bitmap = disc.entry_bitsets(t, "pos")[0]
+        assert disc.entry_bitsets(t, "pos")[0] is bitmap
+        assert disc.entry_bitsets(t, "gd")[0] is not bitmap  # per method
+        words = disc.entry_words(wide, "pos")
+        assert disc.entry_words(wide, "pos") is words
+        fn = str(disc.discernibility_function(t, "pos"))
+    again = disc.entry_bitsets(t, "pos")[0]  # outside the block: built anew, equal
+    assert again is not bitmap and np.array_equal(again, bitmap)
+    assert np.array_equal(disc.entry_words(wide, "pos"), words)
+    assert str(disc.discernibility_function(t, "pos")) == fn

@@ -28,7 +28,7 @@ from roughnav.roughsets import (
     positive_region,
     search_reducts,
 )
-from roughnav.roughsets.discernibility import METHODS
+from roughnav.roughsets.discernibility import METHODS, entries_kept
 from roughnav.roughsets.discretize import METHODS as CUT_METHODS
 from roughnav.roughsets.discretize import Discretizer
 from roughnav.roughsets.io import LABEL_MODES
@@ -602,11 +602,13 @@ def reduce_cmd(
         bar.next("reducts")
         outcome = None
         if search == "exact":
-            outcome = search_reducts(
-                dt, method,
-                max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
-                time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
-            )
+            with entries_kept():  # the search and the discernibility function read them once
+                outcome = search_reducts(
+                    dt, method,
+                    max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
+                    time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
+                )
+                dfun = str(discernibility_function(dt, method)) if outcome.complete else None
             reds = outcome.reducts
             greedy = outcome.greedy
             if not outcome.complete and quality != "dependency":
@@ -614,7 +616,6 @@ def reduce_cmd(
             # rules on the shortest reduct known (the first listed, else the greedy one)
             chosen = reds[0] if reds and (greedy is None or len(reds[0]) <= len(greedy)) \
                 else greedy  # type: ignore[assignment]
-            dfun = str(discernibility_function(dt, method)) if outcome.complete else None
         else:
             reds = [greedy_reduct(dt, method, quality=quality, epsilon=epsilon)]
             chosen, greedy, dfun = reds[0], None, None

@@ -27,9 +27,11 @@ plain matrix for the label ∂_C(x). On a consistent table the three coincide.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import contextlib
+from collections.abc import Callable, Iterator, Sequence
+from contextvars import ContextVar
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -127,6 +129,35 @@ def _in_slices(
     return out
 
 
+_kept: ContextVar[dict[tuple[str, int, str], tuple[DecisionTable, Any]] | None] = ContextVar(
+    "kept_entries", default=None
+)
+
+
+@contextlib.contextmanager
+def entries_kept() -> Iterator[None]:
+    """Within the block, the entries of a table (:func:`entry_bitsets`, :func:`entry_words`) are
+    built once per method and the same arrays handed out again (their readers do not write to
+    them; read-only arrays would be new types to the compiled kernels): ``roughnav reduce``
+    searches the reducts and then prints the discernibility function from one pass over the
+    pairs of rows."""
+    token = _kept.set({})
+    try:
+        yield
+    finally:
+        _kept.reset(token)
+
+
+def _once(kind: str, table: DecisionTable, method: str, build: Callable[[], Any]) -> Any:
+    kept = _kept.get()
+    if kept is None:
+        return build()
+    key = (kind, id(table), method)
+    if key not in kept:  # the table is held, so its id names no other table meanwhile
+        kept[key] = (table, build())
+    return kept[key][1]
+
+
 def entry_bitsets(
     table: DecisionTable, method: str, deadline: float | None = None
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -137,6 +168,12 @@ def entry_bitsets(
     when the entry ``mask`` occurs) or ``(None, masks)`` with the distinct masks as int64.
     Raises :class:`EntriesTimeout` past ``deadline`` (``time.monotonic()``; None: no limit).
     """
+    return _once("bitsets", table, method, lambda: _entry_bitsets(table, method, deadline))
+
+
+def _entry_bitsets(
+    table: DecisionTable, method: str, deadline: float | None
+) -> tuple[np.ndarray | None, np.ndarray | None]:
     m = len(table.conditions)
     if m > WORD_MAX_ATTRIBUTES:
         raise ValueError(f"entry_bitsets takes at most {WORD_MAX_ATTRIBUTES} attributes")
@@ -160,6 +197,10 @@ def entry_words(table: DecisionTable, method: str, deadline: float | None = None
     """The distinct non-empty entries as an (E, ⌈m/64⌉) uint64 array, for any number of
     attributes (bit j of word w = condition attribute 64 w + j). Raises
     :class:`EntriesTimeout` past ``deadline``."""
+    return _once("words", table, method, lambda: _entry_words(table, method, deadline))
+
+
+def _entry_words(table: DecisionTable, method: str, deadline: float | None) -> np.ndarray:
     m = len(table.conditions)
     if m <= WORD_MAX_ATTRIBUTES:
         bitmap, masks = entry_bitsets(table, method, deadline)
