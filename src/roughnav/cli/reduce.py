@@ -14,6 +14,7 @@ from typing import IO, Any
 import click
 import numpy as np
 
+from roughnav.cli import start_up
 from roughnav.errors import ConfigError
 from roughnav.roughsets import (
     QUALITIES,
@@ -27,7 +28,7 @@ from roughnav.roughsets import (
     positive_region,
     search_reducts,
 )
-from roughnav.roughsets.discernibility import METHODS
+from roughnav.roughsets.discernibility import METHODS, entries_kept
 from roughnav.roughsets.discretize import METHODS as CUT_METHODS
 from roughnav.roughsets.discretize import Discretizer
 from roughnav.roughsets.io import LABEL_MODES
@@ -593,18 +594,21 @@ def reduce_cmd(
             else:
                 kind = "possible"
         bar.next("positive region")
-        pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
+        with start_up("compiled kernels"):  # the first compiled call: numba loads
+            pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
         cons = bool(pos.size == dt.n_objects)
         pos_size = int(pos.size) if weights is None else int(weights[pos].sum())
         gamma = pos_size / n_objects
         bar.next("reducts")
         outcome = None
         if search == "exact":
-            outcome = search_reducts(
-                dt, method,
-                max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
-                time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
-            )
+            with entries_kept():  # the search and the discernibility function read them once
+                outcome = search_reducts(
+                    dt, method,
+                    max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
+                    time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
+                )
+                dfun = str(discernibility_function(dt, method)) if outcome.complete else None
             reds = outcome.reducts
             greedy = outcome.greedy
             if not outcome.complete and quality != "dependency":
@@ -612,7 +616,6 @@ def reduce_cmd(
             # rules on the shortest reduct known (the first listed, else the greedy one)
             chosen = reds[0] if reds and (greedy is None or len(reds[0]) <= len(greedy)) \
                 else greedy  # type: ignore[assignment]
-            dfun = str(discernibility_function(dt, method)) if outcome.complete else None
         else:
             reds = [greedy_reduct(dt, method, quality=quality, epsilon=epsilon)]
             chosen, greedy, dfun = reds[0], None, None
