@@ -211,10 +211,10 @@ def test_bad_cuts_files_are_one_line(tmp_path, text, needle):
 def test_unreadable_cuts_files(tmp_path):
     with pytest.raises(InputError, match="file not found"):
         Discretizer.from_json(tmp_path / "nope.json")
-    with pytest.raises(InputError, match="is a directory"):
+    with pytest.raises(InputError, match="is a folder, not a cuts file"):
         Discretizer.from_json(tmp_path)
     (tmp_path / "bin.json").write_bytes(b"\xff\xfe")
-    with pytest.raises(InputError, match="not UTF-8"):
+    with pytest.raises(InputError, match="cannot read as UTF-8 text"):
         Discretizer.from_json(tmp_path / "bin.json")
 
 
