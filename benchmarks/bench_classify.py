@@ -23,12 +23,18 @@ Protocols:
 The UCI files are not in this repository and are never written to it; the data folder is only
 read. Without ``--data-dir`` the rows that need them say so.
 
-    python benchmarks/bench_classify.py [--data-dir DIR] [--splits S]
+A variant of the classifier is measured with ``--param NAME=VALUE`` (repeatable; the value is
+read as JSON when it parses, else as text), e.g. ``--param inducer=exhaustive --param
+voting=support``: every row then uses ``RoughSetClassifier(**params)``; ``--sets`` limits the run to
+some data sets.
+
+    python benchmarks/bench_classify.py [--data-dir DIR] [--splits S] [--param NAME=VALUE ...]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -46,6 +52,25 @@ from roughnav.roughsets.sklearn import RoughSetClassifier
 
 R_BEST = {"MONK-1": 100.0, "MONK-2": 81.9, "MONK-3": 94.4, "car": 97.7, "tic-tac-toe": 99.7,
           "zoo": 96.7, "voting": 93.9, "mushroom": 100.0}
+
+
+PARAMS: dict[str, object] = {}  # --param: the variant measured (empty: the defaults)
+SETS = ("MONK-1", "MONK-2", "MONK-3", "tic-tac-toe", "car", "zoo", "voting", "mushroom", "iris",
+        "wine", "breast_cancer")
+
+
+def ours() -> RoughSetClassifier:
+    return RoughSetClassifier(**PARAMS)  # type: ignore[arg-type]
+
+
+def param(text: str) -> tuple[str, object]:
+    name, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"--param wants NAME=VALUE, got {text!r}")
+    try:
+        return name, json.loads(value)
+    except json.JSONDecodeError:
+        return name, value
 
 
 def tree(categorical: bool):  # type: ignore[no-untyped-def]
@@ -67,14 +92,14 @@ def split(d: cd.Data, seed: int) -> tuple[np.ndarray, ...]:
     return d.x[idx[:n]], d.y[idx[:n]], d.x[idx[n:]], d.y[idx[n:]]
 
 
-def row(name: str, ours: str, peer: str, r_best: str, verdict: str) -> None:
-    print(f"{name:<16}{ours:>28}{peer:>28}{r_best:>10}  {verdict}")
+def row(name: str, mine: str, peer: str, r_best: str, verdict: str) -> None:
+    print(f"{name:<16}{mine:>28}{peer:>28}{r_best:>10}  {verdict}")
 
 
-def judge(ours: float, goal: float | None) -> str:
+def judge(mine: float, goal: float | None) -> str:
     if goal is None:
         return ""
-    return "PASS" if ours >= goal - 1e-9 else f"FAIL ({ours - goal:+.1f})"
+    return "PASS" if mine >= goal - 1e-9 else f"FAIL ({mine - goal:+.1f})"
 
 
 def main() -> None:
@@ -82,54 +107,69 @@ def main() -> None:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data-dir", type=Path, help="folder holding UCI files (only read)")
     ap.add_argument("--splits", type=int, default=10, help="70/30 splits per data set (seeds 0..S-1)")
+    ap.add_argument("--param", type=param, action="append", default=[], metavar="NAME=VALUE",
+                    help="a RoughSetClassifier parameter of the variant measured (repeatable)")
+    ap.add_argument("--sets", nargs="+", choices=SETS, default=list(SETS),
+                    help="the data sets measured (default: all)")
+    ap.add_argument("--no-speed", action="store_true", help="skip the speed rows")
     args = ap.parse_args()
+    PARAMS.update(dict(args.param))
     warnings.filterwarnings("ignore", category=UserWarning)
     print(f"roughnav classification benchmark ({os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f}); accuracy on held-out rows, %")
-    row("data set", "RoughSetClassifier()", "DecisionTree", "R best", "goal: >= R best")
+    label = ", ".join(f"{k}={v!r}" for k, v in PARAMS.items())
+    row("data set", f"RoughSetClassifier({label})", "DecisionTree", "R best", "goal: >= R best")
 
     for p in (1, 2, 3):
+        if f"MONK-{p}" not in args.sets:
+            continue
         train, test, where = cd.monk(p, args.data_dir)
-        ours = accuracy(RoughSetClassifier(), train.x, train.y, test.x, test.y)
+        mine = accuracy(ours(), train.x, train.y, test.x, test.y)
         peer = accuracy(tree(True), train.x, train.y, test.x, test.y)
-        row(train.name, f"{ours:.1f}", f"{peer:.1f}", f"{R_BEST[train.name]:.1f}",
-            f"{judge(ours, R_BEST[train.name])}  [train: {where}, test: all 432]")
+        row(train.name, f"{mine:.1f}", f"{peer:.1f}", f"{R_BEST[train.name]:.1f}",
+            f"{judge(mine, R_BEST[train.name])}  [train: {where}, test: all 432]")
 
     for name in ("tic-tac-toe", "car", "zoo", "voting", "mushroom"):
+        if name not in args.sets:
+            continue
         d = cd.tic_tac_toe() if name == "tic-tac-toe" else cd.uci(name, args.data_dir)
         if d is None:
             row(name, "-", "-", f"{R_BEST[name]:.1f}",
                 f"not measured: {cd.UCI[name][0]} not in --data-dir")
             continue
-        ours, peer = [], []
+        acc, peer = [], []
         for s in range(args.splits):
             parts = split(d, s)
-            ours.append(accuracy(RoughSetClassifier(), *parts))
+            acc.append(accuracy(ours(), *parts))
             peer.append(accuracy(tree(True), *parts))
         fmt = lambda a: f"{np.mean(a):.1f} [{min(a):.1f}-{max(a):.1f}] s0 {a[0]:.1f}"  # noqa: E731
-        row(name, fmt(ours), fmt(peer), f"{R_BEST[name]:.1f}",
-            f"{judge(float(np.mean(ours)), R_BEST[name])} (mean of {args.splits} 70/30 splits)")
+        row(name, fmt(acc), fmt(peer), f"{R_BEST[name]:.1f}",
+            f"{judge(float(np.mean(acc)), R_BEST[name])} (mean of {args.splits} 70/30 splits)")
 
     from sklearn.model_selection import StratifiedKFold, cross_val_score
 
     cv = StratifiedKFold(10, shuffle=True, random_state=0)
     for name in ("iris", "wine", "breast_cancer"):
+        if name not in args.sets:
+            continue
         d = cd.sklearn_data(name)
-        ours_cv = 100 * cross_val_score(RoughSetClassifier(), d.x, d.y, cv=cv).mean()
+        ours_cv = 100 * cross_val_score(ours(), d.x, d.y, cv=cv).mean()
         peer_cv = 100 * cross_val_score(tree(False), d.x, d.y, cv=cv).mean()
         row(name, f"{ours_cv:.1f}", f"{peer_cv:.1f}", "-",
             f"{'PASS' if ours_cv >= peer_cv - 2 else 'FAIL'} (goal: >= DecisionTree - 2; 10-fold CV)")
 
+    if args.no_speed:
+        return
     print("speed (goal: fit + predict on mushroom <= 2 s)")
     m = cd.uci("mushroom", args.data_dir)
     if m is None:
         print("  mushroom: not measured (agaricus-lepiota.data not in --data-dir)")
         return
-    RoughSetClassifier().fit(m.x[:200], m.y[:200])  # load the compiled kernels
+    ours().fit(m.x[:200], m.y[:200])  # load the compiled kernels
     walls, cpus = [], []
     for _ in range(5):
         t, c = time.perf_counter(), time.process_time()
-        est = RoughSetClassifier().fit(m.x, m.y)
+        est = ours().fit(m.x, m.y)
         est.predict(m.x)
         walls.append(time.perf_counter() - t)
         cpus.append(time.process_time() - c)
