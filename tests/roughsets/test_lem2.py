@@ -7,7 +7,13 @@ from hypothesis import strategies as st
 
 from roughnav.errors import ConfigError
 from roughnav.roughsets import DecisionTable, check_rules, induce_rules
-from roughnav.roughsets.classify import choose_attributes, fit_rules, holdout_split, induce
+from roughnav.roughsets.classify import (
+    choose_attributes,
+    fit_rules,
+    holdout_split,
+    induce,
+    subtable_rules,
+)
 from roughnav.roughsets.concepts import lower_approximation, upper_approximation
 from roughnav.roughsets.lem2 import lem2_rules
 from roughnav.roughsets.quality import measure_rules
@@ -104,3 +110,23 @@ def test_best_attributes_by_held_out_accuracy_is_deterministic():
     for c in range(3):  # stratified
         share = np.mean(np.asarray(t.dcodes)[held] == c) / np.mean(np.asarray(t.dcodes) == c)
         assert 0.8 < share * len(held) / 120 / 0.3 < 1.25
+
+
+@given(t=tables(max_rows=12), seed=st.integers(0, 3))
+@settings(max_examples=20, deadline=None)
+def test_subtable_rules_are_measured_on_the_whole_table(t, seed):
+    sets = subtable_rules(t, 3, 0.5, np.random.default_rng(seed))
+    again = subtable_rules(t, 3, 0.5, np.random.default_rng(seed))
+    assert sets == again  # the draw is the generator's alone
+    whole = measure_rules(lem2_rules(t), t)
+    for rs in sets:
+        assert rs.classes == whole.classes and rs.default == whole.default
+        assert rs.rules == measure_rules(rs, t).rules  # counts are the whole table's
+
+
+def test_subtable_fraction_is_checked():
+    t = DecisionTable.from_rows(FLU, FLU_COLS, decision="Flu")
+    with pytest.raises(ConfigError, match="subtable fraction"):
+        subtable_rules(t, 2, 0.0, np.random.default_rng(0))
+    full = subtable_rules(t, 1, 1.0, np.random.default_rng(0))[0]
+    assert full.rules == lem2_rules(t).rules  # the whole table as its only subtable

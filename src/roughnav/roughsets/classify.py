@@ -29,6 +29,14 @@ approximations: on inconsistent data, rules for the boundary too).
     listed first (all attributes, then the greedy reducts, then the exact ones);
 a list of names
     exactly those attributes.
+
+:func:`subtable_rules` gives Bazan's *dynamic* rules (J. Bazan, "A comparison of dynamic and
+non-dynamic rough set methods for extracting laws from decision tables", 1998): rules induced on
+random subtables and measured on the whole table, so that a rule found in many subtables votes
+many times (its stability) and an accidental rule of one subtable votes with its true, lower
+quality. ``RoughSetClassifier`` (``n_subtables``) gives the whole table's rules and these dynamic rules
+equal say: its probabilities are half the whole table's rules' and half the mean of the
+subtables' rule sets'.
 """
 
 from __future__ import annotations
@@ -181,6 +189,31 @@ def fit_rules(
     return induce(table, inducer, kind, chosen.attributes)
 
 
+def subtable_rules(
+    table: DecisionTable,
+    n_subtables: int,
+    fraction: float,
+    rng: np.random.Generator,
+    *,
+    inducer: str = "lem2",
+    kind: str = "certain",
+    attributes: Sequence[str] | None = None,
+) -> list[RuleSet]:
+    """Rules of ``inducer`` and ``kind`` induced on each of ``n_subtables`` random subtables
+    (``fraction`` of the objects, drawn without replacement from ``rng``), each measured on the
+    whole ``table``."""
+    if not 0.0 < fraction <= 1.0:
+        raise ConfigError(f"the subtable fraction must lie in (0, 1], got {fraction!r}")
+    n = table.n_objects
+    size = min(n, max(1, round(fraction * n)))
+    out = []
+    for _ in range(n_subtables):
+        objects = np.sort(rng.permutation(n)[:size])
+        rules = induce(subtable(table, objects), inducer, kind, attributes)
+        out.append(measure_rules(rules, table))
+    return out
+
+
 __all__ = [
     "ATTRIBUTE_CHOICES",
     "INDUCERS",
@@ -192,4 +225,5 @@ __all__ = [
     "holdout_split",
     "induce",
     "subtable",
+    "subtable_rules",
 ]

@@ -36,7 +36,13 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from roughnav.errors import ConfigError, InputError
-from roughnav.roughsets.classify import ATTRIBUTE_CHOICES, INDUCERS, RULE_KINDS, fit_rules
+from roughnav.roughsets.classify import (
+    ATTRIBUTE_CHOICES,
+    INDUCERS,
+    RULE_KINDS,
+    fit_rules,
+    subtable_rules,
+)
 from roughnav.roughsets.discretize import METHODS, Discretizer
 from roughnav.roughsets.predict import VOTING, encode_labels, predict_proba
 from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
@@ -176,16 +182,25 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         names or indices.
     n_reducts, validation : for attributes="best": how many exact reducts to try, and the share
         of the training data held out.
+    n_subtables, subtable_fraction : Bazan's dynamic rules (:func:`~roughnav.roughsets.classify.
+        subtable_rules`): rules are also induced on ``n_subtables`` random subtables, each of
+        ``subtable_fraction`` of the training objects, and measured on all of them; the
+        probabilities are half those of the whole table's rules, half the mean of the
+        subtables' (default 0: the whole table's rules alone; see docs/roughsets.md for what
+        10 subtables of one half measured).
     discretizer : a method name ("md_local", default: at most 2 MD cuts per attribute;
         "md_global", "equal_width", "quantiles"), a :class:`RoughSetDiscretizer` (its settings
         are used), or None (no continuous columns allowed).
     categorical, max_labels : which columns are labels (see the module docstring).
-    random_state : seed of the held-out split (attributes="best"); the only randomness.
+    random_state : seed of the held-out split (attributes="best") and of the subtables; the only
+        randomness.
 
     Attributes
     ----------
     classes_, n_features_in_, feature_names_in_ (pandas input) : as every classifier.
     rules_ : the measured :class:`~roughnav.roughsets.rules.RuleSet`, on integer codes.
+    subtable_rules_ : the rule sets of the subtables, measured on the training data (empty
+        with ``n_subtables=0``).
     attributes_ : names of the columns the rules were induced on.
     label_columns_ : boolean mask of the label columns.
     discretizer_ : the fitted Discretizer of the continuous columns (None if there are none).
@@ -200,6 +215,8 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         attributes: Any = "all",
         n_reducts: int = 5,
         validation: float = 0.3,
+        n_subtables: int = 0,
+        subtable_fraction: float = 0.5,
         discretizer: Any = "md_local",
         categorical: Any = "auto",
         max_labels: int = 10,
@@ -212,6 +229,8 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         self.attributes = attributes
         self.n_reducts = n_reducts
         self.validation = validation
+        self.n_subtables = n_subtables
+        self.subtable_fraction = subtable_fraction
         self.discretizer = discretizer
         self.categorical = categorical
         self.max_labels = max_labels
@@ -231,6 +250,12 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
             raise ConfigError(f"partial must be True or False, got {self.partial!r}")
         if not isinstance(self.n_reducts, numbers.Integral) or self.n_reducts < 0:
             raise ConfigError(f"n_reducts must be a non-negative integer, got {self.n_reducts!r}")
+        if not isinstance(self.n_subtables, numbers.Integral) or self.n_subtables < 0:
+            raise ConfigError(f"n_subtables must be a non-negative integer, got {self.n_subtables!r}")
+        if (not isinstance(self.subtable_fraction, numbers.Real)
+                or not 0.0 < float(self.subtable_fraction) <= 1.0):
+            raise ConfigError(
+                f"subtable_fraction must lie in (0, 1], got {self.subtable_fraction!r}")
         if not isinstance(self.random_state, numbers.Integral):
             raise ConfigError(f"random_state must be an integer, got {self.random_state!r}")
 
@@ -271,16 +296,23 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
             validation=self.validation, seed=int(self.random_state),
         )
         self.attributes_ = list(self.rules_.attributes) if self.rules_.rules else []
+        self.subtable_rules_ = subtable_rules(
+            table, int(self.n_subtables), float(self.subtable_fraction),
+            np.random.default_rng([int(self.random_state), 1]),  # not best's held-out draw
+            inducer=self.inducer, kind=self.kind, attributes=list(self.rules_.attributes),
+        )
         return self
 
     def predict_proba(self, X: Any) -> np.ndarray:
         check_is_fitted(self)
         X = validate_data(self, X, dtype=None, accept_sparse=False, reset=False)
         codes = self.coder_.transform(X)
-        proba = predict_proba(self.rules_, codes, columns=_names(self, X.shape[1]),
-                              voting=self.voting, partial=bool(self.partial))
+        names = _names(self, X.shape[1])
         # the rules know the training classes 0..k-1 in order: columns match classes_
-        return proba
+        whole, *parts = [predict_proba(r, codes, columns=names, voting=self.voting,
+                                       partial=bool(self.partial))
+                         for r in [self.rules_, *self.subtable_rules_]]
+        return 0.5 * whole + 0.5 * np.mean(parts, axis=0) if parts else whole
 
     def predict(self, X: Any) -> np.ndarray:
         check_is_fitted(self)
