@@ -44,6 +44,17 @@ def test_pipeline_and_cross_validation():
         j for j, n in enumerate([f"x{j}" for j in range(4)]) if n in sel.reduct_]
 
 
+def test_grid_search_over_the_parameters():
+    from sklearn.model_selection import GridSearchCV
+
+    x, y = iris()
+    grid = GridSearchCV(RoughSetClassifier(), {"voting": ["laplace", "support"],
+                                               "discretizer": ["md_local", "quantiles"]}, cv=3)
+    grid.fit(x, y)
+    assert set(grid.best_params_) == {"voting", "discretizer"} and grid.best_score_ > 0.8
+    assert grid.predict(x).shape == y.shape
+
+
 def test_labels_numbers_and_unseen_values():
     pd = pytest.importorskip("pandas")
     rng = np.random.default_rng(0)
