@@ -1,5 +1,5 @@
-"""README's Python examples (and those of docs/sim.md and docs/experiments.md) run, and the
-values their comments show are what they give. docs/roughsets.md has its own test.
+"""README's Python examples (and docs/experiments.md's) run, and the values their comments show
+are what they give. docs/sim.md and docs/roughsets.md have their own tests.
 
 A line `expression   # value…` (not an assignment; the comment starting like a repr) must give
 a value whose repr starts the comment, so the README cannot drift from the code.
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).parents[1]
-DOCS = ["README.md", "docs/sim.md", "docs/experiments.md"]
+DOCS = ["README.md", "docs/experiments.md"]
 # Examples needing an optional extra run where it is installed.
 OPTIONAL = {"sb3_contrib": "deep", "stable_baselines3": "deep", "ray": "distributed"}
 # A comment that shows a value starts like a repr: a number, a bracket, a quote, a constructor.
