@@ -169,7 +169,7 @@ def shield_allowed(world, params, control, robot, allowed) -> int:
     r = robot[0]
     n = 0
     if control.shield == SHIELD_ORACLE:
-        base = K.turn_base(world, params, r.x, r.y, r.theta)
+        base = K.turn_base(params, robot)
         for a in range(N_ACTIONS):
             allowed[a] = K.is_free(world, params, r.x, r.y, r.theta, a, base)
             n += allowed[a]
@@ -188,7 +188,7 @@ def audit(world, params, control, robot):
     r = robot[0]
     if control.shield != SHIELD_TABLE:
         return 0, 0
-    base = K.turn_base(world, params, r.x, r.y, r.theta)
+    base = K.turn_base(params, robot)
     n = 0
     free = 0
     for a in range(N_ACTIONS):

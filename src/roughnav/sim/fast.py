@@ -176,3 +176,4 @@ class FastSim:
         r = self.robot[0]
         r["x"], r["y"], r["theta"] = x, y, theta
         r["goal_distance"] = K.goal_distance(self.record, x, y)
+        r["goal_bearing"] = K.goal_bearing(self.record, x, y)

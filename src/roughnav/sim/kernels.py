@@ -26,6 +26,7 @@ import numba as nb
 import numpy as np
 
 from roughnav.sim import state
+from roughnav.sim.borrow import scratch
 from roughnav.sim.config import ACTION_BACK, N_MOVES, TURN_ANGLES_DEG
 from roughnav.sim.records import N_SONARS, N_ZONES
 
@@ -43,6 +44,8 @@ CONTACT_GAP = 1e-9
 TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
+#: an arena side counts as out of sonar reach only this far beyond it (relative): ~1e7 ulps
+_SIDE_MARGIN = 1.0 + 1e-9
 
 # the boxes of eqs. (4), (5) and the flat index, compiled from their one definition
 zone_level = nb.njit(cache=True, inline="always")(state.zone_level)
@@ -69,6 +72,12 @@ def goal_distance(world, x: float, y: float) -> float:
     dx = max(abs(x - world.goal_x) - h, 0.0)
     dy = max(abs(y - world.goal_y) - h, 0.0)
     return math.sqrt(dx * dx + dy * dy)
+
+
+@nb.njit(cache=True, inline="always")
+def goal_bearing(world, x: float, y: float) -> float:
+    """Direction (radians) from the point to the goal's centre."""
+    return math.atan2(world.goal_y - y, world.goal_x - x)
 
 
 @nb.njit(cache=True, inline="always")
@@ -106,11 +115,10 @@ def _ray_segment(ox, oy, ex, ey, ax, ay, bx, by):
 # sonar
 # --------------------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def _cone_dirs(params, theta):
-    """(9, 6): axis unit vector and the two edge unit vectors of every cone."""
+def _cone_dirs(params, theta, dirs):
+    """dirs (9, 6): axis unit vector and the two edge unit vectors of every cone."""
     ch = params.cos_half
     sh = params.sin_half
-    dirs = np.empty((N_SONARS, 6))
     for i in range(N_SONARS):
         a = theta + params.sonar_angles[i]
         ux = math.cos(a)
@@ -196,6 +204,15 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
             best[i] = d
 
 
+@nb.njit(cache=True, inline="always")
+def _cone_side(best, dirs, cosb, reach, ox, oy, gap, ax, ay, bx, by):
+    """:func:`_cone_segment` for an arena side ``gap`` (>= 0) away from o, skipped when the side
+    is out of reach with a margin far above round-off (the segment's distance, which is at
+    least the gap, would reject it all the same): the same result for less work."""
+    if gap < reach * _SIDE_MARGIN:
+        _cone_segment(best, dirs, cosb, reach, ox, oy, ax, ay, bx, by)
+
+
 @nb.njit(cache=True)
 def sonar_distances(world, params, x, y, theta, best):
     """Noise-free centre distance seen by each of the 9 cones (inf beyond d_r + radius)."""
@@ -203,7 +220,8 @@ def sonar_distances(world, params, x, y, theta, best):
     segs = world.walls
     reach = params.d_r + params.radius
     cosb = params.cos_half
-    dirs = _cone_dirs(params, theta)
+    dirs = scratch(N_SONARS, 6)  # on the stack: sensing allocates nothing
+    _cone_dirs(params, theta, dirs)
     for i in range(N_SONARS):
         best[i] = _INF
     for k in range(circles.shape[0]):
@@ -211,10 +229,10 @@ def sonar_distances(world, params, x, y, theta, best):
     for k in range(segs.shape[0]):
         _cone_segment(best, dirs, cosb, reach, x, y, segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3])
     x0, y0, x1, y1 = world.xmin, world.ymin, world.xmax, world.ymax
-    _cone_segment(best, dirs, cosb, reach, x, y, x0, y0, x1, y0)
-    _cone_segment(best, dirs, cosb, reach, x, y, x1, y0, x1, y1)
-    _cone_segment(best, dirs, cosb, reach, x, y, x1, y1, x0, y1)
-    _cone_segment(best, dirs, cosb, reach, x, y, x0, y1, x0, y0)
+    _cone_side(best, dirs, cosb, reach, x, y, y - y0, x0, y0, x1, y0)
+    _cone_side(best, dirs, cosb, reach, x, y, x1 - x, x1, y0, x1, y1)
+    _cone_side(best, dirs, cosb, reach, x, y, y1 - y, x1, y1, x0, y1)
+    _cone_side(best, dirs, cosb, reach, x, y, x - x0, x0, y1, x0, y0)
 
 
 @nb.njit(cache=True, inline="always")
@@ -402,10 +420,11 @@ def move(world, r, x, y, dx, dy):
 # one move
 # --------------------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def turn_base(world, params, x, y, theta):
-    """The direction the turns of section 4.2 are measured from: the goal bearing
-    (``params.turn_from_goal``) or the heading."""
-    return math.atan2(world.goal_y - y, world.goal_x - x) if params.turn_from_goal else theta
+def turn_base(params, robot):
+    """The direction the turns of section 4.2 are measured from at the robot's pose: the goal
+    bearing (``params.turn_from_goal``; the one its last sensing computed) or the heading."""
+    r = robot[0]
+    return r.goal_bearing if params.turn_from_goal else r.theta
 
 
 @nb.njit(cache=True, inline="always")
@@ -430,18 +449,18 @@ def is_free(world, params, x, y, theta, move_index, base) -> bool:
 
 
 @nb.njit(cache=True, inline="always")
-def zone_direction(world, params, x, y, heading):
+def zone_direction(params, bearing, heading):
     """The direction the sonar ring faces: the goal bearing when ``params.zones_face_goal`` (zones
     in the frame of the goal-relative turns), else the heading."""
-    if params.zones_face_goal:
-        return math.atan2(world.goal_y - y, world.goal_x - x)
-    return heading
+    return bearing if params.zones_face_goal else heading
 
 
 @nb.njit(cache=True, inline="always")
 def _sense(world, params, robot, noise, sensing):
     r = robot[0]
-    sense_at(world, params, r.x, r.y, zone_direction(world, params, r.x, r.y, r.theta), noise,
+    # computed once per pose: the ring, the next move's turns and the oracle read it
+    r.goal_bearing = goal_bearing(world, r.x, r.y)
+    sense_at(world, params, r.x, r.y, zone_direction(params, r.goal_bearing, r.theta), noise,
              sensing)
     r.goal_distance = goal_distance(world, r.x, r.y)
     discretise(params, robot, sensing)
@@ -467,8 +486,7 @@ def step(world, params, robot, move_index, noise, sensing):
     x = r.x
     y = r.y
     d0 = r.goal_distance
-    dx, dy, th = move_vector(world, params, x, y, r.theta, move_index,
-                             turn_base(world, params, x, y, r.theta))
+    dx, dy, th = move_vector(world, params, x, y, r.theta, move_index, turn_base(params, robot))
     nx, ny, collided = move(world, params.radius, x, y, dx, dy)
     r.x = nx
     r.y = ny

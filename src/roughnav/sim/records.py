@@ -97,6 +97,7 @@ ROBOT = np.dtype(
         ("y", np.float64),
         ("theta", np.float64),  # heading, radians in [-pi, pi), left positive
         ("goal_distance", np.float64),  # centre to goal square (0 inside)
+        ("goal_bearing", np.float64),  # direction from the centre to the goal's centre, radians
         ("s", np.int64),  # flat discrete state ((F*4 + L)*4 + R)*4 + G of the last sensing
         # the decision in state s (the controller's)
         ("n_allowed", np.int64),  # how many of the five actions the shield allows
