@@ -44,8 +44,10 @@ CONTACT_GAP = 1e-9
 TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
-#: an arena side counts as out of sonar reach only this far beyond it (relative): ~1e7 ulps
-_SIDE_MARGIN = 1.0 + 1e-9
+#: Cheap tests that skip an obstacle out of sonar reach count it out only this far beyond the
+#: reach (relative: about 1e7 ulps, far above the round-off of the exact distance test they
+#: stand in front of), so an obstacle they skip is one the exact test would skip too.
+_OUT_OF_REACH = 1.0 + 1e-9
 
 # the boxes of eqs. (4), (5) and the flat index, compiled from their one definition
 zone_level = nb.njit(cache=True, inline="always")(state.zone_level)
@@ -189,6 +191,9 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
     """
     fx = cx - ox
     fy = cy - oy
+    far = (reach + r) * _OUT_OF_REACH
+    if abs(fx) > far or abs(fy) > far:  # out of reach with a margin: the test below says so too
+        return
     dc = math.sqrt(fx * fx + fy * fy)
     if dc - r >= reach:
         return
@@ -207,9 +212,9 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
 @nb.njit(cache=True, inline="always")
 def _cone_side(best, dirs, cosb, reach, ox, oy, gap, ax, ay, bx, by):
     """:func:`_cone_segment` for an arena side ``gap`` (>= 0) away from o, skipped when the side
-    is out of reach with a margin far above round-off (the segment's distance, which is at
-    least the gap, would reject it all the same): the same result for less work."""
-    if gap < reach * _SIDE_MARGIN:
+    is out of reach (:data:`_OUT_OF_REACH`; the segment's distance, at least the gap, would
+    reject it all the same): the same result for less work."""
+    if gap <= reach * _OUT_OF_REACH:
         _cone_segment(best, dirs, cosb, reach, ox, oy, ax, ay, bx, by)
 
 
