@@ -297,3 +297,55 @@ def test_turn_frames_and_back_move():
     sim.step(ACTION_BACK)
     _, y, th = sim.pose
     assert math.isclose(th, math.pi / 2) and math.isclose(y, 5.0 - cfg.step_length)
+
+
+# the box tests in front of the exact obstacle tests only skip work: probed at their cut-offs
+_REACH = CFG.d_r + R
+_NEAR_CUT = st.floats(-1e-5, 1e-5)  # relative offset from the box test's cut-off
+
+
+def _cone_dirs(theta):
+    dirs = np.empty((9, 6))
+    K._cone_dirs(SimConfig().params(), theta, dirs)
+    return dirs
+
+
+@given(theta=st.floats(-math.pi, math.pi), ang=st.floats(-math.pi, math.pi),
+       rr=st.floats(0.02, 1.0), off=_NEAR_CUT)
+def test_sonar_box_test_for_disks_changes_nothing(theta, ang, rr, off):
+    ox = oy = 5.0
+    far = (_REACH + rr) * (1.0 + off)  # the box's edge along one axis, the other axis anywhere
+    cx, cy = ox + far * math.copysign(1.0, math.cos(ang)), oy + far * math.sin(ang)
+    dirs, cosb = _cone_dirs(theta), CFG.params().cos_half
+    exact, near = np.full(9, np.inf), np.full(9, np.inf)
+    K._cone_circle(exact, dirs, cosb, _REACH, ox, oy, cx, cy, rr)
+    K._cone_circle_near(near, dirs, cosb, _REACH, ox, oy, cx, cy, rr)
+    assert np.array_equal(exact, near)
+
+
+@given(theta=st.floats(-math.pi, math.pi), s0=st.floats(-3.0, 3.0), s1=st.floats(-3.0, 3.0),
+       off=_NEAR_CUT, vertical=st.booleans())
+def test_sonar_box_test_for_segments_changes_nothing(theta, s0, s1, off, vertical):
+    ox = oy = 5.0
+    g = _REACH * (1.0 + off)  # a segment whose box lies about the reach away
+    a, b = (ox + g, oy + s0), (ox + g + abs(s1), oy + s1)
+    if vertical:
+        a, b = (a[1], a[0]), (b[1], b[0])
+    dirs, cosb = _cone_dirs(theta), CFG.params().cos_half
+    exact, near = np.full(9, np.inf), np.full(9, np.inf)
+    K._cone_segment(exact, dirs, cosb, _REACH, ox, oy, *a, *b)
+    K._cone_segment_near(near, dirs, cosb, _REACH, ox, oy, *a, *b)
+    assert np.array_equal(exact, near)
+
+
+@given(ang=st.floats(-math.pi, math.pi), s0=st.floats(-3.0, 3.0), s1=st.floats(-3.0, 3.0),
+       off=_NEAR_CUT)
+def test_sweep_box_test_for_walls_changes_nothing(ang, s0, s1, off):
+    x = y = 5.0
+    dx, dy = CFG.step_length * math.cos(ang), CFG.step_length * math.sin(ang)
+    g = (R + max(abs(dx), abs(dy))) * (1.0 + off)  # a wall about a move's reach away along x
+    wall = (x + g, y + s0, x + g + abs(s1), y + s1)
+    w = empty_world(width=20, height=20, walls=(wall,))
+    a = dx * dx + dy * dy
+    exact = K._sweep_segment(x, y, dx, dy, a, R, *wall)
+    assert K.sweep_time(w.pack(), R, x, y, dx, dy) == (exact if exact <= 1.0 else math.inf)

@@ -44,10 +44,11 @@ CONTACT_GAP = 1e-9
 TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
-#: Cheap tests that skip an obstacle out of sonar reach count it out only this far beyond the
-#: reach (relative: about 1e7 ulps, far above the round-off of the exact distance test they
-#: stand in front of), so an obstacle they skip is one the exact test would skip too.
-_OUT_OF_REACH = 1.0 + 1e-9
+#: Cheap box tests skip an obstacle out of sonar reach, or out of a move's reach, only when it
+#: lies this much farther away (relative: about 1e10 ulps, far above the round-off of the exact
+#: tests they stand in front of, a swept disk's grazing contact included), so an obstacle they
+#: skip is one the exact test would pass over too: the results stay the same bit for bit.
+_OUT_OF_REACH = 1.0 + 1e-6
 
 # the boxes of eqs. (4), (5) and the flat index, compiled from their one definition
 zone_level = nb.njit(cache=True, inline="always")(state.zone_level)
@@ -191,9 +192,6 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
     """
     fx = cx - ox
     fy = cy - oy
-    far = (reach + r) * _OUT_OF_REACH
-    if abs(fx) > far or abs(fy) > far:  # out of reach with a margin: the test below says so too
-        return
     dc = math.sqrt(fx * fx + fy * fy)
     if dc - r >= reach:
         return
@@ -210,11 +208,26 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
 
 
 @nb.njit(cache=True, inline="always")
-def _cone_side(best, dirs, cosb, reach, ox, oy, gap, ax, ay, bx, by):
-    """:func:`_cone_segment` for an arena side ``gap`` (>= 0) away from o, skipped when the side
-    is out of reach (:data:`_OUT_OF_REACH`; the segment's distance, at least the gap, would
-    reject it all the same): the same result for less work."""
-    if gap <= reach * _OUT_OF_REACH:
+def _cone_circle_near(best, dirs, cosb, reach, ox, oy, cx, cy, r):
+    """:func:`_cone_circle`, skipped for a disk out of reach by its box (:data:`_OUT_OF_REACH`;
+    no square root for most obstacles): the same result for less work."""
+    far = (reach + r) * _OUT_OF_REACH
+    if abs(cx - ox) <= far and abs(cy - oy) <= far:
+        _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r)
+
+
+@nb.njit(cache=True, inline="always")
+def _box_gap(ox, oy, ax, ay, bx, by):
+    """How far the point o lies outside the bounding box of segment ab along x or y (<= 0 inside):
+    a lower bound of its distance to the segment."""
+    return max(max(min(ax, bx) - ox, ox - max(ax, bx)), max(min(ay, by) - oy, oy - max(ay, by)))
+
+
+@nb.njit(cache=True, inline="always")
+def _cone_segment_near(best, dirs, cosb, reach, ox, oy, ax, ay, bx, by):
+    """:func:`_cone_segment`, skipped for a segment out of reach by its box
+    (:data:`_OUT_OF_REACH`): the same result for less work."""
+    if _box_gap(ox, oy, ax, ay, bx, by) <= reach * _OUT_OF_REACH:
         _cone_segment(best, dirs, cosb, reach, ox, oy, ax, ay, bx, by)
 
 
@@ -230,14 +243,16 @@ def sonar_distances(world, params, x, y, theta, best):
     for i in range(N_SONARS):
         best[i] = _INF
     for k in range(circles.shape[0]):
-        _cone_circle(best, dirs, cosb, reach, x, y, circles[k, 0], circles[k, 1], circles[k, 2])
+        _cone_circle_near(best, dirs, cosb, reach, x, y, circles[k, 0], circles[k, 1],
+                          circles[k, 2])
     for k in range(segs.shape[0]):
-        _cone_segment(best, dirs, cosb, reach, x, y, segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3])
+        _cone_segment_near(best, dirs, cosb, reach, x, y, segs[k, 0], segs[k, 1], segs[k, 2],
+                           segs[k, 3])
     x0, y0, x1, y1 = world.xmin, world.ymin, world.xmax, world.ymax
-    _cone_side(best, dirs, cosb, reach, x, y, y - y0, x0, y0, x1, y0)
-    _cone_side(best, dirs, cosb, reach, x, y, x1 - x, x1, y0, x1, y1)
-    _cone_side(best, dirs, cosb, reach, x, y, y1 - y, x1, y1, x0, y1)
-    _cone_side(best, dirs, cosb, reach, x, y, x - x0, x0, y1, x0, y0)
+    _cone_segment_near(best, dirs, cosb, reach, x, y, x0, y0, x1, y0)
+    _cone_segment_near(best, dirs, cosb, reach, x, y, x1, y0, x1, y1)
+    _cone_segment_near(best, dirs, cosb, reach, x, y, x1, y1, x0, y1)
+    _cone_segment_near(best, dirs, cosb, reach, x, y, x0, y1, x0, y0)
 
 
 @nb.njit(cache=True, inline="always")
@@ -347,8 +362,14 @@ def sweep_time(world, r, x, y, dx, dy) -> float:
         t = _sweep_circle(x, y, dx, dy, a, circles[k, 0], circles[k, 1], circles[k, 2] + r)
         if t < tmin:
             tmin = t
+    # a contact within the move puts the centre within r of the segment, so within r + |move| of
+    # its box: a wall farther away than that (with the margin) is passed over
+    near = (r + max(abs(dx), abs(dy))) * _OUT_OF_REACH
     for k in range(segs.shape[0]):
-        t = _sweep_segment(x, y, dx, dy, a, r, segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3])
+        ax, ay, bx, by = segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3]
+        if _box_gap(x, y, ax, ay, bx, by) > near:
+            continue
+        t = _sweep_segment(x, y, dx, dy, a, r, ax, ay, bx, by)
         if t < tmin:
             tmin = t
     # arena sides: the centre must stay within [min + r, max - r] on each axis
