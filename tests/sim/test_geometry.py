@@ -349,3 +349,15 @@ def test_sweep_box_test_for_walls_changes_nothing(ang, s0, s1, off):
     a = dx * dx + dy * dy
     exact = K._sweep_segment(x, y, dx, dy, a, R, *wall)
     assert K.sweep_time(w.pack(), R, x, y, dx, dy) == (exact if exact <= 1.0 else math.inf)
+
+
+@given(ang=st.floats(-math.pi, math.pi), side=st.floats(-1.0, 1.0), rr=st.floats(0.02, 1.0),
+       off=_NEAR_CUT)
+def test_sweep_box_test_for_disks_changes_nothing(ang, side, rr, off):
+    x = y = 5.0
+    dx, dy = CFG.step_length * math.cos(ang), CFG.step_length * math.sin(ang)
+    g = (rr + R + max(abs(dx), abs(dy))) * (1.0 + off)  # a disk about a move's reach away
+    cx, cy = x + g, y + side * g
+    w = empty_world(width=20, height=20, circles=((cx, cy, rr),))
+    exact = K._sweep_circle(x, y, dx, dy, dx * dx + dy * dy, cx, cy, rr + R)
+    assert K.sweep_time(w.pack(), R, x, y, dx, dy) == (exact if exact <= 1.0 else math.inf)

@@ -358,13 +358,18 @@ def sweep_time(world, r, x, y, dx, dy) -> float:
     a = dx * dx + dy * dy
     if a == 0.0:
         return _INF
+    # a contact within the move puts the centre within r of the obstacle, so within r + |move| of
+    # its box along x and y: an obstacle farther away than that (with the margin) is passed over
+    reach = max(abs(dx), abs(dy))
     for k in range(circles.shape[0]):
-        t = _sweep_circle(x, y, dx, dy, a, circles[k, 0], circles[k, 1], circles[k, 2] + r)
+        cx, cy, rr = circles[k, 0], circles[k, 1], circles[k, 2] + r
+        far = (rr + reach) * _OUT_OF_REACH
+        if abs(cx - x) > far or abs(cy - y) > far:
+            continue
+        t = _sweep_circle(x, y, dx, dy, a, cx, cy, rr)
         if t < tmin:
             tmin = t
-    # a contact within the move puts the centre within r of the segment, so within r + |move| of
-    # its box: a wall farther away than that (with the margin) is passed over
-    near = (r + max(abs(dx), abs(dy))) * _OUT_OF_REACH
+    near = (r + reach) * _OUT_OF_REACH
     for k in range(segs.shape[0]):
         ax, ay, bx, by = segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3]
         if _box_gap(x, y, ax, ay, bx, by) > near:
