@@ -45,7 +45,7 @@ TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
 #: Cheap box tests skip an obstacle out of sonar reach, or out of a move's reach, only when it
-#: lies this much farther away (relative: about 1e10 ulps, far above the round-off of the exact
+#: lies this much farther away (relative: some 4e9 ulps, far above the round-off of the exact
 #: tests they stand in front of, a swept disk's grazing contact included), so an obstacle they
 #: skip is one the exact test would pass over too: the results stay the same bit for bit.
 _OUT_OF_REACH = 1.0 + 1e-6
