@@ -262,15 +262,12 @@ def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -
 
     greedy = evaluate(model, eval_env, agent, args.eval_episodes, deterministic=True)
     sampled = evaluate(model, eval_env, agent, args.eval_episodes, deterministic=False)
-    best = {}
+    best: dict[str, Any] = {}
     if record.best is not None:  # the curve's best checkpoint, evaluated as the final policy
         best_model = algo.load(run_dir / "best_model.zip", device="cpu")
-        best = {f"best_{k}": v for k, v in {
-            **{f"greedy_{k}": v for k, v in evaluate(
-                best_model, eval_env, agent, args.eval_episodes, deterministic=True).items()},
-            **{f"sampled_{k}": v for k, v in evaluate(
-                best_model, eval_env, agent, args.eval_episodes, deterministic=False).items()},
-        }.items()}
+        for mode, deterministic in (("greedy", True), ("sampled", False)):
+            res = evaluate(best_model, eval_env, agent, args.eval_episodes, deterministic)
+            best.update({f"best_{mode}_{k}": v for k, v in res.items()})
         best["best_at"] = record.best_at
     venv.close()
     eval_env.close()
