@@ -4,7 +4,8 @@ never outlive the process that started them.
 * :func:`install` (called by the command line) makes SIGTERM and SIGHUP raise
   :class:`Interrupted`, a ``KeyboardInterrupt``, so every ``except KeyboardInterrupt`` that ends a
   command cleanly (stop the workers, keep the finished runs) serves all three signals. A signal
-  the caller ignores (``nohup``, a background job's SIGINT) stays ignored.
+  the caller ignores (``nohup``, a background job's SIGINT) stays ignored. A signal that lands
+  while numba compiles a kernel is raised when the compiler has returned.
 * :func:`starting_workers` wraps the start of worker processes: they are born with SIGINT,
   SIGTERM and SIGHUP blocked (a Ctrl-C reaches the whole process group, and a worker still
   importing would print a traceback); in the driver the signals that arrive meanwhile wait and
@@ -16,6 +17,7 @@ never outlive the process that started them.
 
 from __future__ import annotations
 
+import _thread
 import contextlib
 import os
 import signal
@@ -23,6 +25,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
+from types import FrameType
 
 #: the signals that end a command, each with its exit status 128 + number
 STOP_SIGNALS: tuple[int, ...] = tuple(
@@ -59,9 +62,29 @@ def exit_status(err: BaseException) -> int:
     return 128 + int(signal_of(err))
 
 
-def _raise(signum: int, frame: object) -> None:
+#: packages whose Python code calls back from C (numba's compiler is called back by LLVM through
+#: ctypes): an exception raised there is printed and swallowed ("Exception ignored on calling
+#: ctypes callback function"), so the command would go on as if no signal had come, or crash
+_DEFER_IN = ("numba", "llvmlite")
+RETRY_S = 0.05  # how soon a deferred signal is tried again
+
+
+def _in_compiler(frame: FrameType | None) -> bool:
+    while frame is not None:
+        if frame.f_globals.get("__name__", "").partition(".")[0] in _DEFER_IN:
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _raise(signum: int, frame: FrameType | None) -> None:
     global _last
     _last = signum
+    if _in_compiler(frame):  # raise it once the compiler has returned
+        retry = threading.Timer(RETRY_S, _thread.interrupt_main, (signum,))
+        retry.daemon = True
+        retry.start()
+        return
     raise KeyboardInterrupt if signum == signal.SIGINT else Interrupted(signum)
 
 

@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import json
 import random
+import signal
 import subprocess
 import sys
+import time
+import types
 from pathlib import Path
 
 import pytest
 
+from roughnav import signals
 from tests.resilience.sandbox import ROOT, WAIT
 
 LONG = ["reproduce", "--seeds", "1", "--methods", "qlearning", "--simple-cycles", "3",
@@ -95,3 +99,32 @@ def test_ctrl_c_while_the_workers_start(tmp_path: Path) -> None:
                            [*LONG, "--workers", "2"])
         assert_one_line(report, 130, "roughnav: interrupted")
         assert report["left"] == {}, (delay, report)
+
+
+def _compile_like_numba() -> str:
+    """Stands for numba's compiler called back by LLVM: a signal lands inside it."""
+    signal.raise_signal(signal.SIGINT)
+    until = time.monotonic() + 0.2
+    while time.monotonic() < until:  # Python code still running inside "the compiler"
+        pass
+    return "compiled"
+
+
+def test_a_signal_inside_the_compiler_is_raised_after_it() -> None:
+    """Once a Ctrl-C swallowed in a ctypes callback of numba's compiler (the run went on, or
+    crashed): now the interruption waits until the compiler has returned."""
+    in_numba = types.FunctionType(_compile_like_numba.__code__,
+                                  {**_compile_like_numba.__globals__, "__name__": "numba.fake"})
+    old = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        signals.install()
+        result = None
+        with pytest.raises(KeyboardInterrupt):
+            result = in_numba()
+            time.sleep(10 * signals.RETRY_S)
+        assert result == "compiled"
+        with pytest.raises(KeyboardInterrupt):  # outside the compiler: at once, as before
+            _compile_like_numba()
+    finally:
+        signal.signal(signal.SIGINT, old)
