@@ -1,5 +1,6 @@
 """Start-up (issue 10, whole commands): `import roughnav` and `roughnav reduce` load only what they
-use — no gymnasium, no pandas, no pyarrow.compute on a small CSV — while the Gymnasium ids are
+use — no gymnasium, no pandas, no pyarrow.compute on a small CSV, no scipy.linalg (numba's
+BLAS probe: roughnav._numba) — while the Gymnasium ids are
 still registered whichever of roughnav and gymnasium is imported first. Each case runs in a
 fresh interpreter, since what matters is what a first import does."""
 
@@ -29,7 +30,7 @@ def test_a_reduce_command_loads_no_gymnasium_pandas_or_compute(tmp_path):
         "except SystemExit as e:\n"
         "    assert e.code == 0\n"
         "print(json.dumps([after_import, sorted(m for m in ('gymnasium', 'pandas', "
-        "'pyarrow.compute', 'matplotlib') if m in sys.modules)]))\n"
+        "'pyarrow.compute', 'matplotlib', 'scipy.linalg') if m in sys.modules)]))\n"
     )
     after_import, after_command = json.loads(fresh(code))
     assert after_import == [] and after_command == []

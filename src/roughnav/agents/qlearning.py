@@ -43,9 +43,9 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from typing import Any, Literal, NamedTuple
 
-import numba as nb
 import numpy as np
 
+from roughnav._numba import numba as nb
 from roughnav.agents.methods import METHODS, RULE_METHODS, Method
 from roughnav.errors import ConfigError, check_keys
 from roughnav.sim import controller as C

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
+
+from roughnav._numba import numba
 
 
 @numba.njit(cache=True)

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
+
+from roughnav._numba import numba
 
 # Up to this many attributes the hitting sets of a fact are found on a 2^m bitmap (cheap, bounded
 # work); beyond it from the absorbed bitsets by MMCS (fast when, as in real data, a few short

@@ -39,9 +39,9 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any, Literal, NamedTuple
 
-import numba as nb
 import numpy as np
 
+from roughnav._numba import numba as nb
 from roughnav.errors import ConfigError
 from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES, TURN_ANGLES_DEG

@@ -124,10 +124,10 @@ import math
 from typing import Any, ClassVar, SupportsFloat
 
 import gymnasium as gym
-import numba as nb
 import numpy as np
 from gymnasium import spaces
 
+from roughnav._numba import numba as nb
 from roughnav.errors import ConfigError, InputError, RoughnavError
 from roughnav.sim import controller as C
 from roughnav.sim.config import ACTION_BACK, SimConfig

@@ -9,9 +9,9 @@ These run the kernels' moves only (no shield, reflex or fallback: that is the co
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
+from roughnav._numba import numba as nb
 from roughnav.sim import kernels as K
 from roughnav.sim.config import N_ACTIONS, SimConfig
 from roughnav.sim.records import (

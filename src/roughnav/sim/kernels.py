@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
+from roughnav._numba import numba as nb
 from roughnav.sim import state
 from roughnav.sim.borrow import scratch
 from roughnav.sim.config import ACTION_BACK, N_MOVES, TURN_ANGLES_DEG

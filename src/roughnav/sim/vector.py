@@ -59,12 +59,12 @@ import dataclasses
 from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
 
-import numba as nb
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from roughnav._numba import numba as nb
 from roughnav.errors import ConfigError, InputError
 from roughnav.sim import controller as C
 from roughnav.sim import kernels as K
