@@ -318,9 +318,29 @@ def test_sonar_box_test_for_disks_changes_nothing(theta, ang, rr, off):
     cx, cy = ox + far * math.copysign(1.0, math.cos(ang)), oy + far * math.sin(ang)
     dirs, cosb = _cone_dirs(theta), CFG.params().cos_half
     exact, near = np.full(9, np.inf), np.full(9, np.inf)
-    K._cone_circle(exact, dirs, cosb, _REACH, ox, oy, cx, cy, rr)
-    K._cone_circle_near(near, dirs, cosb, _REACH, ox, oy, cx, cy, rr)
+    params = CFG.params()
+    K._cone_circle(exact, dirs, cosb, params.sin_half, _REACH, ox, oy, cx, cy, rr)
+    K._cone_circle_near(near, dirs, cosb, params.sin_half, _REACH, ox, oy, cx, cy, rr)
     assert np.array_equal(exact, near)
+
+
+@given(theta=st.floats(-math.pi, math.pi), cone=st.integers(0, 8), side=st.sampled_from((-1, 1)),
+       dc=st.floats(0.05, _REACH), rr=st.floats(0.0, 1.0), off=_NEAR_CUT)
+def test_sonar_cones_that_cannot_see_a_disk_are_skipped_exactly(theta, cone, side, dc, rr, off):
+    """A disk just outside or inside the angle a cone can see it from (its half-angle plus the
+    disk's angular radius): the skip changes no cone's distance."""
+    assume(rr < dc)
+    params = CFG.params()
+    half = math.atan2(params.sin_half, params.cos_half)
+    angle = theta + params.sonar_angles[cone] + side * (half + math.asin(rr / dc)) * (1.0 + off)
+    ox = oy = 5.0
+    cx, cy = ox + dc * math.cos(angle), oy + dc * math.sin(angle)
+    dirs = _cone_dirs(theta)
+    every = np.array([K._disk_in_cone(dirs, i, params.cos_half, ox, oy, cx, cy, rr)
+                      for i in range(9)])  # the exact test of each cone
+    best = np.full(9, np.inf)
+    K._cone_circle(best, dirs, params.cos_half, params.sin_half, _REACH, ox, oy, cx, cy, rr)
+    assert np.array_equal(best, every)
 
 
 @given(theta=st.floats(-math.pi, math.pi), s0=st.floats(-3.0, 3.0), s1=st.floats(-3.0, 3.0),

@@ -44,11 +44,13 @@ CONTACT_GAP = 1e-9
 TURNS = np.radians(np.asarray(TURN_ANGLES_DEG, dtype=np.float64))
 _INF = math.inf
 _TWO_PI = 2.0 * math.pi
-#: Cheap box tests skip an obstacle out of sonar reach, or out of a move's reach, only when it
-#: lies this much farther away (relative: some 4e9 ulps, far above the round-off of the exact
-#: tests they stand in front of, a swept disk's grazing contact included), so an obstacle they
-#: skip is one the exact test would pass over too: the results stay the same bit for bit.
-_OUT_OF_REACH = 1.0 + 1e-6
+#: Cheap tests skip an obstacle out of sonar reach or out of a move's reach (box tests), or a
+#: cone that cannot see a disk, only when the obstacle lies this much beyond the cut-off
+#: (relative: some 4e9 ulps, far above the round-off of the exact tests they stand in front of,
+#: a swept disk's grazing contact included), so what they skip is what the exact test would pass
+#: over too: the results stay the same bit for bit.
+_MARGIN = 1e-6
+_OUT_OF_REACH = 1.0 + _MARGIN
 
 # the boxes of eqs. (4), (5) and the flat index, compiled from their one definition
 zone_level = nb.njit(cache=True, inline="always")(state.zone_level)
@@ -183,9 +185,9 @@ def _cone_segment(best, dirs, cosb, reach, ox, oy, ax, ay, bx, by):
             best[i] = d
 
 
-@nb.njit(cache=True)
-def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
-    """Lower best[i] to the centre distance of the part of disk (c, r) inside cone i.
+@nb.njit(cache=True, inline="always")
+def _disk_in_cone(dirs, i, cosb, ox, oy, cx, cy, r):
+    """Centre distance of the part of disk (c, r) inside cone i; inf if none.
 
     Disk and cone are convex: if the disk's unconstrained nearest point (along o->c) is not in
     the cone, the constrained minimum lies on the cone's boundary, i.e. on an edge ray.
@@ -193,27 +195,50 @@ def _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r):
     fx = cx - ox
     fy = cy - oy
     dc = math.sqrt(fx * fx + fy * fy)
+    if fx * dirs[i, 0] + fy * dirs[i, 1] >= dc * cosb:
+        return max(dc - r, 0.0)
+    d = _ray_circle(ox, oy, dirs[i, 2], dirs[i, 3], cx, cy, r)
+    d2 = _ray_circle(ox, oy, dirs[i, 4], dirs[i, 5], cx, cy, r)
+    if d2 < d:
+        d = d2
+    return d
+
+
+@nb.njit(cache=True)
+def _cone_circle(best, dirs, cosb, sinb, reach, ox, oy, cx, cy, r):
+    """Lower best[i] to :func:`_disk_in_cone` of every cone i that can see the disk.
+
+    A cone of half-angle b sees a disk at distance dc (> r) only if the angle between its axis
+    u and o->c is at most b + p, sin p = r / dc: then f.u >= dc cos(b + p) = cos(b) sqrt(dc^2 -
+    r^2) - sin(b) r. A cone whose dot product lies below that by :data:`_MARGIN` (relative to dc:
+    far above the round-off of the dot product and of the square root near dc = r) is skipped:
+    the disk lies an angle of at least about the margin outside its two edge rays, which then
+    miss it with a discriminant below -(margin dc)^2, far beyond its round-off, so the exact
+    test would give inf. (b + p < pi, as b < pi / 2; o inside the disk makes the bound NaN, and
+    nothing is skipped.)
+    """
+    fx = cx - ox
+    fy = cy - oy
+    c = fx * fx + fy * fy
+    dc = math.sqrt(c)
     if dc - r >= reach:
         return
+    unseen = cosb * math.sqrt(c - r * r) - sinb * r - _MARGIN * dc
     for i in range(N_SONARS):
-        if fx * dirs[i, 0] + fy * dirs[i, 1] >= dc * cosb:
-            d = max(dc - r, 0.0)
-        else:
-            d = _ray_circle(ox, oy, dirs[i, 2], dirs[i, 3], cx, cy, r)
-            d2 = _ray_circle(ox, oy, dirs[i, 4], dirs[i, 5], cx, cy, r)
-            if d2 < d:
-                d = d2
+        if fx * dirs[i, 0] + fy * dirs[i, 1] < unseen:
+            continue
+        d = _disk_in_cone(dirs, i, cosb, ox, oy, cx, cy, r)
         if d < best[i]:
             best[i] = d
 
 
 @nb.njit(cache=True, inline="always")
-def _cone_circle_near(best, dirs, cosb, reach, ox, oy, cx, cy, r):
+def _cone_circle_near(best, dirs, cosb, sinb, reach, ox, oy, cx, cy, r):
     """:func:`_cone_circle`, skipped for a disk out of reach by its box (:data:`_OUT_OF_REACH`;
     no square root for most obstacles): the same result for less work."""
     far = (reach + r) * _OUT_OF_REACH
     if abs(cx - ox) <= far and abs(cy - oy) <= far:
-        _cone_circle(best, dirs, cosb, reach, ox, oy, cx, cy, r)
+        _cone_circle(best, dirs, cosb, sinb, reach, ox, oy, cx, cy, r)
 
 
 @nb.njit(cache=True, inline="always")
@@ -238,12 +263,13 @@ def sonar_distances(world, params, x, y, theta, best):
     segs = world.walls
     reach = params.d_r + params.radius
     cosb = params.cos_half
+    sinb = params.sin_half
     dirs = scratch(N_SONARS, 6)  # on the stack: sensing allocates nothing
     _cone_dirs(params, theta, dirs)
     for i in range(N_SONARS):
         best[i] = _INF
     for k in range(circles.shape[0]):
-        _cone_circle_near(best, dirs, cosb, reach, x, y, circles[k, 0], circles[k, 1],
+        _cone_circle_near(best, dirs, cosb, sinb, reach, x, y, circles[k, 0], circles[k, 1],
                           circles[k, 2])
     for k in range(segs.shape[0]):
         _cone_segment_near(best, dirs, cosb, reach, x, y, segs[k, 0], segs[k, 1], segs[k, 2],
