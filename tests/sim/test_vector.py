@@ -135,6 +135,8 @@ def test_disabled_autoreset_and_partial_reset():
     assert got[3].all()
     with pytest.raises(ResetNeeded, match="reset_mask"):
         ours.step(actions)
+    with pytest.raises(InputError, match="env 2: action"):  # a bad action is reported first
+        ours.step(np.array([1, 2, 7]))
     mask = np.array([True, False, True])
     _same(ours.reset(options={"reset_mask": mask}), sync.reset(options={"reset_mask": mask}),
           "partial reset")

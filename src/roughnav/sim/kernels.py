@@ -138,7 +138,7 @@ def _cone_dirs(params, theta, dirs):
     return dirs
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _cone_segment(best, dirs, cosb, reach, ox, oy, ax, ay, bx, by):
     """Lower best[i] to the centre distance of the part of segment ab inside cone i.
 
@@ -204,7 +204,7 @@ def _disk_in_cone(dirs, i, cosb, ox, oy, cx, cy, r):
     return d
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _cone_circle(best, dirs, cosb, sinb, reach, ox, oy, cx, cy, r):
     """Lower best[i] to :func:`_disk_in_cone` of every cone i that can see the disk.
 

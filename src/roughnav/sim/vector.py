@@ -133,6 +133,15 @@ _controller_step = nb.njit(cache=True, inline="always")(C.step.py_func)
 
 
 @nb.njit(cache=True, inline="always")
+def first_bad_action(actions, n):
+    """Index of the first action outside 0..n-1, or -1."""
+    for i in range(actions.shape[0]):
+        if actions[i] < 0 or actions[i] >= n:
+            return i
+    return -1
+
+
+@nb.njit(cache=True, inline="always")
 def _noise(params, batch, generators, i):
     """Env ``i``'s noise of one sensing, drawn from its Generator into its rows of the batch
     (nothing is drawn when noise is off)."""
@@ -167,10 +176,14 @@ def step_batch(world, params, control, batch, generators, actions, max_steps, au
     ``generators``): an env whose episode ended is reset at the world's start if ``autoreset``
     (NEXT_STEP), else it makes ``actions[i]`` through :func:`roughnav.sim.controller.step`. An
     episode ends on reaching the goal or after ``max_steps`` decisions (0: never). Returns how
-    many envs were reset."""
+    many envs were reset, or ``-1 - i`` if ``actions[i]`` is the first action outside the
+    allowed set's range (then nothing was drawn or moved: one compiled call checks and steps)."""
     # the caller owns every array: views without reference counts (roughnav.sim.borrow)
     world, params, control, batch, actions, out = borrow(
         (world, params, control, batch, actions, out))
+    bad = first_bad_action(actions, batch.allowed.shape[1])
+    if bad >= 0:
+        return -1 - bad
     n_reset = 0
     for i in range(actions.shape[0]):
         if autoreset and batch.done[i]:
@@ -246,15 +259,6 @@ def _masked(values: np.ndarray, mask: np.ndarray | None, fresh: bool) -> np.ndar
     out = np.zeros_like(values)
     out[mask] = values[mask]
     return out
-
-
-@nb.njit(cache=True)
-def first_bad_action(actions, n):
-    """Index of the first action outside 0..n-1, or -1."""
-    for i in range(actions.shape[0]):
-        if actions[i] < 0 or actions[i] >= n:
-            return i
-    return -1
 
 
 def _resolve_autoreset(mode: Any) -> AutoresetMode:
@@ -341,6 +345,7 @@ class NavVectorEnv(VectorEnv):
         self._reset_fn = C.bind(reset_batch, *common, self._all, 0.0, 0.0, 0.0)
         actions = np.zeros(self.num_envs, dtype=np.int64)
         self._step_fn = C.bind(step_batch, *common, actions, 0, True, self._moves)
+        self._step_args = common  # the records every step passes, looked up once
         self._check_fn = C.bind(first_bad_action, actions, 0)
         b = self._batch
         self._views = {"action_mask": b.allowed.view(np.int8),
@@ -454,12 +459,13 @@ class NavVectorEnv(VectorEnv):
         b, m = self._batch, self._moves
         mode = self.autoreset_mode
         if mode is AutoresetMode.DISABLED and b.done.any():
+            self._check_actions(a, self._check_fn(a, self._n_choices))  # reported first
             raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
                               f"them with reset(options={{'reset_mask': mask}})")
-        sim = self.env.sim
-        n_reset = self._step_fn(sim.record, sim.params, self.env._control, b, self._generators,
-                                a, self.max_episode_steps or 0, mode is AutoresetMode.NEXT_STEP,
-                                m)
+        n_reset = self._step_fn(*self._step_args, a, self.max_episode_steps or 0,
+                                mode is AutoresetMode.NEXT_STEP, m)
+        if n_reset < 0:  # a bad action: nothing was drawn or moved
+            self._check_actions(a, -1 - n_reset)
         if n_reset:  # NEXT_STEP: these envs were reset instead of stepped
             info = self._info(None, False if n_reset == self.num_envs else m.stepped.copy())
         elif mode is AutoresetMode.SAME_STEP and b.done.any():
@@ -488,7 +494,8 @@ class NavVectorEnv(VectorEnv):
         return info
 
     def _actions(self, actions: Any) -> np.ndarray:
-        """The actions as int64 (N,), checked before anything is drawn or moved."""
+        """The actions as int64 (N,) (their range is checked by the compiled step, before
+        anything is drawn or moved)."""
         a = actions
         n = self._n_choices
         if not (isinstance(a, np.ndarray) and a.dtype == np.int64 and a.flags.c_contiguous):
@@ -501,10 +508,13 @@ class NavVectorEnv(VectorEnv):
         if a.shape != (self.num_envs,):
             raise InputError(f"actions must have shape ({self.num_envs},), one per env (got "
                              f"{a.shape})")
-        i = self._check_fn(a, n)
-        if i >= 0:
-            raise InputError(f"env {i}: action must be an integer 0..{n - 1} (got {a[i]})")
         return a
+
+    def _check_actions(self, a: np.ndarray, bad: int) -> None:
+        """Raise for ``a[bad]``, the first action out of range (``bad`` -1: none)."""
+        if bad >= 0:
+            raise InputError(f"env {bad}: action must be an integer 0..{self._n_choices - 1} "
+                             f"(got {a[bad]})")
 
     def _info(self, state: np.ndarray | None, stepped: np.ndarray | bool | None, *,
               mask_steps: bool = False) -> dict[str, Any]:
@@ -553,7 +563,7 @@ class NavVectorEnv(VectorEnv):
     # ---- copies and the recorded spec ----
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_reset_fn", "_step_fn", "_check_fn", "_views", "_generators"):
+        for key in ("_reset_fn", "_step_fn", "_step_args", "_check_fn", "_views", "_generators"):
             state.pop(key, None)
         return state
 
