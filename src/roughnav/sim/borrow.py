@@ -28,8 +28,6 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
-import roughnav._numba  # noqa: F401  (before any compilation: see there)
-
 
 def _borrowed(context: Any, builder: Any, ty: Any, value: Any) -> Any:
     if isinstance(ty, types.Array):

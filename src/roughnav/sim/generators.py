@@ -24,8 +24,6 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-import roughnav._numba  # noqa: F401  (before any compilation: see there)
-
 #: numba's fields of a bit generator, in the order of a table row
 _FIELDS = ("state_address", "state", "fnptr_next_uint64", "fnptr_next_uint32",
            "fnptr_next_double", "bit_generator")

@@ -341,11 +341,11 @@ class NavVectorEnv(VectorEnv):
     def _bind(self) -> None:
         """The compiled batched reset and step, resolved once for this env's types."""
         sim = self.env.sim
-        common = (sim.record, sim.params, self.env._control, self._batch, self._generators)
-        self._reset_fn = C.bind(reset_batch, *common, self._all, 0.0, 0.0, 0.0)
+        # the records every reset and step passes first, looked up once
+        self._records = (sim.record, sim.params, self.env._control, self._batch, self._generators)
+        self._reset_fn = C.bind(reset_batch, *self._records, self._all, 0.0, 0.0, 0.0)
         actions = np.zeros(self.num_envs, dtype=np.int64)
-        self._step_fn = C.bind(step_batch, *common, actions, 0, True, self._moves)
-        self._step_args = common  # the records every step passes, looked up once
+        self._step_fn = C.bind(step_batch, *self._records, actions, 0, True, self._moves)
         self._check_fn = C.bind(first_bad_action, actions, 0)
         b = self._batch
         self._views = {"action_mask": b.allowed.view(np.int8),
@@ -432,8 +432,7 @@ class NavVectorEnv(VectorEnv):
             self._set_rng(i, rng, used)
         self._ensure_rngs(mask)
         b = self._batch
-        self._reset_fn(self.env.sim.record, self.env.sim.params, self.env._control, b,
-                       self._generators, mask, x, y, heading)
+        self._reset_fn(*self._records, mask, x, y, heading)
         self._unreset &= ~mask
         self._ready = not self._unreset.any()
         return b.levels.copy(), self._info(None if mask is self._all else mask, False)
@@ -462,7 +461,7 @@ class NavVectorEnv(VectorEnv):
             self._check_actions(a, self._check_fn(a, self._n_choices))  # reported first
             raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
                               f"them with reset(options={{'reset_mask': mask}})")
-        n_reset = self._step_fn(*self._step_args, a, self.max_episode_steps or 0,
+        n_reset = self._step_fn(*self._records, a, self.max_episode_steps or 0,
                                 mode is AutoresetMode.NEXT_STEP, m)
         if n_reset < 0:  # a bad action: nothing was drawn or moved
             self._check_actions(a, -1 - n_reset)
@@ -487,8 +486,8 @@ class NavVectorEnv(VectorEnv):
         info = {"final_obs": final_obs, "_final_obs": done,
                 "final_info": self._info(done, done, mask_steps=True),
                 "_final_info": done.copy()}
-        self._reset_fn(sim.record, sim.params, self.env._control, b, self._generators, done,
-                       sim.record.start_x, sim.record.start_y, sim.record.start_heading)
+        self._reset_fn(*self._records, done, sim.record.start_x, sim.record.start_y,
+                       sim.record.start_heading)
         # the ended envs' step is in final_info; Moves holds it too: masked out of the top level
         info.update(self._info(None, False if done.all() else ~done, mask_steps=True))
         return info
@@ -563,7 +562,7 @@ class NavVectorEnv(VectorEnv):
     # ---- copies and the recorded spec ----
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_reset_fn", "_step_fn", "_step_args", "_check_fn", "_views", "_generators"):
+        for key in ("_reset_fn", "_step_fn", "_records", "_check_fn", "_views", "_generators"):
             state.pop(key, None)
         return state
 
