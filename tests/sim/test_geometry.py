@@ -328,8 +328,9 @@ def test_sonar_box_test_for_disks_changes_nothing(theta, ang, rr, off):
        dc=st.floats(0.05, _REACH), rr=st.floats(0.0, 1.0), off=_NEAR_CUT)
 def test_sonar_cones_that_cannot_see_a_disk_are_skipped_exactly(theta, cone, side, dc, rr, off):
     """A disk just outside or inside the angle a cone can see it from (its half-angle plus the
-    disk's angular radius): the skip changes no cone's distance."""
-    assume(rr < dc)
+    disk's angular radius): the skip changes no cone's distance. (A disk out of sonar reach,
+    dc - r >= reach, is left out by the reach test before any cone is looked at.)"""
+    assume(rr < dc and dc - rr < _REACH)
     params = CFG.params()
     half = math.atan2(params.sin_half, params.cos_half)
     angle = theta + params.sonar_angles[cone] + side * (half + math.asin(rr / dc)) * (1.0 + off)
