@@ -92,6 +92,23 @@ def _commit(fd: int, tmp: str, target: Path) -> None:
     _fsync_folder(target.parent)
 
 
+def _abandon(err: BaseException, tmp: str, target: Path) -> None:
+    """A write of ``target`` failed with ``err``: remove the temporary file, and raise what the
+    user should see — an OS refusal as one OutputError; a stop signal (KeyboardInterrupt) as
+    itself, even when the writer then failed while unwinding from it (numpy's ``savez`` leaves
+    its zip file unclosable: "Can't close the ZIP file while there is an open writing handle").
+    Returns when ``err`` itself is to be raised."""
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+    cause: BaseException | None = err
+    while cause is not None and not isinstance(cause, KeyboardInterrupt):
+        cause = cause.__context__
+    if cause is not None and cause is not err:
+        raise cause from None
+    if isinstance(err, OSError) and not isinstance(err, OutputError):
+        raise _refused(err, target) from None
+
+
 @contextlib.contextmanager
 def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
     """Open a temporary sibling of ``path`` for writing; rename it over ``path`` on success."""
@@ -106,10 +123,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) ->
             fh.flush()
             _commit(fh.fileno(), tmp, target)
     except BaseException as err:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(err, OSError) and not isinstance(err, OutputError):
-            raise _refused(err, target) from None
+        _abandon(err, tmp, target)
         raise
 
 
@@ -139,10 +153,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         finally:
             os.close(fd)
     except BaseException as err:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(err, OSError) and not isinstance(err, OutputError):
-            raise _refused(err, target) from None
+        _abandon(err, tmp, target)
         raise
 
 

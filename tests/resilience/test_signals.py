@@ -19,11 +19,13 @@ import subprocess
 import sys
 import time
 import types
+import zipfile
 from pathlib import Path
 
 import pytest
 
 from roughnav import signals
+from roughnav.fileio import atomic_path
 from tests.resilience.sandbox import ROOT, WAIT
 
 LONG = ["reproduce", "--seeds", "1", "--methods", "qlearning", "--simple-cycles", "3",
@@ -128,3 +130,18 @@ def test_a_signal_inside_the_compiler_is_raised_after_it() -> None:
             _compile_like_numba()
     finally:
         signal.signal(signal.SIGINT, old)
+
+
+@pytest.mark.parametrize("stop", [KeyboardInterrupt(), signals.Interrupted(signal.SIGHUP)])
+def test_a_stop_inside_a_file_write_stays_the_stop(stop: KeyboardInterrupt, tmp_path: Path) -> None:
+    """Once a traceback (CI, SIGHUP to `reproduce`): the signal landed in numpy's savez, whose
+    zip file then refused to close, and that ValueError hid the interruption. Now the writer
+    raises the interruption itself, and leaves no file."""
+    target = tmp_path / "run.npz"
+    with pytest.raises(KeyboardInterrupt) as caught, atomic_path(target) as tmp, \
+            zipfile.ZipFile(tmp, "w") as archive:
+        handle = archive.open("q_table.npy", "w")  # open when the signal lands
+        handle.write(b"half")
+        raise stop
+    assert caught.value is stop
+    assert list(tmp_path.iterdir()) == []
