@@ -41,6 +41,7 @@ class Interrupted(KeyboardInterrupt):
 
 
 _last: int | None = None  # the stop signal received last, by the handlers of install()
+_ended = False  # the command is ending on a stop signal (ending())
 
 
 def signal_of(err: BaseException) -> int:
@@ -79,6 +80,8 @@ def _in_compiler(frame: FrameType | None) -> bool:
 
 def _raise(signum: int, frame: FrameType | None) -> None:
     global _last
+    if _ended:  # the command is already ending on a stop signal
+        return
     _last = signum
     if _in_compiler(frame):  # raise it once the compiler has returned
         retry = threading.Timer(RETRY_S, _thread.interrupt_main, (signum,))
@@ -88,16 +91,25 @@ def _raise(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt if signum == signal.SIGINT else Interrupted(signum)
 
 
+def ending() -> None:
+    """The command is ending on a stop signal: from now on the handlers of :func:`install`
+    pass over the stop signals, so that a later one — a second Ctrl-C, or the retry of one
+    deferred in the compiler — cannot turn the exit into a traceback or a death by signal."""
+    global _ended
+    _ended = True
+
+
 _installed: set[int] = set()
 
 
 def install() -> None:
     """SIGTERM and SIGHUP raise :class:`Interrupted` in the main thread, SIGINT a
     KeyboardInterrupt as usual; a signal the caller ignores stays ignored."""
-    global _last
+    global _last, _ended
     if threading.current_thread() is not threading.main_thread():
         return
     _last = None
+    _ended = False
     for signum in STOP_SIGNALS:
         if signal.getsignal(signum) in (signal.SIG_DFL, signal.default_int_handler, _raise):
             signal.signal(signum, _raise)

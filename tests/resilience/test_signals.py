@@ -145,3 +145,20 @@ def test_a_stop_inside_a_file_write_stays_the_stop(stop: KeyboardInterrupt, tmp_
         raise stop
     assert caught.value is stop
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_stop_signal_after_the_ending_line_is_passed_over() -> None:
+    """Once exit -2 after the one line (CI): a later stop signal ended the exit itself. Once the
+    command is ending on a stop signal, another one changes nothing; a new install() re-arms."""
+    old = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        signals.install()
+        signals.ending()
+        signal.raise_signal(signal.SIGINT)  # passed over
+        time.sleep(2 * signals.RETRY_S)
+        signals.install()
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, old)

@@ -144,8 +144,9 @@ def fail(message: str) -> NoReturn:
 def interrupted(err: BaseException, detail: str | None = None) -> NoReturn:
     """The one line for a command stopped by SIGINT, SIGTERM or SIGHUP (``detail``: what was
     kept and how to go on), and exit status 128 + the signal's number."""
-    from roughnav.signals import describe, exit_status
+    from roughnav.signals import describe, ending, exit_status
 
+    ending()
     click.echo(f"roughnav: {describe(err)}" + (f"; {detail}" if detail else ""), err=True)
     sys.exit(exit_status(err))
 
