@@ -23,6 +23,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
+from roughnav import signals
 from roughnav.errors import InputError, OutputError, describe_os_error
 
 #: the name prefix of every temporary roughnav writes
@@ -138,23 +139,26 @@ def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary path for libraries that write by file name (matplotlib, numpy)."""
+    """Yield a temporary path for libraries that write by file name (matplotlib, numpy). A stop
+    signal waits until the file is complete (:func:`roughnav.signals.held`): those libraries,
+    interrupted half-way, leave objects that fail later, out of anyone's ``except``."""
     target = Path(path)
-    try:
-        fd, tmp = _new_temporary(target, target.suffix)
-        os.close(fd)
-    except OSError as err:
-        raise _refused(err, target) from None
-    try:
-        yield Path(tmp)
-        fd = os.open(tmp, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+    with signals.held():
         try:
-            _commit(fd, tmp, target)
-        finally:
+            fd, tmp = _new_temporary(target, target.suffix)
             os.close(fd)
-    except BaseException as err:
-        _abandon(err, tmp, target)
-        raise
+        except OSError as err:
+            raise _refused(err, target) from None
+        try:
+            yield Path(tmp)
+            fd = os.open(tmp, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+            try:
+                _commit(fd, tmp, target)
+            finally:
+                os.close(fd)
+        except BaseException as err:
+            _abandon(err, tmp, target)
+            raise
 
 
 def make_folders(root: str | os.PathLike[str], relative: str | os.PathLike[str]) -> Path:

@@ -5,7 +5,8 @@ never outlive the process that started them.
   :class:`Interrupted`, a ``KeyboardInterrupt``, so every ``except KeyboardInterrupt`` that ends a
   command cleanly (stop the workers, keep the finished runs) serves all three signals. A signal
   the caller ignores (``nohup``, a background job's SIGINT) stays ignored. A signal that lands
-  while numba compiles a kernel is raised when the compiler has returned.
+  while numba compiles a kernel is raised when the compiler has returned, and one that lands
+  while a file is written (:func:`held`) when the file is complete.
 * :func:`starting_workers` wraps the start of worker processes: they are born with SIGINT,
   SIGTERM and SIGHUP blocked (a Ctrl-C reaches the whole process group, and a worker still
   importing would print a traceback); in the driver the signals that arrive meanwhile wait and
@@ -42,6 +43,8 @@ class Interrupted(KeyboardInterrupt):
 
 _last: int | None = None  # the stop signal received last, by the handlers of install()
 _ended = False  # the command is ending on a stop signal (ending())
+_held = 0  # depth of held() blocks in the main thread
+_pending: int | None = None  # a stop signal that came inside held(), raised when it ends
 
 
 def signal_of(err: BaseException) -> int:
@@ -63,10 +66,12 @@ def exit_status(err: BaseException) -> int:
     return 128 + int(signal_of(err))
 
 
-#: packages whose Python code calls back from C (numba's compiler is called back by LLVM through
-#: ctypes): an exception raised there is printed and swallowed ("Exception ignored on calling
-#: ctypes callback function"), so the command would go on as if no signal had come, or crash
-_DEFER_IN = ("numba", "llvmlite")
+#: packages whose Python code runs called from C that does not expect an exception: numba's
+#: compiler is called back by LLVM through ctypes (an exception there is printed and swallowed,
+#: "Exception ignored on calling ctypes callback function", so the command would go on as if no
+#: signal had come, or crash), and numba's unboxing of a Generator calls ctypes.cast without
+#: checking its result (an exception there leaves a null function pointer: SIGSEGV)
+_DEFER_IN = ("numba", "llvmlite", "ctypes")
 RETRY_S = 0.05  # how soon a deferred signal is tried again
 
 
@@ -78,17 +83,45 @@ def _in_compiler(frame: FrameType | None) -> bool:
     return False
 
 
+def _stop(signum: int) -> BaseException:
+    return KeyboardInterrupt() if signum == signal.SIGINT else Interrupted(signum)
+
+
 def _raise(signum: int, frame: FrameType | None) -> None:
-    global _last
+    global _last, _pending
     if _ended:  # the command is already ending on a stop signal
         return
     _last = signum
+    if _held:  # raised when the held() block ends
+        _pending = signum
+        return
     if _in_compiler(frame):  # raise it once the compiler has returned
         retry = threading.Timer(RETRY_S, _thread.interrupt_main, (signum,))
         retry.daemon = True
         retry.start()
         return
-    raise KeyboardInterrupt if signum == signal.SIGINT else Interrupted(signum)
+    raise _stop(signum)
+
+
+@contextlib.contextmanager
+def held() -> Iterator[None]:
+    """A stop signal that arrives inside the block (with the handlers of :func:`install`) is
+    raised when the block ends: a file being written is finished first. A library interrupted
+    half-way through a write can leave objects that fail later, out of anyone's ``except``
+    (numpy's ``savez`` leaves a ZipFile whose finaliser prints "Exception ignored ... Can't close
+    the ZIP file")."""
+    global _held, _pending
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    _held += 1
+    try:
+        yield
+    finally:
+        _held -= 1
+        if not _held and _pending is not None:
+            signum, _pending = _pending, None
+            raise _stop(signum)  # the stop wins over an error of the block (kept as context)
 
 
 def ending() -> None:
@@ -105,11 +138,12 @@ _installed: set[int] = set()
 def install() -> None:
     """SIGTERM and SIGHUP raise :class:`Interrupted` in the main thread, SIGINT a
     KeyboardInterrupt as usual; a signal the caller ignores stays ignored."""
-    global _last, _ended
+    global _last, _ended, _pending
     if threading.current_thread() is not threading.main_thread():
         return
     _last = None
     _ended = False
+    _pending = None
     for signum in STOP_SIGNALS:
         if signal.getsignal(signum) in (signal.SIG_DFL, signal.default_int_handler, _raise):
             signal.signal(signum, _raise)

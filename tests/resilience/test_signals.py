@@ -162,3 +162,79 @@ def test_a_stop_signal_after_the_ending_line_is_passed_over() -> None:
             signal.raise_signal(signal.SIGINT)
     finally:
         signal.signal(signal.SIGINT, old)
+
+
+def test_a_signal_inside_ctypes_is_raised_after_it() -> None:
+    """numba's unboxing of a Generator calls ctypes.cast without checking for an error: a Ctrl-C
+    raised there left a null function pointer, and the learner's first draw crashed (SIGSEGV,
+    CI). Code of the ctypes package is now treated like numba's compiler."""
+    in_ctypes = types.FunctionType(_compile_like_numba.__code__,
+                                   {**_compile_like_numba.__globals__, "__name__": "ctypes"})
+    old = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        signals.install()
+        result = None
+        with pytest.raises(KeyboardInterrupt):
+            result = in_ctypes()
+            time.sleep(10 * signals.RETRY_S)
+        assert result == "compiled"
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+LEARNER_UNDER_A_STOP_IN_CAST = """
+import ctypes, sys
+import numpy as np
+from roughnav.agents.qlearning import QLearner
+from roughnav.sim.world import load_world
+
+world = load_world("simple")
+QLearner().fit(world, 2, np.random.default_rng(0))  # compiled (or loaded) first
+real, calls = ctypes.cast, [0]
+
+def cast(obj, typ):  # a Ctrl-C that lands in the Nth cast
+    calls[0] += 1
+    if calls[0] == int(sys.argv[1]):
+        raise KeyboardInterrupt
+    return real(obj, typ)
+
+ctypes.cast = cast
+try:
+    QLearner().fit(world, 2, np.random.default_rng(0))
+except KeyboardInterrupt:
+    sys.exit(42)
+"""
+
+
+@pytest.mark.parametrize("nth", [1, 3])
+def test_the_learner_survives_a_stop_inside_ctypes_cast(nth: int) -> None:
+    """The compiled learner takes its Generator by address, so no unboxing of a Generator (and
+    no ctypes.cast) happens inside a compiled call: an exception in ctypes.cast is an ordinary
+    Python exception wherever it lands. Before: SIGSEGV (exit -11)."""
+    res = subprocess.run([sys.executable, "-c", LEARNER_UNDER_A_STOP_IN_CAST, str(nth)],
+                         capture_output=True, timeout=WAIT, check=False, cwd=ROOT)
+    assert res.returncode in (0, 42), (res.returncode, res.stderr.decode()[-2000:])
+
+
+def test_a_stop_signal_waits_for_a_file_written_by_name(tmp_path: Path) -> None:
+    """A Ctrl-C inside numpy's savez left a ZipFile whose finaliser printed "Exception ignored
+    ... Can't close the ZIP file" after the one line (seen in a loop of serial `reproduce`
+    interrupts). Files written by name (atomic_path) are now completed first; the stop is raised
+    when the write is done."""
+    import numpy as np
+
+    old = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    target = tmp_path / "run.npz"
+    try:
+        signals.install()
+        with pytest.raises(KeyboardInterrupt), atomic_path(target) as tmp:
+            signal.raise_signal(signal.SIGINT)  # lands inside the write
+            np.savez_compressed(tmp, q=np.arange(5))
+        assert np.load(target)["q"].tolist() == [0, 1, 2, 3, 4]
+        assert [p.name for p in tmp_path.iterdir()] == ["run.npz"]
+        with pytest.raises(KeyboardInterrupt):  # outside a write: at once, as before
+            signal.raise_signal(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, old)

@@ -51,6 +51,7 @@ from roughnav.errors import ConfigError, check_keys
 from roughnav.sim import controller as C
 from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
+from roughnav.sim.generators import addresses, generator_at
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
 from roughnav.sim.state import N_STATES
 
@@ -282,11 +283,16 @@ class RunBuffers(NamedTuple):
 
 
 @nb.njit(cache=True)
-def learn(world, params, control, learner, rng, out):
+def learn(world, params, control, learner, generator, out):
     """Run ``len(learner.explore)`` learning cycles from the world's start; a cycle ends at the
     goal or after ``max_steps`` decisions. Every decision is the controller's
     (:func:`roughnav.sim.controller.step`): the policy chooses among the allowed actions unless
-    the move is forced. Updates ``out`` (a :class:`RunBuffers`) in place."""
+    the move is forced. ``generator`` is the run's Generator by address (a one-row table of
+    :func:`roughnav.sim.generators.addresses`). Updates ``out`` (a :class:`RunBuffers`) in place."""
+    # by address, not as a Generator argument: numba's unboxing of a Generator calls
+    # ctypes.cast, and an exception raised there (a Ctrl-C) leaves a null function pointer that
+    # the first draw jumps to
+    rng = generator_at(generator, 0)
     Q = out.q_table
     m = out.metrics
     robot = np.zeros(1, dtype=ROBOT)  # read as robot[0]: a bare record does not own memory
@@ -523,10 +529,11 @@ class QLearner:
                          np.zeros(len(kept), dtype=np.int64))
         wrec, params = world.pack(), self.sim.params()
         control = cfg.controller().record(mode, forbidden)
+        generator = addresses(rng)[None]  # rng stays alive (and referenced) for every call
         step = chunk_cycles or max(1, CHUNK_DECISIONS // max_steps)
         for c0 in range(0, cycles, step):  # Ctrl-C is seen between chunks
             c1 = min(cycles, c0 + step)
-            learn(wrec, params, control, learner._replace(explore=explore[c0:c1]), rng,
+            learn(wrec, params, control, learner._replace(explore=explore[c0:c1]), generator,
                   out._replace(metrics=m.chunk(c0, c1), slots=slots[c0:c1]))
             if progress is not None:
                 progress(c1)
