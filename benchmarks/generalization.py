@@ -20,10 +20,12 @@ p < 0.01, steps per cycle over the last 20 cycles <= 1.03x.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -73,11 +75,32 @@ def verdicts(runs: dict[str, list[RunResult]], world: str, method: str) -> dict[
         "steps_last": hs["steps_last20_mean"] / qs["steps_last20_mean"],
         "success": hs["success_rate"],
         "q_success": qs["success_rate"],
-        "oracle_success": condition_stats(
-            run_measures(runs[f"{world}/scratch/oracle"], LAST))["success_rate"]
-        if f"{world}/scratch/oracle" in runs else float("nan"),
         "q_collisions": qs["collisions_total_mean"],
+        # how much a shield could take off Q-learning's steps at most: its steps over all cycles
+        # over its own final (last 20 cycles) path; below 1 / 0.85 = 1.18 the steps goal asks a
+        # method to average, from its first cycle, less than the path Q-learning converges to
+        "q_all_over_last": qs["steps_mean"] / qs["steps_last20_mean"],
+        "q_steps": qs["steps_mean"],
+        **oracle(runs, world, qs),
     }
+
+
+def oracle(runs: dict[str, list[RunResult]], world: str, qs: dict[str, Any]) -> dict[str, float]:
+    """The perfect one-step shield (no collision at all) in the same world: its success and its
+    steps over all cycles against Q-learning's."""
+    key = f"{world}/scratch/oracle"
+    if key not in runs:
+        return {"oracle_success": float("nan"), "oracle_steps_all": float("nan")}
+    o = condition_stats(run_measures(runs[key], LAST))
+    return {"oracle_success": o["success_rate"], "oracle_steps_all": o["steps_mean"] / qs["steps_mean"]}
+
+
+def straight_line(world: Any, sim: SimConfig) -> int:
+    """The fewest decisions any method can take to the goal: every decision moves the robot by
+    at most one step, and the goal is reached within ``goal_tol`` of its centre. Where this is
+    above 0.85 of Q-learning's mean steps, no method can meet the steps goal there."""
+    (gx, gy, _), (sx, sy, _) = world.goal, world.start
+    return math.ceil(max(0.0, math.hypot(gx - sx, gy - sy) - sim.goal_tolerance) / sim.step_length)
 
 
 def meets(v: dict[str, float]) -> dict[str, bool]:
@@ -136,8 +159,9 @@ def main() -> None:
           f"restricted, reduct {{{', '.join(learned.reduct)}}}); {len(tasks)} runs in "
           f"{t_runs:.0f} s on {args.workers} workers")
     lines = ["| world | Q-learning collisions | method | collisions / Q | steps all / Q (p) | "
-             "steps last 20 / Q | success | Q success | oracle success |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "steps last 20 / Q | success | Q success | oracle success | oracle steps all / Q | "
+             "Q steps all / Q steps last 20 | straight line / Q steps all |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     worst: dict[str, dict[str, float]] = {m: {} for m in RULE_METHODS}
     held: dict[str, dict[str, int]] = {m: {} for m in RULE_METHODS}
     for w in worlds:
@@ -159,7 +183,9 @@ def main() -> None:
             succ = mark(f"{100 * v['success']:.0f}%", ok["success"])
             lines.append(f"| {w} | {v['q_collisions']:.0f} | {m} | {col} | {steps} | {last} | "
                          f"{succ} | {100 * v['q_success']:.0f}% | "
-                         f"{100 * v['oracle_success']:.0f}% |")
+                         f"{100 * v['oracle_success']:.0f}% | {v['oracle_steps_all']:.2f} | "
+                         f"{v['q_all_over_last']:.2f} | "
+                         f"{straight_line(worlds[w], sim) / v['q_steps']:.2f} |")
     table = "\n".join(lines)
     print(table)
     n = len(worlds)
