@@ -20,6 +20,7 @@ import sys
 import time
 import types
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -103,6 +104,19 @@ def test_ctrl_c_while_the_workers_start(tmp_path: Path) -> None:
         assert report["left"] == {}, (delay, report)
 
 
+@pytest.fixture
+def stop_handlers() -> Iterator[None]:
+    """roughnav's stop-signal handlers in this (pytest's) process, as the command line installs
+    them; pytest's own SIGINT handler is put back afterwards."""
+    old = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        signals.install()
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def _compile_like_numba() -> str:
     """Stands for numba's compiler called back by LLVM: a signal lands inside it."""
     signal.raise_signal(signal.SIGINT)
@@ -112,24 +126,22 @@ def _compile_like_numba() -> str:
     return "compiled"
 
 
-def test_a_signal_inside_the_compiler_is_raised_after_it() -> None:
+@pytest.mark.parametrize("module", ["numba.fake", "ctypes"])
+def test_a_signal_inside_the_compiler_is_raised_after_it(stop_handlers: None, module: str) -> None:
     """Once a Ctrl-C swallowed in a ctypes callback of numba's compiler (the run went on, or
-    crashed): now the interruption waits until the compiler has returned."""
-    in_numba = types.FunctionType(_compile_like_numba.__code__,
-                                  {**_compile_like_numba.__globals__, "__name__": "numba.fake"})
-    old = signal.getsignal(signal.SIGINT)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        signals.install()
-        result = None
-        with pytest.raises(KeyboardInterrupt):
-            result = in_numba()
-            time.sleep(10 * signals.RETRY_S)
-        assert result == "compiled"
-        with pytest.raises(KeyboardInterrupt):  # outside the compiler: at once, as before
-            _compile_like_numba()
-    finally:
-        signal.signal(signal.SIGINT, old)
+    crashed): now the interruption waits until the compiler has returned. Likewise in ctypes
+    code: numba's unboxing of a Generator calls ctypes.cast without checking for an error, and a
+    Ctrl-C raised there left a null function pointer that the learner's first draw jumped to
+    (SIGSEGV, CI)."""
+    inside = types.FunctionType(_compile_like_numba.__code__,
+                                {**_compile_like_numba.__globals__, "__name__": module})
+    result = None
+    with pytest.raises(KeyboardInterrupt):
+        result = inside()
+        time.sleep(10 * signals.RETRY_S)
+    assert result == "compiled"
+    with pytest.raises(KeyboardInterrupt):  # outside: at once, as before
+        _compile_like_numba()
 
 
 @pytest.mark.parametrize("stop", [KeyboardInterrupt(), signals.Interrupted(signal.SIGHUP)])
@@ -147,40 +159,15 @@ def test_a_stop_inside_a_file_write_stays_the_stop(stop: KeyboardInterrupt, tmp_
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_stop_signal_after_the_ending_line_is_passed_over() -> None:
+def test_a_stop_signal_after_the_ending_line_is_passed_over(stop_handlers: None) -> None:
     """Once exit -2 after the one line (CI): a later stop signal ended the exit itself. Once the
     command is ending on a stop signal, another one changes nothing; a new install() re-arms."""
-    old = signal.getsignal(signal.SIGINT)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        signals.install()
-        signals.ending()
-        signal.raise_signal(signal.SIGINT)  # passed over
-        time.sleep(2 * signals.RETRY_S)
-        signals.install()
-        with pytest.raises(KeyboardInterrupt):
-            signal.raise_signal(signal.SIGINT)
-    finally:
-        signal.signal(signal.SIGINT, old)
-
-
-def test_a_signal_inside_ctypes_is_raised_after_it() -> None:
-    """numba's unboxing of a Generator calls ctypes.cast without checking for an error: a Ctrl-C
-    raised there left a null function pointer, and the learner's first draw crashed (SIGSEGV,
-    CI). Code of the ctypes package is now treated like numba's compiler."""
-    in_ctypes = types.FunctionType(_compile_like_numba.__code__,
-                                   {**_compile_like_numba.__globals__, "__name__": "ctypes"})
-    old = signal.getsignal(signal.SIGINT)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        signals.install()
-        result = None
-        with pytest.raises(KeyboardInterrupt):
-            result = in_ctypes()
-            time.sleep(10 * signals.RETRY_S)
-        assert result == "compiled"
-    finally:
-        signal.signal(signal.SIGINT, old)
+    signals.ending()
+    signal.raise_signal(signal.SIGINT)  # passed over
+    time.sleep(2 * signals.RETRY_S)
+    signals.install()
+    with pytest.raises(KeyboardInterrupt):
+        signal.raise_signal(signal.SIGINT)
 
 
 LEARNER_UNDER_A_STOP_IN_CAST = """
@@ -217,24 +204,19 @@ def test_the_learner_survives_a_stop_inside_ctypes_cast(nth: int) -> None:
     assert res.returncode in (0, 42), (res.returncode, res.stderr.decode()[-2000:])
 
 
-def test_a_stop_signal_waits_for_a_file_written_by_name(tmp_path: Path) -> None:
+def test_a_stop_signal_waits_for_a_file_written_by_name(stop_handlers: None,
+                                                       tmp_path: Path) -> None:
     """A Ctrl-C inside numpy's savez left a ZipFile whose finaliser printed "Exception ignored
     ... Can't close the ZIP file" after the one line (seen in a loop of serial `reproduce`
     interrupts). Files written by name (atomic_path) are now completed first; the stop is raised
     when the write is done."""
     import numpy as np
 
-    old = signal.getsignal(signal.SIGINT)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
     target = tmp_path / "run.npz"
-    try:
-        signals.install()
-        with pytest.raises(KeyboardInterrupt), atomic_path(target) as tmp:
-            signal.raise_signal(signal.SIGINT)  # lands inside the write
-            np.savez_compressed(tmp, q=np.arange(5))
-        assert np.load(target)["q"].tolist() == [0, 1, 2, 3, 4]
-        assert [p.name for p in tmp_path.iterdir()] == ["run.npz"]
-        with pytest.raises(KeyboardInterrupt):  # outside a write: at once, as before
-            signal.raise_signal(signal.SIGINT)
-    finally:
-        signal.signal(signal.SIGINT, old)
+    with pytest.raises(KeyboardInterrupt), atomic_path(target) as tmp:
+        signal.raise_signal(signal.SIGINT)  # lands inside the write
+        np.savez_compressed(tmp, q=np.arange(5))
+    assert np.load(target)["q"].tolist() == [0, 1, 2, 3, 4]
+    assert [p.name for p in tmp_path.iterdir()] == ["run.npz"]
+    with pytest.raises(KeyboardInterrupt):  # outside a write: at once, as before
+        signal.raise_signal(signal.SIGINT)
