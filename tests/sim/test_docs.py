@@ -78,6 +78,6 @@ def test_env_arguments_table_is_the_code() -> None:
 def test_vector_env_arguments_table_is_the_code() -> None:
     rows = _table(_section("## The vector env"))
     params = inspect.signature(NavVectorEnv).parameters
-    assert set(rows) == {"num_envs", "max_episode_steps", "autoreset_mode", "full_info"}
+    assert set(rows) == {"num_envs", "max_episode_steps", "autoreset_mode", "full_info", "copy"}
     for name, cell in rows.items():
         assert cell.startswith(f"`{params[name].default}`"), (name, cell)

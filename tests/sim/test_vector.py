@@ -196,6 +196,57 @@ def test_spaces_dtypes_and_returned_data_are_fresh():
         assert np.array_equal(before, x)
 
 
+def _arrays(x):
+    """Every array in what reset or step returned (info values and masks, final_obs items)."""
+    if isinstance(x, dict):
+        return [a for v in x.values() for a in _arrays(v)]
+    if isinstance(x, tuple | list):
+        return [a for v in x for a in _arrays(v)]
+    if isinstance(x, np.ndarray):
+        return [a for v in x for a in _arrays(v)] if x.dtype == object else [x]
+    return []
+
+
+@pytest.mark.parametrize("mode", list(AutoresetMode))
+@pytest.mark.parametrize("full_info", [False, True])
+def test_returned_arrays_are_owned_by_the_caller(mode, full_info):
+    """As gymnasium's SyncVectorEnv(copy=True): no two arrays a step or reset returns share
+    memory, none shares it with the env's later returns, and what a caller kept stays as it was
+    across the steps (and autoresets) after it."""
+    envs = gym.make_vec("roughnav:Nav-simple-v0", num_envs=3, max_episode_steps=4,
+                        autoreset_mode=mode, full_info=full_info, **NOISY)
+    kept = [envs.reset(seed=0)]
+    rng = np.random.default_rng(0)
+    for _ in range(12):
+        out = envs.step(rng.integers(0, 5, 3))
+        if mode is AutoresetMode.DISABLED and (out[2] | out[3]).any():
+            kept.append(envs.reset(options={"reset_mask": out[2] | out[3]}))
+        kept.append(out)
+    saved = [[a.copy() for a in _arrays(x)] for x in kept]
+    arrays = [a for x in kept for a in _arrays(x)]
+    for i, a in enumerate(arrays):
+        assert a.flags.owndata, i  # a view of nothing
+        for b in arrays[i + 1:]:
+            assert not np.shares_memory(a, b)
+    for x, copies in zip(kept, saved, strict=True):
+        assert all(np.array_equal(a, c) for a, c in zip(_arrays(x), copies, strict=True))
+
+
+def test_copy_false_returns_the_envs_own_observations_read_only():
+    """copy=False, as gymnasium's SyncVectorEnv(copy=False): the observations are the env's own
+    buffer (the next step overwrites it), here read-only; everything else is as with copy."""
+    ours = gym.make_vec("roughnav:Nav-complex-v0", num_envs=3, copy=False, **NOISY)
+    twin = gym.make_vec("roughnav:Nav-complex-v0", num_envs=3, **NOISY)
+    obs, _ = ours.reset(seed=4)
+    _same(obs, twin.reset(seed=4)[0], "reset")
+    for a in ([0, 1, 2], [3, 4, 0], [1, 1, 1]):
+        got, want = ours.step(np.array(a)), twin.step(np.array(a))
+        assert got[0] is obs and not obs.flags.writeable
+        _same(got, want, a)
+    with pytest.raises(ValueError, match="read-only"):
+        obs[0, 0] = 1
+
+
 def test_seeding_as_sync_vector_env():
     envs = gym.make_vec("roughnav:Nav-complex-v0", num_envs=3, **NOISY)
     envs.reset(seed=42)
@@ -277,7 +328,7 @@ def test_errors():
         with pytest.raises(ConfigError, match=match):
             envs.reset(options=options)
     for bad in ({"num_envs": 0}, {"max_episode_steps": 0}, {"autoreset_mode": "sometimes"},
-                {"full_info": "yes"}, {"render_mode": "rgb_array"}, {"shield": 3.0},
+                {"full_info": "yes"}, {"copy": 1}, {"render_mode": "rgb_array"}, {"shield": 3.0},
                 {"d_s": -1}):
         with pytest.raises(RoughnavError):
             gym.make_vec("roughnav:Nav-complex-v0", **{"num_envs": 2, **bad})
@@ -291,6 +342,12 @@ def test_start_option_and_no_time_limit():
     for _ in range(600):
         _, _, _, trunc, _ = envs.step(np.array([1, 3]))
         assert not trunc.any()
+    assert envs.max_episode_steps is None
+    envs.max_episode_steps = 2  # read by the next step
+    envs.reset(seed=0)
+    assert [envs.step(np.array([1, 3]))[3].all() for _ in range(2)] == [False, True]
+    with pytest.raises(ConfigError, match="max_episode_steps"):
+        envs.max_episode_steps = 0
 
 
 @pytest.mark.parametrize("copier", [copy.deepcopy, lambda e: pickle.loads(pickle.dumps(e))])

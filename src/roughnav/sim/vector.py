@@ -4,13 +4,14 @@ compiled call.
 ``gym.make_vec("roughnav:Nav-complex-v0", num_envs=64)`` makes a :class:`NavVectorEnv` (the ids
 register it as their ``vector_entry_point``); the keyword arguments are ``gym.make``'s (world,
 config, any SimConfig field, shield, the controller's options) plus ``max_episode_steps`` and
-the vector env's own ``autoreset_mode`` and ``full_info``.
+the vector env's own ``autoreset_mode``, ``full_info`` and ``copy``.
 
 ### One robot, one truth
 
 Each step runs one numba loop over the robots, and the loop runs the controller's compiled
 :func:`roughnav.sim.controller.step` (inlined: the same function) and ``reset`` for each: there
-is no second copy of the dynamics. The loop passes the records' arrays as borrowed views
+is no second copy of the dynamics. Python hands the records over as one handle
+(:class:`Records`), and the loop reads their arrays as borrowed views
 (:mod:`roughnav.sim.borrow`), which numba does not reference-count. Sub-env ``i`` gives
 exactly the observations, rewards, flags and info of ``gym.make(id, **kwargs)`` reset with seed
 ``seed + i`` and wrapped as :class:`gymnasium.vector.SyncVectorEnv` would (tested with noise,
@@ -47,6 +48,14 @@ stepped, ``action_taken`` (0-5), ``collision``, ``cost`` and ``is_success``. Wit
 ``full_info=True``: all the keys of the single env's info (zones, sonar, goal_distance, pose,
 forced, collisions, moved, intervention, back_move), equal to ``SyncVectorEnv``'s.
 
+### Returned arrays
+
+Every call returns fresh arrays, which no later call changes, none a view of another: the
+observations copied as ``SyncVectorEnv(copy=True)`` copies them, rewards, flags and every info
+array and mask as ``SyncVectorEnv`` makes them. ``copy=False`` returns the env's own
+observations instead (read-only, overwritten by the next ``reset`` or ``step``), as
+``SyncVectorEnv(copy=False)`` returns its buffer.
+
 ### Masks
 
 :meth:`NavVectorEnv.action_masks` is ``(N, n)`` bool, row ``i`` the single env's
@@ -56,13 +65,15 @@ forced, collisions, moved, intervention, back_move), equal to ``SyncVectorEnv``'
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numba.core import types
+from numba.experimental import structref
 
 from roughnav._numba import numba as nb
 from roughnav.errors import ConfigError, InputError
@@ -77,6 +88,8 @@ from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
 #: the info keys of the lean default: state keys (after reset and step) and step keys
 LEAN_STATE_KEYS: tuple[str, ...] = ("action_mask",)
 LEAN_STEP_KEYS: tuple[str, ...] = ("action_taken", "collision", "cost", "is_success")
+_INT64 = np.dtype(np.int64)
+_STRIDES = (_INT64.itemsize,)  # of a contiguous (N,) int64 array
 
 
 class Batch(NamedTuple):
@@ -115,12 +128,47 @@ class Moves(NamedTuple):
     truncated: np.ndarray  # bool (N,): max_episode_steps decisions were made
     moved: np.ndarray  # float64 (N,): distance moved (m)
     intervention: np.ndarray  # bool (N,): the shield restricted the decision
+    cost: np.ndarray  # float64 (N,): the safety cost, 1.0 for a collision
+    back_move: np.ndarray  # bool (N,): the move made was the back move
 
     @classmethod
     def zeros(cls, n: int) -> Moves:
         b = np.zeros(n, dtype=np.bool_)
         return cls(b, np.zeros(n, dtype=np.int64), np.zeros(n), b.copy(), b.copy(), b.copy(),
-                   np.zeros(n), b.copy())
+                   np.zeros(n), b.copy(), np.zeros(n), b.copy())
+
+
+@structref.register
+class _RecordsType(types.StructRef):
+    """numba's type of :class:`Records`."""
+
+
+class Records(structref.StructRefProxy):
+    """The records every batched reset and step reads and writes, held by one reference in
+    numba's memory (make it with :func:`records`): the world, the robot's parameters, the
+    controller's record, the :class:`Batch`, the Generators' table and the :class:`Moves` out.
+
+    A call then takes this one handle instead of the records themselves, whose 27 arrays numba
+    would unbox one by one on every call (measured: about 1.3 us a call, against 0.2). It keeps
+    the arrays alive; Python reads and writes the very same arrays. It cannot be copied or
+    pickled: an env makes it anew (``NavVectorEnv._bind``)."""
+
+
+structref.define_proxy(Records, _RecordsType,
+                       ["world", "params", "control", "batch", "generators", "out"])
+
+
+@nb.njit(cache=True)
+def records(world, params, control, batch, generators, out):
+    """The :class:`Records` of these records (compiled once, then loaded from numba's cache)."""
+    return Records(world, params, control, batch, generators, out)
+
+
+@nb.njit(cache=True, inline="always")
+def _borrowed(rec):
+    """The records of ``rec`` as borrowed views (roughnav.sim.borrow): the caller holds ``rec``,
+    which holds them, for the call."""
+    return borrow((rec.world, rec.params, rec.control, rec.batch, rec.generators, rec.out))
 
 
 # ------------------------------------------------------------------------------------------------
@@ -161,33 +209,49 @@ def _reset_one(world, params, control, batch, generators, i, x, y, heading):
 
 
 @nb.njit(cache=True)
-def reset_batch(world, params, control, batch, generators, mask, x, y, heading):
-    """Reset the envs where ``mask``: the robot at (x, y) facing ``heading`` (radians), sensed
-    with noise drawn from its Generator (row ``i`` of ``generators``)."""
-    world, params, control, batch, mask = borrow((world, params, control, batch, mask))
+def reset_batch(rec, mask, x, y, heading):
+    """Reset the envs where ``mask`` (of :class:`Records` ``rec``): the robot at (x, y) facing
+    ``heading`` (radians), sensed with noise drawn from its Generator (row ``i`` of
+    ``rec.generators``)."""
+    world, params, control, batch, generators, _ = _borrowed(rec)
+    mask = borrow(mask)
     for i in range(mask.shape[0]):
         if mask[i]:
             _reset_one(world, params, control, batch, generators, i, x, y, heading)
 
 
+#: what :func:`step_batch` returns when an env whose episode ended would be stepped without
+#: NEXT_STEP autoreset (below any ``-1 - i`` of a bad action)
+ENDED = -(1 << 62)
+
+
 @nb.njit(cache=True)
-def step_batch(world, params, control, batch, generators, actions, max_steps, autoreset, out):
-    """One decision of every env, each sensing with noise drawn from its Generator (row ``i`` of
-    ``generators``): an env whose episode ended is reset at the world's start if ``autoreset``
-    (NEXT_STEP), else it makes ``actions[i]`` through :func:`roughnav.sim.controller.step`. An
-    episode ends on reaching the goal or after ``max_steps`` decisions (0: never). Returns how
-    many envs were reset, or ``-1 - i`` if ``actions[i]`` is the first action outside the
-    allowed set's range (then nothing was drawn or moved: one compiled call checks and steps)."""
+def step_batch(rec, actions, max_steps, next_step):
+    """One decision of every env of :class:`Records` ``rec``, each sensing with noise drawn from
+    its Generator (row ``i`` of ``rec.generators``), what it did written to ``rec.out``: with
+    ``next_step`` (NEXT_STEP autoreset) an env whose episode ended is reset at the world's
+    start, the others make ``actions[i]`` through :func:`roughnav.sim.controller.step`. An
+    episode ends on reaching the goal or after ``max_steps`` decisions (0: never).
+
+    Returns how many envs were reset (with ``next_step``) or ended their episode in this step
+    (without). Nothing is drawn or moved (one compiled call checks and steps) when it returns
+    ``-1 - i``, ``actions[i]`` being the first action outside the allowed set's range, or
+    :data:`ENDED`: without ``next_step``, an env whose episode ended awaits a reset."""
     # the caller owns every array: views without reference counts (roughnav.sim.borrow)
-    world, params, control, batch, actions, out = borrow(
-        (world, params, control, batch, actions, out))
+    world, params, control, batch, generators, out = _borrowed(rec)
+    actions = borrow(actions)
     bad = first_bad_action(actions, batch.allowed.shape[1])
     if bad >= 0:
         return -1 - bad
-    n_reset = 0
-    for i in range(actions.shape[0]):
-        if autoreset and batch.done[i]:
-            n_reset += 1
+    n = actions.shape[0]
+    if not next_step:
+        for i in range(n):
+            if batch.done[i]:
+                return ENDED
+    count = 0
+    for i in range(n):
+        if batch.done[i]:  # (only with next_step)
+            count += 1
             _reset_one(world, params, control, batch, generators, i, world.start_x,
                        world.start_y, world.start_heading)
             out.stepped[i] = False
@@ -198,6 +262,8 @@ def step_batch(world, params, control, batch, generators, actions, max_steps, au
             out.truncated[i] = False
             out.moved[i] = 0.0
             out.intervention[i] = False
+            out.cost[i] = 0.0
+            out.back_move[i] = False
             continue
         move, reward, collided, reached, moved, intervention = _controller_step(
             world, params, control, batch.robots[i:i + 1], actions[i],
@@ -214,51 +280,49 @@ def step_batch(world, params, control, batch, generators, actions, max_steps, au
         out.truncated[i] = truncated
         out.moved[i] = moved
         out.intervention[i] = intervention
+        out.cost[i] = 1.0 if collided else 0.0
+        out.back_move[i] = move == ACTION_BACK
         batch.done[i] = reached or truncated
-    return n_reset
+        if batch.done[i] and not next_step:
+            count += 1
+    return count
 
 
 # ------------------------------------------------------------------------------------------------
 # info arrays, by key (the single env's info keys, one array over the envs each)
 # ------------------------------------------------------------------------------------------------
-def _pose(e: NavVectorEnv) -> np.ndarray:
-    r = e._batch.robots
-    return np.stack((r["x"], r["y"], r["theta"]), axis=1)
+#: every info key of the full info: state keys (after reset and step) and step keys
+STATE_INFO_KEYS: tuple[str, ...] = ("zones", "sonar", "goal_distance", "pose", "action_mask",
+                                    "forced")
+STEP_INFO_KEYS: tuple[str, ...] = ("action_taken", "collision", "cost", "collisions",
+                                   "is_success", "moved", "intervention", "back_move")
+
+#: x, y and theta of a ROBOT row (its first three fields, float64 one after the other) as one
+#: float64 (3,) field: the robots viewed through it are the (N, 3) poses, without a copy
+_POSE = np.dtype({"names": ["pose"], "formats": [(np.float64, 3)],
+                  "offsets": [ROBOT.fields["x"][1]], "itemsize": ROBOT.itemsize})
 
 
-# Each key's values over the envs; a getter returns the env's own array (copied for the info) or
-# a fresh one (``_FRESH``). Views of the batch are made once (``NavVectorEnv._bind``): making a
-# view per step costs more than copying it.
-_STATE_INFO: dict[str, Callable[[NavVectorEnv], np.ndarray]] = {
-    "zones": lambda e: e._batch.zones,
-    "sonar": lambda e: e._batch.sonar,
-    "goal_distance": lambda e: e._views["goal_distance"],
-    "pose": _pose,
-    "action_mask": lambda e: e._views["action_mask"],
-    "forced": lambda e: e._views["forced"],
-}
-_STEP_INFO: dict[str, Callable[[NavVectorEnv], np.ndarray]] = {
-    "action_taken": lambda e: e._moves.move,
-    "collision": lambda e: e._moves.collided,
-    "cost": lambda e: e._moves.collided.astype(np.float64),
-    "collisions": lambda e: e._batch.collisions,
-    "is_success": lambda e: e._moves.terminated,
-    "moved": lambda e: e._moves.moved,
-    "intervention": lambda e: e._moves.intervention,
-    "back_move": lambda e: e._moves.move == ACTION_BACK,
-}
-_FRESH = frozenset({"pose", "cost", "back_move"})
-_MASK_KEY = {key: "_" + key for key in (*_STATE_INFO, *_STEP_INFO)}
+def info_sources(batch: Batch, moves: Moves) -> dict[str, np.ndarray]:
+    """Each info key's values over the envs, a view of the batch's state (the state keys) or of
+    the last step's :class:`Moves` (the step keys); an info holds copies of them. Made once per
+    env: making a view costs about as much as copying it."""
+    robots = batch.robots
+    return {"zones": batch.zones, "sonar": batch.sonar, "goal_distance": robots["goal_distance"],
+            "pose": robots.view(_POSE)["pose"], "action_mask": batch.allowed.view(np.int8),
+            "forced": robots["forced"], "action_taken": moves.move, "collision": moves.collided,
+            "cost": moves.cost, "collisions": batch.collisions, "is_success": moves.terminated,
+            "moved": moves.moved, "intervention": moves.intervention,
+            "back_move": moves.back_move}
 
 
-def _masked(values: np.ndarray, mask: np.ndarray | None, fresh: bool) -> np.ndarray:
-    """``values`` (copied unless ``fresh``) with the rows outside ``mask`` zero, as Gymnasium
-    fills the envs that lack a key (``None``: every env has it)."""
+def _masked(values: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+    """A copy of ``values`` with the rows outside ``mask`` zero, as Gymnasium fills the envs that
+    lack a key (``None``: every env has it)."""
     if mask is None:
-        return values if fresh else values.copy()
-    out = np.zeros_like(values)
-    out[mask] = values[mask]
-    return out
+        return values.copy()
+    rows = mask if values.ndim == 1 else mask[:, None]
+    return np.where(rows, values, values.dtype.type(0))  # (about 30% faster than indexing)
 
 
 def _resolve_autoreset(mode: Any) -> AutoresetMode:
@@ -288,6 +352,9 @@ class NavVectorEnv(VectorEnv):
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default), ``SAME_STEP`` or ``DISABLED``
             (or their values ``"NextStep"``, ``"SameStep"``, ``"Disabled"``).
         full_info: the single env's full info instead of the lean keys.
+        copy: ``reset`` and ``step`` return a copy of the observations (as Gymnasium's
+            ``SyncVectorEnv(copy=True)``); ``False``: the env's own observations, read-only, which
+            the next ``reset`` or ``step`` overwrites.
         **kwargs: the single env's keyword arguments (``gym.make``'s), the same for all envs.
     """
 
@@ -304,15 +371,18 @@ class NavVectorEnv(VectorEnv):
         max_episode_steps: int | None = DEFAULT_MAX_STEPS,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         full_info: bool = False,
+        copy: bool = True,
         **kwargs: Any,
     ) -> None:
         self.num_envs = _positive_int(num_envs, "num_envs")
-        self.max_episode_steps = None if max_episode_steps is None else \
-            _positive_int(max_episode_steps, "max_episode_steps")
+        self.max_episode_steps = max_episode_steps
         self.autoreset_mode = _resolve_autoreset(autoreset_mode)
         if not isinstance(full_info, bool):
             raise ConfigError(f"must be True or False (got {full_info!r})", where="full_info")
         self.full_info = full_info
+        if not isinstance(copy, bool):
+            raise ConfigError(f"must be True or False (got {copy!r})", where="copy")
+        self.copy = copy
         if kwargs.get("render_mode") is not None:
             raise ConfigError("the native vector env does not render; use gym.make_vec(..., "
                               "vectorization_mode='sync') for frames", where="render_mode")
@@ -327,6 +397,8 @@ class NavVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         n = self.num_envs
         self._n_choices = int(self.single_action_space.n)
+        self._shape = (n,)  # of the actions
+        self._next_step = self.autoreset_mode is AutoresetMode.NEXT_STEP
         self._batch = Batch.zeros(n, self._n_choices)
         self._moves = Moves.zeros(n)
         self._noisy = self.env._noisy
@@ -339,17 +411,38 @@ class NavVectorEnv(VectorEnv):
         self._bind()
 
     def _bind(self) -> None:
-        """The compiled batched reset and step, resolved once for this env's types."""
-        sim = self.env.sim
-        # the records every reset and step passes first, looked up once
-        self._records = (sim.record, sim.params, self.env._control, self._batch, self._generators)
-        self._reset_fn = C.bind(reset_batch, *self._records, self._all, 0.0, 0.0, 0.0)
-        actions = np.zeros(self.num_envs, dtype=np.int64)
-        self._step_fn = C.bind(step_batch, *self._records, actions, 0, True, self._moves)
-        self._check_fn = C.bind(first_bad_action, actions, 0)
-        b = self._batch
-        self._views = {"action_mask": b.allowed.view(np.int8),
-                       "goal_distance": b.robots["goal_distance"], "forced": b.robots["forced"]}
+        """The compiled batched reset and step, resolved once for this env's types, and the
+        arrays a step reads its outputs from."""
+        sim, b = self.env.sim, self._batch
+        # the records every reset and step passes, as one handle
+        self._records = records(sim.record, sim.params, self.env._control, b, self._generators,
+                                self._moves)
+        self._reset_fn = C.bind(reset_batch, self._records, self._all, 0.0, 0.0, 0.0)
+        self._step_fn = C.bind(step_batch, self._records, np.zeros(self.num_envs, np.int64), 0,
+                               True)
+        sources = info_sources(b, self._moves)
+        state_keys, step_keys = (STATE_INFO_KEYS, STEP_INFO_KEYS) if self.full_info else \
+            (LEAN_STATE_KEYS, LEAN_STEP_KEYS)
+        self._state_sources = tuple((key, "_" + key, sources[key]) for key in state_keys)
+        self._step_sources = tuple((key, "_" + key, sources[key]) for key in step_keys)
+        self._masks_source = sources["action_mask"]
+        self._forced_view = sources["forced"]
+        if self.copy:
+            self._observe = b.levels.copy
+        else:
+            levels = b.levels.view()
+            levels.flags.writeable = False  # the env's own: nothing the user does may change it
+            self._observe = lambda: levels
+
+    @property
+    def max_episode_steps(self) -> int | None:
+        """Decisions per episode before truncation (``None``: never)."""
+        return self._max_steps or None
+
+    @max_episode_steps.setter
+    def max_episode_steps(self, value: int | None) -> None:
+        # the compiled step's count, 0 for never
+        self._max_steps = 0 if value is None else _positive_int(value, "max_episode_steps")
 
     # ---- the single env's resolved set-up ----
     @property
@@ -431,11 +524,10 @@ class NavVectorEnv(VectorEnv):
         for i, (rng, used) in fresh.items():
             self._set_rng(i, rng, used)
         self._ensure_rngs(mask)
-        b = self._batch
-        self._reset_fn(*self._records, mask, x, y, heading)
+        self._reset_fn(self._records, mask, x, y, heading)
         self._unreset &= ~mask
         self._ready = not self._unreset.any()
-        return b.levels.copy(), self._info(None if mask is self._all else mask, False)
+        return self._observe(), self._info(None if mask is self._all else mask, False)
 
     def _reset_mask(self, mask: Any) -> np.ndarray:
         if mask is None:
@@ -454,26 +546,32 @@ class NavVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._ready:
             raise ResetNeeded("call reset() before step() (every env must have been reset)")
-        a = self._actions(actions)
-        b, m = self._batch, self._moves
-        mode = self.autoreset_mode
-        if mode is AutoresetMode.DISABLED and b.done.any():
-            self._check_actions(a, self._check_fn(a, self._n_choices))  # reported first
-            raise ResetNeeded(f"envs {np.flatnonzero(b.done).tolist()} ended their episode: reset "
-                              f"them with reset(options={{'reset_mask': mask}})")
-        n_reset = self._step_fn(*self._records, a, self.max_episode_steps or 0,
-                                mode is AutoresetMode.NEXT_STEP, m)
-        if n_reset < 0:  # a bad action: nothing was drawn or moved
-            self._check_actions(a, -1 - n_reset)
-        if n_reset:  # NEXT_STEP: these envs were reset instead of stepped
-            info = self._info(None, False if n_reset == self.num_envs else m.stepped.copy())
-        elif mode is AutoresetMode.SAME_STEP and b.done.any():
-            info = self._reset_ended()
-        elif self.full_info:
-            info = self._info(None, None)
-        else:
-            info = self._lean_info()
-        return b.levels.copy(), m.reward.copy(), m.terminated.copy(), m.truncated.copy(), info
+        a = actions
+        # int64 (N,) contiguous goes straight to the compiled step, which checks the range
+        if not (a.__class__ is np.ndarray and a.dtype is _INT64 and a.shape == self._shape
+                and a.strides == _STRIDES):
+            a = self._actions(a)
+        m = self._moves
+        n = self._step_fn(self._records, a, self._max_steps, self._next_step)
+        # n: NEXT_STEP: envs reset instead of stepped; otherwise: episodes ended (0: every env
+        # moved and goes on, the common step)
+        info = self._moved_info(self._all) if n == 0 else self._uncommon_info(a, n)
+        return self._observe(), m.reward.copy(), m.terminated.copy(), m.truncated.copy(), info
+
+    def _uncommon_info(self, a: np.ndarray, n: int) -> dict[str, Any]:
+        """The info of a step that reset ``n`` envs (NEXT_STEP) or in which ``n`` episodes
+        ended, or the error the step was refused with (``n`` < 0)."""
+        if n == ENDED:
+            raise ResetNeeded(f"envs {np.flatnonzero(self._batch.done).tolist()} ended their "
+                              f"episode: reset them with reset(options={{'reset_mask': mask}})")
+        if n < 0:  # a bad action: nothing was drawn or moved
+            self._check_actions(a, -1 - n)
+        if self._next_step:  # these envs were reset instead of stepped
+            return self._info(None, False) if n == self.num_envs else \
+                self._moved_info(self._moves.stepped)
+        if self.autoreset_mode is AutoresetMode.SAME_STEP:
+            return self._reset_ended()
+        return self._moved_info(self._all)  # DISABLED: the caller resets the ended envs
 
     def _reset_ended(self) -> dict[str, Any]:
         """SAME_STEP: reset the envs whose episode this step ended; the step's info, with what
@@ -486,25 +584,23 @@ class NavVectorEnv(VectorEnv):
         info = {"final_obs": final_obs, "_final_obs": done,
                 "final_info": self._info(done, done, mask_steps=True),
                 "_final_info": done.copy()}
-        self._reset_fn(*self._records, done, sim.record.start_x, sim.record.start_y,
+        self._reset_fn(self._records, done, sim.record.start_x, sim.record.start_y,
                        sim.record.start_heading)
         # the ended envs' step is in final_info; Moves holds it too: masked out of the top level
         info.update(self._info(None, False if done.all() else ~done, mask_steps=True))
         return info
 
     def _actions(self, actions: Any) -> np.ndarray:
-        """The actions as int64 (N,) (their range is checked by the compiled step, before
-        anything is drawn or moved)."""
-        a = actions
+        """The actions as int64 (N,), C-contiguous (their range is checked by the compiled step,
+        before anything is drawn or moved)."""
+        a = np.asarray(actions)
         n = self._n_choices
-        if not (isinstance(a, np.ndarray) and a.dtype == np.int64 and a.flags.c_contiguous):
-            a = np.asarray(a)
-            if a.dtype.kind in "biu" or (a.dtype.kind == "f" and np.all(a == np.round(a))):
-                a = np.ascontiguousarray(a, dtype=np.int64)
-            else:
-                raise InputError(f"actions must be integers 0..{n - 1}, one per env (got "
-                                 f"{a.dtype} {a.tolist()!r})")
-        if a.shape != (self.num_envs,):
+        if a.dtype.kind in "biu" or (a.dtype.kind == "f" and np.all(a == np.round(a))):
+            a = np.ascontiguousarray(a, dtype=np.int64)
+        else:
+            raise InputError(f"actions must be integers 0..{n - 1}, one per env (got "
+                             f"{a.dtype} {a.tolist()!r})")
+        if a.shape != self._shape:
             raise InputError(f"actions must have shape ({self.num_envs},), one per env (got "
                              f"{a.shape})")
         return a
@@ -524,33 +620,35 @@ class NavVectorEnv(VectorEnv):
         ``mask_steps``."""
         info: dict[str, Any] = {}
         state_mask = self._all if state is None else state
-        for key in _STATE_INFO if self.full_info else LEAN_STATE_KEYS:
-            info[key] = _masked(_STATE_INFO[key](self), state, key in _FRESH)
-            info[_MASK_KEY[key]] = state_mask.copy()
+        for key, mask_key, values in self._state_sources:
+            info[key] = _masked(values, state)
+            info[mask_key] = state_mask.copy()
         if stepped is False:
             return info
         step_mask = self._all if stepped is None else stepped
         values_mask = stepped if mask_steps else None
-        for key in _STEP_INFO if self.full_info else LEAN_STEP_KEYS:
-            info[key] = _masked(_STEP_INFO[key](self), values_mask, key in _FRESH)  # type: ignore[arg-type]
-            info[_MASK_KEY[key]] = step_mask.copy()  # type: ignore[union-attr]
+        for key, mask_key, values in self._step_sources:
+            info[key] = _masked(values, values_mask)  # type: ignore[arg-type]
+            info[mask_key] = step_mask.copy()  # type: ignore[union-attr]
         return info
 
-    def _lean_info(self) -> dict[str, Any]:
-        """``_info(None, None)`` of the lean keys, written out for the common step of the default
-        info (every env moved): the generic loop costs about 1 us more per step."""
+    def _moved_info(self, stepped: np.ndarray) -> dict[str, Any]:
+        """The info of a step in which the envs of ``stepped`` moved, ``_info(None, stepped)``;
+        written out for the lean keys (the generic loop costs about 0.5 us more per step)."""
+        if self.full_info:
+            return self._info(None, stepped)
         m, every = self._moves, self._all
-        return {"action_mask": self._views["action_mask"].copy(), "_action_mask": every.copy(),
-                "action_taken": m.move.copy(), "_action_taken": every.copy(),
-                "collision": m.collided.copy(), "_collision": every.copy(),
-                "cost": m.collided.astype(np.float64), "_cost": every.copy(),
-                "is_success": m.terminated.copy(), "_is_success": every.copy()}
+        return {"action_mask": self._masks_source.copy(), "_action_mask": every.copy(),
+                "action_taken": m.move.copy(), "_action_taken": stepped.copy(),
+                "collision": m.collided.copy(), "_collision": stepped.copy(),
+                "cost": m.cost.copy(), "_cost": stepped.copy(),
+                "is_success": m.terminated.copy(), "_is_success": stepped.copy()}
 
     def action_masks(self) -> np.ndarray:
         """(N, n) bool: row i is sub-env i's ``action_masks()`` (the allowed set; on a forced
         decision only action 0)."""
         masks = self._batch.allowed.copy()
-        forced = self._batch.robots["forced"] & ~self._unreset
+        forced = self._forced_view if self._ready else self._forced_view & ~self._unreset
         if forced.any():
             masks[forced] = False
             masks[forced, 0] = True
@@ -562,7 +660,8 @@ class NavVectorEnv(VectorEnv):
     # ---- copies and the recorded spec ----
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        for key in ("_reset_fn", "_step_fn", "_records", "_check_fn", "_views", "_generators"):
+        for key in ("_reset_fn", "_step_fn", "_records", "_state_sources", "_step_sources",
+                    "_masks_source", "_forced_view", "_observe", "_generators"):
             state.pop(key, None)
         return state
 
