@@ -67,15 +67,17 @@ def vector_rates(envs: gym.vector.VectorEnv, seconds: float) -> tuple[float, flo
     envs.reset(seed=0)
     for _ in range(50):  # warm-up
         envs.step(envs.action_space.sample())
-    ended = np.zeros(envs.num_envs, dtype=np.bool_)  # NEXT_STEP: their next step is a reset
+    n_envs = envs.num_envs
+    ended = 0  # NEXT_STEP: the next step of an env whose episode ended is its reset
     n = 0
     t0, c0 = time.perf_counter(), time.process_time()
     deadline = t0 + seconds
     while time.perf_counter() < deadline:
         for _ in range(20):
             _, _, term, trunc, _ = envs.step(envs.action_space.sample())
-            n += envs.num_envs - int(ended.sum())
-            ended = term | trunc
+            # the cheapest count numpy has: about 0.5 us of the loop's own per step
+            n += n_envs - ended
+            ended = np.count_nonzero(term | trunc)
     return n / (time.perf_counter() - t0), n / max(time.process_time() - c0, 1e-9)
 
 
@@ -218,14 +220,14 @@ def breakdown(kwargs: dict, decisions: int = 128_000, repeats: int = 7,
     for i, rng in enumerate(rngs):
         generators[i] = addresses(rng)
     per_step = actions[:steps * n_envs].reshape(steps, n_envs)
-    V.reset_batch(world, params, control, batch, generators, np.ones(n_envs, dtype=np.bool_),
-                  world.start_x, world.start_y, world.start_heading)
-    step = C.bind(V.step_batch, world, params, control, batch, generators, per_step[0], EPISODE,
-                  True, moves)
+    records = V.records(world, params, control, batch, generators, moves)
+    V.reset_batch(records, np.ones(n_envs, dtype=np.bool_), world.start_x, world.start_y,
+                  world.start_heading)
+    step = C.bind(V.step_batch, records, per_step[0], EPISODE, True)
 
     def compiled_batch() -> None:
         for a in per_step:
-            step(world, params, control, batch, generators, a, EPISODE, True, moves)
+            step(records, a, EPISODE, True)
 
     envs = gym.make_vec(ENV_ID, num_envs=n_envs, **kwargs)
     envs.action_space.seed(0)
