@@ -78,6 +78,8 @@ class Args:
     batch_size: A[int, "minibatch size"] = 256
     n_epochs: A[int, "passes over each rollout"] = 10
     learning_rate: A[float, "Adam step size"] = 3e-4
+    anneal_lr: A[bool, "anneal the step size linearly from learning_rate to 0 over the "
+                       "budget (CleanRL's anneal_lr)"] = True
     gamma: A[float, "discount"] = 0.99
     gae_lambda: A[float, "GAE lambda"] = 0.95
     clip_range: A[float, "PPO clipping"] = 0.2
@@ -116,7 +118,10 @@ def parse_args(argv: list[str] | None = None) -> Args:
         epilog="Needs the deep-RL extra: pip install torch==2.13.0 && pip install -e '.[deep]'.")
     for name, default, help in options():
         flag = f"--{name.replace('_', '-')}"
-        if isinstance(default, tuple):
+        if isinstance(default, bool):  # --name / --no-name
+            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                                help=f"{help} (default: {default})")
+        elif isinstance(default, tuple):
             parser.add_argument(flag, type=type(default[0]), nargs="+", default=default,
                                 choices=CHOICES.get(name),
                                 help=f"{help} (default: {' '.join(map(str, default))})")
@@ -203,6 +208,16 @@ def check_env(args: Args) -> None:
 
 
 # ---- training ----
+def learning_rate(args: Args) -> Any:
+    """The step size, or SB3's schedule of it: a function of the progress remaining (1 at the
+    start of training, 0 at the end of the budget), called before each rollout's update."""
+    from stable_baselines3.common.utils import LinearSchedule
+
+    if not args.anneal_lr:
+        return args.learning_rate
+    return LinearSchedule(start=args.learning_rate, end=0.0, end_fraction=1.0)
+
+
 def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -> dict[str, Any]:
     from sb3_contrib import MaskablePPO
     from stable_baselines3 import PPO
@@ -216,7 +231,7 @@ def train_one(args: Args, agent: str, seed: int, run_dir: Path, progress: Any) -
     model = algo(
         "MlpPolicy", venv, seed=seed, device="cpu", verbose=0,
         n_steps=args.n_steps, batch_size=args.batch_size, n_epochs=args.n_epochs,
-        learning_rate=args.learning_rate, gamma=args.gamma, gae_lambda=args.gae_lambda,
+        learning_rate=learning_rate(args), gamma=args.gamma, gae_lambda=args.gae_lambda,
         clip_range=args.clip_range, ent_coef=args.ent_coef, vf_coef=args.vf_coef,
         policy_kwargs={"net_arch": list(args.net_arch)})
     eval_env = make_env(args, agent)

@@ -42,7 +42,8 @@ def test_help_needs_no_torch() -> None:
     res = run_without_extra("--help")
     assert res.returncode == 0, res.stderr
     assert "MaskablePPO" in res.stdout
-    for option in ("--total-timesteps", "--seeds", "--agents", "--ent-coef", "--out"):
+    for option in ("--total-timesteps", "--seeds", "--agents", "--ent-coef", "--anneal-lr",
+                   "--out"):
         assert option in res.stdout
 
 
@@ -65,6 +66,14 @@ def test_bad_options_are_one_line(args: list[str], message: str) -> None:
     res = run_without_extra(*args)
     assert res.returncode == 2
     assert res.stderr.count("\n") == 1 and message in res.stderr, res.stderr
+
+
+def test_a_switch_is_on_off_and_its_default() -> None:
+    script = load_script()
+    default = script.Args().anneal_lr
+    assert script.parse_args([]).anneal_lr is default
+    assert script.parse_args(["--anneal-lr"]).anneal_lr is True
+    assert script.parse_args(["--no-anneal-lr"]).anneal_lr is False
 
 
 def test_deep_extra_pins_a_cpu_torch_and_the_core_needs_none() -> None:
@@ -121,6 +130,16 @@ def test_example_trains_a_few_hundred_steps(tmp_path: Path, capsys) -> None:
     before = (out / "maskable_ppo" / "seed3" / "model.zip").stat().st_mtime_ns
     script.main(small_run(out))
     assert (out / "maskable_ppo" / "seed3" / "model.zip").stat().st_mtime_ns == before
+
+
+def test_anneal_lr_goes_linearly_to_zero_over_the_budget() -> None:
+    """SB3 calls the schedule with the progress remaining: 1 at the start, 0 at the budget."""
+    pytest.importorskip("stable_baselines3")
+    script = load_script()
+    lr = script.parse_args(["--learning-rate", "0.001", "--anneal-lr"])
+    schedule = script.learning_rate(lr)
+    assert [schedule(p) for p in (1.0, 0.5, 0.0)] == pytest.approx([0.001, 0.0005, 0.0])
+    assert script.learning_rate(script.parse_args(["--no-anneal-lr"])) == script.Args().learning_rate
 
 
 def test_a_folder_of_other_hyperparameters_is_refused(tmp_path: Path, capsys) -> None:
