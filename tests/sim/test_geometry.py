@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import assume, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 from roughnav.sim import kernels as K
@@ -326,6 +326,7 @@ def test_sonar_box_test_for_disks_changes_nothing(theta, ang, rr, off):
 
 @given(theta=st.floats(-math.pi, math.pi), cone=st.integers(0, 8), side=st.sampled_from((-1, 1)),
        dc=st.floats(0.05, _REACH), rr=st.floats(0.0, 1.0), off=_NEAR_CUT)
+@example(theta=0.0, cone=0, side=-1, dc=2.1999999999999997, rr=0.0, off=0.0)
 def test_sonar_cones_that_cannot_see_a_disk_are_skipped_exactly(theta, cone, side, dc, rr, off):
     """A disk just outside or inside the angle a cone can see it from (its half-angle plus the
     disk's angular radius): the skip changes no cone's distance. (A disk out of sonar reach,
@@ -336,6 +337,10 @@ def test_sonar_cones_that_cannot_see_a_disk_are_skipped_exactly(theta, cone, sid
     angle = theta + params.sonar_angles[cone] + side * (half + math.asin(rr / dc)) * (1.0 + off)
     ox = oy = 5.0
     cx, cy = ox + dc * math.cos(angle), oy + dc * math.sin(angle)
+    # the reach test on the distance the kernel computes: the centre placed at dc can round to
+    # the reach itself (hypothesis found dc = 2.2 - 1 ulp, r = 0)
+    fx, fy = cx - ox, cy - oy
+    assume(math.sqrt(fx * fx + fy * fy) - rr < _REACH)
     dirs = _cone_dirs(theta)
     every = np.array([K._disk_in_cone(dirs, i, params.cos_half, ox, oy, cx, cy, rr)
                       for i in range(9)])  # the exact test of each cone
