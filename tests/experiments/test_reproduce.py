@@ -162,3 +162,24 @@ def test_config_file_overrides(tmp_path: Path) -> None:
         p.write_text(text, encoding="utf-8")
         with pytest.raises((InputError, ConfigError)):
             ExperimentConfig.from_dict(load_config_file(p), where=str(p))
+
+
+@pytest.mark.parametrize("own_cluster, cancelled", [(True, []), (False, ["a", "b"])])
+def test_ray_cancels_tasks_only_on_a_cluster_it_did_not_start(own_cluster: bool,
+                                                              cancelled: list[str]) -> None:
+    """A Ray started here is shut down with its workers, so its tasks are not force-cancelled
+    one by one: that raced inside Ray (a RAY_CHECK crash of the driver, seen once in CI)."""
+    from roughnav.experiments.backends import RayBackend
+
+    class FakeRay:
+        def __init__(self) -> None:
+            self.cancelled: list[str] = []
+
+        def cancel(self, handle: str, force: bool) -> None:
+            assert force
+            self.cancelled.append(handle)
+
+    backend = RayBackend.__new__(RayBackend)  # no Ray started: only cancel() is under test
+    backend.ray, backend._own_cluster = FakeRay(), own_cluster
+    backend.cancel(["a", "b"])
+    assert backend.ray.cancelled == cancelled

@@ -272,6 +272,8 @@ class RayBackend:
                 # ray.init replaces the SIGTERM handler (and its C++ core prints a stack dump)
                 signals.reinstall()
             self._started = True
+        # a Ray started here ends with its workers at shutdown, so abort needs no cancel
+        self._own_cluster = self._started and not address
         self._ctx_ref = ray.put(ctx)
         self._remote = ray.remote(num_cpus=1)(execute_run)
 
@@ -286,6 +288,12 @@ class RayBackend:
         return self.ray.get(handle)
 
     def cancel(self, handles: list[Any]) -> None:
+        if self._own_cluster:
+            # ray.shutdown() (abort) stops every worker of a Ray started here; force-cancelling
+            # tasks as they are pushed to workers can instead crash the driver inside Ray
+            # (RAY_CHECK "Tried to complete task that was not pending", seen once in CI with
+            # Ray 2.61; ray-project/ray#54846)
+            return
         for h in handles:
             self.ray.cancel(h, force=True)
 
@@ -294,7 +302,7 @@ class RayBackend:
             self.ray.shutdown()
 
     def abort(self) -> None:
-        self.close()  # run_all has cancelled the tasks in flight (force=True)
+        self.close()  # on a cluster not started here run_all has cancelled the tasks
 
 
 def parse_address(address: str) -> tuple[str, int] | None:
