@@ -15,13 +15,38 @@ in scikit-learn, or read from UCI files the user supplies (never stored in this 
   ``--data-dir`` when given. Car evaluation cannot be made here: its concept hierarchy (Bohanec &
   Rajkovič 1988) is published, but not the tables of its intermediate concepts.
 
+Data sets the classifier's defaults were never chosen on (the benchmark's "unseen" group, a check
+that a default chosen on the others does not overfit them):
+
+* balance-scale (UCI; Siegler 1976): all 625 combinations of left weight, left distance, right
+  weight, right distance in 1..5; "L" when left weight × distance is larger, "R" when smaller, "B"
+  when equal.
+* LED-7 (UCI "LED display domain", Breiman et al. 1984, the generator's definition): a digit
+  0..9 drawn uniformly, its seven segments, each inverted with probability 0.1; 500 rows drawn
+  from a fixed seed.
+* digits (scikit-learn's 8×8 handwritten digits): 64 pixel counts 0..16, continuous to the
+  classifier (more than ``max_labels`` values).
+* synthetic: scikit-learn's ``make_classification`` (1,000 rows, 10 features of which 5
+  informative, 3 classes, fixed seed), once on its raw features ("synthetic-num") and once cut
+  into quartiles of the whole column, as labels q1..q4 ("synthetic-cat").
+* Data sets shipped with every R installation (packages datasets and MASS), exported by
+  ``Rscript`` when it is on PATH (no network): titanic (``datasets::Titanic``, its 2,201
+  passengers: class, sex, age → survived), biopsy (``MASS::biopsy``, UCI's original Wisconsin
+  breast cancer: nine 1..10 scores, 16 missing, → benign/malignant), glass (``MASS::fgl``, UCI
+  glass identification: nine measurements → six types) and pima (``MASS::Pima.tr`` and
+  ``Pima.te``, UCI's Pima diabetes without missing values: seven measurements → diabetic).
+
 UCI files are read as published (comma separated, no header; MONK's space separated with an id),
 or with a header line, or MONK's in ARFF form; every value is a label ("?" included).
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import itertools
+import shutil
+import subprocess
 from pathlib import Path
 from typing import NamedTuple
 
@@ -154,3 +179,79 @@ def uci(name: str, data_dir: Path | None) -> Data | None:
     keep = [j for j in range(width) if j != klass and j not in drop]
     names = [header[j] if header else f"a{j}" for j in keep]
     return Data(name, arr[:, keep], arr[:, klass], names)
+
+
+def balance_scale() -> Data:
+    """The 625 balance-scale examples (see the module docstring)."""
+    x = np.array(list(itertools.product(range(1, 6), repeat=4)))
+    left, right = x[:, 0] * x[:, 1], x[:, 2] * x[:, 3]
+    y = np.where(left > right, "L", np.where(left < right, "R", "B")).astype(object)
+    return Data("balance-scale", x, y, ["left-weight", "left-distance", "right-weight",
+                                         "right-distance"])
+
+
+#: The segments a, b, c, d, e, f, g lit for each digit (the UCI LED domain's table).
+LED_SEGMENTS = ("1110111", "0010010", "1011101", "1011011", "0111010", "1101011", "1101111",
+                "1010010", "1111111", "1111011")
+
+
+def led7(n: int = 500, noise: float = 0.1, seed: int = 0) -> Data:
+    """``n`` noisy LED-7 examples (see the module docstring)."""
+    rng = np.random.default_rng(seed)
+    digit = rng.integers(0, 10, size=n)
+    lit = np.array([[int(c) for c in s] for s in LED_SEGMENTS])[digit]
+    flip = rng.random(lit.shape) < noise
+    return Data("LED-7", (lit ^ flip).astype(np.int64), digit, list("abcdefg"))
+
+
+def digits() -> Data:
+    from sklearn.datasets import load_digits
+
+    d = load_digits()
+    return Data("digits", np.asarray(d.data, dtype=np.float64), np.asarray(d.target),
+                [f"px{j}" for j in range(d.data.shape[1])])
+
+
+def synthetic(labels: bool) -> Data:
+    """make_classification's rows, raw or cut into quartile labels (module docstring)."""
+    from sklearn.datasets import make_classification
+
+    x, y = make_classification(n_samples=1000, n_features=10, n_informative=5, n_redundant=2,
+                               n_classes=3, random_state=0)
+    names = [f"f{j}" for j in range(x.shape[1])]
+    if not labels:
+        return Data("synthetic-num", x, y, names)
+    q = np.quantile(x, [0.25, 0.5, 0.75], axis=0)
+    codes = (x[:, None, :] > q[None, :, :]).sum(axis=1) + 1
+    return Data("synthetic-cat", np.char.add("q", codes.astype(str)).astype(object), y, names)
+
+
+#: name -> (R expression of a data frame, its class column, label data?)
+R_DATA = {
+    "titanic": ("local({d <- as.data.frame(Titanic); d[rep(seq_len(nrow(d)), d$Freq), 1:4]})",
+                "Survived", True),
+    "biopsy": ("MASS::biopsy[, -1]", "class", True),
+    "glass": ("MASS::fgl", "type", False),
+    "pima": ("rbind(MASS::Pima.tr, MASS::Pima.te)", "type", False),
+}
+
+
+def r_data(name: str) -> Data | None:
+    """A data set of R's own packages (see the module docstring), or None without Rscript."""
+    expr, klass, labels = R_DATA[name]
+    if shutil.which("Rscript") is None:
+        return None
+    res = subprocess.run(["Rscript", "-e", f"write.csv({expr}, stdout(), row.names = FALSE)"],
+                         capture_output=True, text=True, timeout=120)
+    if res.returncode != 0:
+        return None
+    rows = list(csv.reader(io.StringIO(res.stdout)))
+    header, rows = rows[0], [r for r in rows[1:] if r]
+    j = header.index(klass)
+    names = [h for i, h in enumerate(header) if i != j]
+    cells = [[v for i, v in enumerate(r) if i != j] for r in rows]
+    if labels:  # R's NA is a missing value
+        x = np.array([[None if v == "NA" else v for v in r] for r in cells], dtype=object)
+    else:
+        x = np.array(cells, dtype=np.float64)
+    return Data(name, x, np.array([r[j] for r in rows], dtype=object), names)

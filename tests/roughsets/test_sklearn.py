@@ -105,15 +105,16 @@ def test_dynamic_rules_vote_half_and_are_seeded():
     from roughnav.roughsets.predict import predict_proba
 
     x, y = iris()
-    clf = RoughSetClassifier(n_subtables=3, subtable_fraction=0.5).fit(x, y)
+    # a fixed inducer: under "auto" the chosen candidate sets n_subtables
+    clf = RoughSetClassifier(inducer="lem2", n_subtables=3, subtable_fraction=0.5).fit(x, y)
     assert len(clf.subtable_rules_) == 3
     codes, names = clf.coder_.transform(x), [f"x{j}" for j in range(4)]
     each = [predict_proba(r, codes, columns=names, voting="laplace")
             for r in [clf.rules_, *clf.subtable_rules_]]
     assert np.allclose(clf.predict_proba(x), 0.5 * each[0] + 0.5 * np.mean(each[1:], axis=0))
-    again = RoughSetClassifier(n_subtables=3, subtable_fraction=0.5).fit(x, y)
+    again = RoughSetClassifier(inducer="lem2", n_subtables=3, subtable_fraction=0.5).fit(x, y)
     assert np.array_equal(again.predict_proba(x), clf.predict_proba(x))
-    alone = RoughSetClassifier(n_subtables=0).fit(x, y)
+    alone = RoughSetClassifier(inducer="lem2", n_subtables=0).fit(x, y)
     assert alone.subtable_rules_ == []
     assert np.allclose(alone.predict_proba(x), each[0])  # the whole table's rules alone
     for bad, match in (({"n_subtables": -1}, "n_subtables"), ({"subtable_fraction": 0}, "fraction"),

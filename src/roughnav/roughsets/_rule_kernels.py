@@ -667,6 +667,30 @@ def rule_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_cla
 
 
 @numba.njit(cache=True, nogil=True)
+def first_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes):
+    """As :func:`rule_votes` for a decision list: only the first rule a row matches votes.
+    Returns (scores n × n_classes, 1 where a rule matched, else 0)."""
+    n = codes.shape[0]
+    n_rules = start.shape[0] - 1
+    scores = np.zeros((n, n_classes), dtype=np.float64)
+    fired = np.zeros(n, dtype=np.int32)
+    for i in range(n):
+        row = codes[i]
+        for r in range(n_rules):
+            ok = True
+            for t in range(start[r], start[r + 1]):
+                if row[cond_attr[t]] != cond_val[t]:
+                    ok = False
+                    break
+            if ok:
+                fired[i] = 1
+                for u in range(vstart[r], vstart[r + 1]):
+                    scores[i, vclass[u]] += vweight[u]
+                break
+    return scores, fired
+
+
+@numba.njit(cache=True, nogil=True)
 def partial_votes(codes, rows, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes):
     """LERS' partial matching for the rows ``rows`` of ``codes`` (those no rule matches
     completely): each rule with at least one satisfied condition votes its weights times the

@@ -11,6 +11,14 @@ domain, so they fire on new value combinations):
 ``exhaustive``
     Every minimal rule (``cover="all"``): the "exhaustive" rule set of RSES/Rseslib, which votes
     with many overlapping rules.
+``cn2``
+    CN2's decision list (:mod:`roughnav.roughsets.cn2`; R: RI.CN2Rules.RST): the first rule a row
+    matches decides (``kind`` does not apply: its rules are found by their Laplace estimate).
+``lookup``
+    One rule per indiscernibility class of the training table, on all the attributes, deciding
+    what its objects decide (R: RI.indiscernibilityBasedRules.RST on all attributes): a lookup
+    table, for a closed world. Predicted without partial matching, a row equal to a training
+    granule gets that granule's most frequent class and every other row the default class.
 
 ``kind`` is ``certain`` (rules of the lower approximations) or ``possible`` (of the upper
 approximations: on inconsistent data, rules for the boundary too).
@@ -47,17 +55,20 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError
+from roughnav.roughsets.cn2 import cn2_rules
 from roughnav.roughsets.lem2 import lem2_rules
 from roughnav.roughsets.predict import DEFAULT_VOTING, predict
-from roughnav.roughsets.quality import measure_rules
+from roughnav.roughsets.quality import majority, measure_rules, table_patterns
 from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
-from roughnav.roughsets.rules import RuleSet, induce_rules
+from roughnav.roughsets.rules import Rule, RuleSet, _label_key, induce_rules
 from roughnav.roughsets.table import DecisionTable
 
 INDUCERS: dict[str, str] = {
     "lem2": "LEM2 covering rules (Grzymala-Busse; R: RI.LEM2Rules.RST)",
     "minimal": "minimal rules with a greedy set cover (induce_rules, cover='minimal')",
     "exhaustive": "every minimal rule (induce_rules, cover='all'; RSES' exhaustive rules)",
+    "cn2": "CN2's decision list, beam search by Laplace (R: RI.CN2Rules.RST)",
+    "lookup": "one rule per training granule (R: RI.indiscernibilityBasedRules.RST)",
 }
 RULE_KINDS = ("certain", "possible")
 ATTRIBUTE_CHOICES = ("all", "reduct", "best")
@@ -77,8 +88,58 @@ def induce(
         raise ConfigError(f"unknown rule kind {kind!r} (choose from: {', '.join(RULE_KINDS)})")
     if inducer == "lem2":
         return lem2_rules(table, kind, attributes, domain=None)
+    if inducer == "lookup":
+        return lookup_rules(table, kind, attributes)
+    if inducer == "cn2":
+        return cn2_rules(table, attributes)
     cover = "minimal" if inducer == "minimal" else "all"
     return measure_rules(induce_rules(table, kind, attributes, cover=cover, domain=None), table)
+
+
+def lookup_rules(table: DecisionTable, kind: str = "certain",
+                 attributes: Sequence[str] | None = None) -> RuleSet:
+    """One rule per indiscernibility class on ``attributes`` (default: all): its values ⇒ the
+    decisions of its objects, measured (counts from the class itself, so no matching pass).
+    ``certain``: only the classes inside a lower approximation (one decision); ``possible``:
+    every class (a rule of the upper approximations, voting for its most frequent decision)."""
+    cols = sorted(set(range(len(table.conditions)) if attributes is None
+                      else table.index_of(attributes)))
+    sub = table.project([table.conditions[c] for c in cols])
+    uniq, per = table_patterns(sub)
+    names = sub.conditions
+    out = []
+    for row, counts in zip(uniq.tolist(), per.tolist(), strict=True):
+        held = [d for d, c in enumerate(counts) if c > 0]
+        if kind == "certain" and len(held) > 1:
+            continue
+        conditions = tuple((names[j], sub.labels[j][v]) for j, v in enumerate(row))
+        order = sorted(held, key=lambda d: _label_key(table.dlabels[d]))
+        out.append(Rule(conditions, frozenset(table.dlabels[d] for d in held), sum(counts),
+                        tuple(counts[d] for d in order)))
+    sizes = np.bincount(np.asarray(table.dcodes), minlength=len(table.dlabels))
+    classes = tuple((v, int(c)) for v, c in zip(table.dlabels, sizes.tolist(), strict=True))
+    return RuleSet(out, tuple(names), table.decision, kind, None, (), classes, majority(classes))
+
+
+def lookup_classes(table: DecisionTable, codes: np.ndarray) -> np.ndarray:
+    """What :func:`lookup_rules` (``possible``, no partial matching) predicts for rows of codes
+    on the table's condition columns, as decision codes, without building the rules: a row equal
+    to a training granule gets the granule's most frequent decision, any other the table's
+    majority decision (ties: the first in label order). For choosing by cross-validation, where
+    rules for every granule of every fold would cost more than the rest of the search."""
+    train = np.asarray(table.codes, dtype=np.int64)
+    both = np.concatenate([train, np.asarray(codes, dtype=np.int64)])
+    _, inv = np.unique(both, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    nd = len(table.dlabels)
+    per = np.zeros((int(inv.max(initial=-1)) + 1, nd), dtype=np.int64)
+    np.add.at(per, (inv[: train.shape[0]], np.asarray(table.dcodes)), 1)
+    # decision codes in label order, so that argmax ties go to the first label
+    order = np.asarray(sorted(range(nd), key=lambda d: _label_key(table.dlabels[d])), dtype=np.int64)
+    sizes = np.bincount(np.asarray(table.dcodes), minlength=nd)
+    guess = order[np.argmax(per[:, order], axis=1)]
+    guess[per.sum(axis=1) == 0] = order[int(np.argmax(sizes[order]))]
+    return guess[inv[train.shape[0]:]]
 
 
 class AttributeChoice(NamedTuple):
@@ -120,6 +181,22 @@ def holdout_split(dcodes: np.ndarray, fraction: float, seed: int) -> tuple[np.nd
         held.append(objs[:k])
         fit.append(objs[k:])
     return np.sort(np.concatenate(fit)), np.sort(np.concatenate(held))
+
+
+def stratified_folds(dcodes: np.ndarray, k: int, seed: int | Sequence[int]) -> np.ndarray:
+    """The fold, 0..k-1, of each object for k-fold cross-validation: each class's objects, in an
+    order drawn from ``seed``, are dealt to the folds in turn, each class going on where the
+    previous one stopped, so that fold sizes differ by at most one and every fold holds its
+    share of each class (a class smaller than k is in some folds only)."""
+    rng = np.random.default_rng(seed)
+    dcodes = np.asarray(dcodes)
+    out = np.empty(dcodes.size, dtype=np.int64)
+    start = 0
+    for c in np.unique(dcodes):
+        objs = rng.permutation(np.flatnonzero(dcodes == c))
+        out[objs] = (start + np.arange(objs.size)) % k
+        start += objs.size
+    return out
 
 
 def subtable(table: DecisionTable, objects: np.ndarray) -> DecisionTable:
@@ -224,6 +301,9 @@ __all__ = [
     "fit_rules",
     "holdout_split",
     "induce",
+    "lookup_classes",
+    "lookup_rules",
+    "stratified_folds",
     "subtable",
     "subtable_rules",
 ]

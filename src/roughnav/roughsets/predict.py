@@ -4,6 +4,9 @@ Every rule whose conditions a row satisfies votes for each decision it names wit
 ``voting`` (:data:`VOTING`, from the measures of :mod:`roughnav.roughsets.quality`); the row gets
 the class with the largest sum. Ties go to the class first in label order (as ``numpy.argmax``
 over ``RuleSet.class_labels``, so that :func:`predict` is the arg-max of :func:`predict_proba`).
+In a decision list (``RuleSet.ordered``, CN2's) only the first rule a row matches votes, for its
+class counts (its support per decision, whatever ``voting`` says), and partial matching does not
+apply.
 Where no rule fires (or every vote weighs 0) the row gets the default class: ``default=`` if
 given, else the rule set's (the majority class of the training table, stored by
 :func:`~roughnav.roughsets.quality.measure_rules`), else — for a rule file without classes — the
@@ -279,7 +282,9 @@ def votes(
     matched each row.
 
     ``voting``: see :data:`VOTING`; ``partial``: LERS' partial matching for rows no rule matches
-    completely; ``within_domain``: rows outside the rules' training domain get no votes;
+    completely; in a decision list (``rules.ordered``) only the first matching rule votes, with
+    its class counts whatever ``voting`` says, and a row no rule matches gets the default
+    class; ``within_domain``: rows outside the rules' training domain get no votes;
     ``columns``: the column names of a 2-D array of rows; ``na``: the cell texts that mean
     "missing" in a file or frame; ``progress(done, total)``: called as blocks of rows are done.
     """
@@ -291,17 +296,19 @@ def votes(
     codes = np.full((n, max(1, len(attrs))), -1, dtype=np.int32)
     for j, a in enumerate(attrs):
         codes[:, j] = _lookup(*by_name[a], values[j])
-    vstart, vcls, vw = _weights(rules, voting, classes)
+    vstart, vcls, vw = _weights(rules, "support" if rules.ordered else voting, classes)
     scores = np.zeros((n, len(classes)), dtype=np.float64)
     fired = np.zeros(n, dtype=np.int32)
     blocks = [(lo, min(n, lo + BLOCK_ROWS)) for lo in range(0, n, BLOCK_ROWS)]
 
     partly = np.zeros(n, dtype=np.int32)
 
+    kernel = K.first_votes if rules.ordered else K.rule_votes
+
     def run(block: tuple[int, int]) -> tuple[int, int]:
         lo, hi = block
-        s, f = K.rule_votes(codes[lo:hi], start, cattr, cval, vstart, vcls, vw, len(classes))
-        if partial and (f == 0).any():
+        s, f = kernel(codes[lo:hi], start, cattr, cval, vstart, vcls, vw, len(classes))
+        if partial and not rules.ordered and (f == 0).any():
             rows = np.flatnonzero(f == 0).astype(np.int64)
             ps, pf = K.partial_votes(codes[lo:hi], rows, start, cattr, cval, vstart, vcls, vw,
                                      len(classes))

@@ -92,9 +92,12 @@ def table_patterns(table: DecisionTable) -> tuple[np.ndarray, np.ndarray]:
 
 def measure_rules(rules: RuleSet, table: DecisionTable) -> RuleSet:
     """The same rules with their measures counted on ``table`` (each rule's support becomes the
-    objects of ``table`` matching it), the table's class sizes and its majority class."""
+    objects of ``table`` matching it — for a decision list, ``rules.ordered``, matching it and no
+    earlier rule), the table's class sizes and its majority class."""
     col = {a: j for j, a in enumerate(table.conditions)}
     uniq, per = table_patterns(table)
+    if rules.ordered:
+        per = per.copy()  # rows a rule decides are taken from the later ones
     dindex = {v: i for i, v in enumerate(table.dlabels)}
     out = []
     for r in rules.rules:
@@ -113,12 +116,14 @@ def measure_rules(rules: RuleSet, table: DecisionTable) -> RuleSet:
             matched = K.matching_patterns(uniq, np.asarray(cc, dtype=np.int64),
                                           np.asarray(cv, dtype=np.int64))
         by_decision = per[matched].sum(axis=0)
+        if rules.ordered:
+            per[matched] = 0
         counts = tuple(int(by_decision[dindex[v]]) if v in dindex else 0 for v in r.sorted_decisions)
         out.append(Rule(r.conditions, r.decisions, int(by_decision.sum()), counts))
     sizes = np.bincount(np.asarray(table.dcodes), minlength=len(table.dlabels))
     classes = tuple((v, int(c)) for v, c in zip(table.dlabels, sizes.tolist(), strict=True))
     return RuleSet(out, rules.attributes, rules.decision, rules.kind, rules.domain,
-                   rules.domain_attributes, classes, majority(classes))
+                   rules.domain_attributes, classes, majority(classes), rules.ordered)
 
 
 def majority(classes: tuple[tuple[Label, int], ...]) -> Label:

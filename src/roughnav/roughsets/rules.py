@@ -107,6 +107,10 @@ class RuleSet:
     ``classes`` (the training decision labels with their object counts, in label order) and
     ``default`` (the class predicted where no rule fires) are set when the rules are measured on
     their training table (:func:`roughnav.roughsets.quality.measure_rules`).
+
+    ``ordered``: the rules are a decision list (CN2's, :mod:`roughnav.roughsets.cn2`): only the
+    first rule matching a state applies, and a rule's counts are those of the training objects
+    it decides (matching it and no earlier rule).
     """
 
     rules: list[Rule]
@@ -117,6 +121,7 @@ class RuleSet:
     domain_attributes: tuple[str, ...] = field(default=())
     classes: tuple[tuple[Label, int], ...] | None = None
     default: Label | None = None
+    ordered: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -148,6 +153,8 @@ class RuleSet:
     def matching(self, state: Mapping[str, Any]) -> list[Rule]:
         if not self.applies(state):
             return []
+        if self.ordered:
+            return next(([r] for r in self.rules if r.matches(state)), [])
         return [r for r in self.rules if r.matches(state)]
 
     def decisions(self, state: Mapping[str, Any]) -> frozenset[Label]:
@@ -198,6 +205,8 @@ class RuleSet:
             "decision": self.decision,
             "attributes": list(self.attributes),
         }
+        if self.ordered:  # only then: the files of unordered rules stay as they were
+            head["ordered"] = True
         if self.measured:  # version 2: the training classes, the default and rule measures
             assert self.classes is not None
             head["classes"] = {"values": [v for v, _ in self.classes],
@@ -301,7 +310,7 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
     if not isinstance(data, dict):
         raise bad("top level must be a JSON object")
     allowed = {"format", "version", "kind", "decision", "attributes", "domain", "rules",
-               "classes", "default"}
+               "classes", "default", "ordered"}
     unknown = sorted(set(data) - allowed)
     if unknown:
         raise bad(f"unknown key {unknown[0]!r}")
@@ -315,6 +324,9 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
     kind = data.get("kind", "possible")
     if kind not in KINDS:
         raise bad(f"'kind' must be one of {', '.join(KINDS)}")
+    ordered = data.get("ordered", False)
+    if not isinstance(ordered, bool):
+        raise bad("'ordered' must be true or false")
     decision = data.get("decision", "D")
     if not isinstance(decision, str) or not decision:
         raise bad("'decision' must be a non-empty string")
@@ -391,7 +403,7 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
         domain = frozenset(tuples)
         dattrs = tuple(dattrs_raw)
     return RuleSet(rules, tuple(attrs), decision, kind, domain, dattrs, classes,
-                   default if version == 2 else None)
+                   default if version == 2 else None, ordered)
 
 
 def _count(v: Any) -> bool:

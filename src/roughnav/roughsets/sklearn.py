@@ -41,11 +41,15 @@ from roughnav.roughsets.classify import (
     INDUCERS,
     RULE_KINDS,
     fit_rules,
+    lookup_classes,
+    stratified_folds,
+    subtable,
     subtable_rules,
 )
 from roughnav.roughsets.discretize import METHODS, Discretizer
 from roughnav.roughsets.predict import VOTING, encode_labels, predict_proba
 from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
+from roughnav.roughsets.rules import RuleSet
 from roughnav.roughsets.table import DecisionTable
 
 
@@ -165,42 +169,74 @@ def _names(est: BaseEstimator, m: int) -> list[str]:
     return [str(c) for c in names] if names is not None else [f"x{j}" for j in range(m)]
 
 
+#: The configurations ``inducer="auto"`` chooses among, by name: the parameters each sets (the
+#: others are the estimator's own). "lookup" is the null model: it does not generalise.
+CANDIDATES: dict[str, dict[str, Any]] = {
+    "lookup": {"inducer": "lookup", "kind": "possible", "partial": False, "n_subtables": 0},
+    "lem2": {"inducer": "lem2"},
+    "dynamic": {"inducer": "lem2", "n_subtables": 10},
+    "cn2": {"inducer": "cn2"},
+}
+AUTO = ("lookup", "lem2", "dynamic", "cn2")
+#: The five parameters a candidate configuration consists of.
+CONFIG_KEYS = ("inducer", "kind", "voting", "partial", "n_subtables")
+
+
 class RoughSetClassifier(ClassifierMixin, BaseEstimator):
     """Rough-set rule classifier: discretise continuous columns, choose the attributes, induce
     rules, classify by their votes.
 
     Parameters
     ----------
-    inducer : "lem2" (default), "minimal" or "exhaustive" (see :mod:`roughnav.roughsets.classify`).
+    inducer : "auto" (default: choose by cross-validation, below), "lem2", "minimal",
+        "exhaustive", "cn2" or "lookup" (see :mod:`roughnav.roughsets.classify`).
+    candidates : the configurations "auto" chooses among (names of :data:`CANDIDATES`; default
+        lookup, lem2, dynamic, cn2).
+    cv : folds of the internal cross-validation of "auto" (default 5).
     kind : "certain" (rules of the lower approximations, default) or "possible" (of the upper
         approximations).
     voting : how a matching rule votes (:data:`roughnav.roughsets.predict.VOTING`); default
-        "laplace".
+        "laplace". A decision list (cn2) votes its first matching rule's class counts.
     partial : where no rule matches completely, let rules vote in proportion to the share of
         their conditions the row satisfies (LERS' partial matching; default True).
     attributes : "all" (default), "reduct", "best" (by held-out accuracy) or a list of column
-        names or indices.
+        names or indices; the same for every candidate.
     n_reducts, validation : for attributes="best": how many exact reducts to try, and the share
         of the training data held out.
     n_subtables, subtable_fraction : Bazan's dynamic rules (:func:`~roughnav.roughsets.classify.
         subtable_rules`): rules are also induced on ``n_subtables`` random subtables, each of
         ``subtable_fraction`` of the training objects, and measured on all of them; the
         probabilities are half those of the whole table's rules, half the mean of the
-        subtables' (default 0: the whole table's rules alone; see docs/roughsets.md for what
-        10 subtables of one half measured).
+        subtables' (default 0; the "dynamic" candidate uses 10).
     discretizer : a method name ("md_local", default: at most 2 MD cuts per attribute;
         "md_global", "equal_width", "quantiles"), a :class:`RoughSetDiscretizer` (its settings
         are used), or None (no continuous columns allowed).
     categorical, max_labels : which columns are labels (see the module docstring).
-    random_state : seed of the held-out split (attributes="best") and of the subtables; the only
-        randomness.
+    random_state : seed of the cross-validation folds, of the held-out split
+        (attributes="best") and of the subtables; the only randomness.
+
+    **How "auto" chooses.** The training objects are dealt into ``cv`` stratified folds
+    (:func:`~roughnav.roughsets.classify.stratified_folds`, drawn from ``random_state``); each
+    candidate is fitted on all folds but one — discretisation included — and predicts the one
+    left out, so that every object is predicted once by every candidate. Of the rule learners
+    (every candidate but "lookup") the one with the highest accuracy wins, ties to the one listed
+    first. The lookup table — R's indiscernibility classifier: a row seen in training gets its
+    granule's class, any other the majority class — is the null model: it is chosen instead
+    unless the winner's accuracy exceeds its own by more than one standard error of the paired
+    per-object difference (rules must show that they generalise). A rule learner with no error
+    ends the search early (none can beat it). With fewer objects in the largest class than
+    ``cv`` (or one class) there is no cross-validation: the first rule learner listed is used.
 
     Attributes
     ----------
     classes_, n_features_in_, feature_names_in_ (pandas input) : as every classifier.
+    chosen_ : the configuration used: a name of :data:`CANDIDATES` ("auto") or the inducer.
+    chosen_params_ : its five parameters (inducer, kind, voting, partial, n_subtables).
+    cv_scores_ : cross-validated accuracy of each candidate evaluated ({} without
+        cross-validation); cv_folds_ : the folds used (0: none).
     rules_ : the measured :class:`~roughnav.roughsets.rules.RuleSet`, on integer codes.
     subtable_rules_ : the rule sets of the subtables, measured on the training data (empty
-        with ``n_subtables=0``).
+        without subtables).
     attributes_ : names of the columns the rules were induced on.
     label_columns_ : boolean mask of the label columns.
     discretizer_ : the fitted Discretizer of the continuous columns (None if there are none).
@@ -208,7 +244,9 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
 
     def __init__(
         self,
-        inducer: str = "lem2",
+        inducer: str = "auto",
+        candidates: Sequence[str] = AUTO,
+        cv: int = 5,
         kind: str = "certain",
         voting: str = "laplace",
         partial: bool = True,
@@ -223,6 +261,8 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         random_state: int = 0,
     ) -> None:
         self.inducer = inducer
+        self.candidates = candidates
+        self.cv = cv
         self.kind = kind
         self.voting = voting
         self.partial = partial
@@ -243,7 +283,18 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         return tags
 
     def _check_params(self) -> None:
-        _check_choice("inducer", self.inducer, list(INDUCERS))
+        _check_choice("inducer", self.inducer, ["auto", *INDUCERS])
+        if self.inducer == "auto":
+            cands = self.candidates
+            if (isinstance(cands, str) or not isinstance(cands, Sequence) or not cands
+                    or any(not isinstance(c, str) or c not in CANDIDATES for c in cands)
+                    or len(set(cands)) != len(cands)):
+                raise ConfigError(
+                    f"candidates must be a non-empty sequence of distinct names from "
+                    f"{', '.join(CANDIDATES)}, got {cands!r}")
+            if (not isinstance(self.cv, numbers.Integral) or isinstance(self.cv, bool)
+                    or self.cv < 2):
+                raise ConfigError(f"cv must be an integer of at least 2, got {self.cv!r}")
         _check_choice("kind", self.kind, RULE_KINDS)
         _check_choice("voting", self.voting, list(VOTING))
         if not isinstance(self.partial, bool | np.bool_):
@@ -280,39 +331,113 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
                 raise ConfigError(f"unknown attribute {item!r}")
         return out
 
+    # ------------------------------------------------------------------ one configuration
+    def _config(self, name: str | None) -> dict[str, Any]:
+        """The five parameters of candidate ``name`` (None: the estimator's own)."""
+        own = {k: getattr(self, k) for k in CONFIG_KEYS}
+        return own if name is None else {**own, **CANDIDATES[name]}
+
+    def _encode(self, X: np.ndarray, y: np.ndarray, names: list[str]) -> tuple[_Coder, DecisionTable]:
+        coder = _Coder(self.discretizer, self.categorical, self.max_labels).fit(X, y)
+        return coder, DecisionTable.from_arrays(coder.transform(X), y, names, "__y")
+
+    def _rules(self, table: DecisionTable, attributes: Any, config: dict[str, Any]) -> tuple[
+        RuleSet, list[RuleSet]
+    ]:
+        rules = fit_rules(
+            table, inducer=config["inducer"], kind=config["kind"], voting=config["voting"],
+            attributes=attributes, n_reducts=int(self.n_reducts), validation=self.validation,
+            seed=int(self.random_state),
+        )
+        subs = subtable_rules(
+            table, int(config["n_subtables"]), float(self.subtable_fraction),
+            np.random.default_rng([int(self.random_state), 1]),  # not best's held-out draw
+            inducer=config["inducer"], kind=config["kind"], attributes=list(rules.attributes),
+        )
+        return rules, subs
+
+    @staticmethod
+    def _proba(codes: np.ndarray, names: list[str], rules: RuleSet, subs: list[RuleSet],
+               config: dict[str, Any]) -> np.ndarray:
+        # the rules know the training classes 0..k-1 in order: columns match classes_
+        whole, *parts = [predict_proba(r, codes, columns=names, voting=config["voting"],
+                                       partial=bool(config["partial"]))
+                         for r in [rules, *subs]]
+        return 0.5 * whole + 0.5 * np.mean(parts, axis=0) if parts else whole
+
+    # ------------------------------------------------------------------ choosing by CV
+    def _select(self, X: np.ndarray, y: np.ndarray, names: list[str], attributes: Any,
+                coder: _Coder, table: DecisionTable) -> tuple[str, dict[str, float], int]:
+        """(chosen candidate, cross-validated accuracy per candidate evaluated, folds);
+        ``coder`` and ``table``: those of all the training data."""
+        cands = list(self.candidates)
+        learners = [c for c in cands if c != "lookup"]
+        k = int(self.cv)
+        if len(cands) == 1 or np.bincount(y).max() < k or np.unique(y).size < 2:
+            return (learners or cands)[0], {}, 0
+        folds = stratified_folds(y, k, [int(self.random_state), 2])
+        order = (["lookup"] if "lookup" in cands else []) + learners
+        right = {c: np.zeros(y.size, dtype=np.int64) for c in order}
+        encoded = []
+        for f in range(k):
+            fit, held = np.flatnonzero(folds != f), np.flatnonzero(folds == f)
+            if coder.discretizer_ is None:  # labels only: the fold's own coder would code alike
+                encoded.append((held, np.asarray(table.codes[held]), subtable(table, fit)))
+            else:  # cuts fitted without the held-out objects
+                c_f, t_f = self._encode(X[fit], y[fit], names)
+                encoded.append((held, c_f.transform(X[held]), t_f))
+        scores: dict[str, float] = {}
+        for c in order:
+            config = self._config(c)
+            for held, codes, t_f in encoded:
+                if c == "lookup" and isinstance(attributes, str) and attributes == "all":
+                    guess = lookup_classes(t_f, codes)  # what its rules predict, quicker
+                else:
+                    rules, subs = self._rules(t_f, attributes, config)
+                    guess = np.argmax(self._proba(codes, names, rules, subs, config), axis=1)
+                right[c][held] = guess == y[held]
+            scores[c] = float(right[c].mean())
+            if c != "lookup" and scores[c] == 1.0:
+                break  # no rule learner can beat it, and ties go to the earlier
+        done = [c for c in learners if c in scores]
+        if not done:
+            return "lookup", scores, k
+        best = max(done, key=lambda c: (scores[c], -done.index(c)))
+        if "lookup" in scores:
+            diff = right[best] - right["lookup"]
+            se = float(diff.std(ddof=1) / np.sqrt(diff.size)) if diff.size > 1 else 0.0
+            if scores["lookup"] >= scores[best] - se:
+                return "lookup", scores, k
+        return best, scores, k
+
+    # ------------------------------------------------------------------ the estimator API
     def fit(self, X: Any, y: Any) -> RoughSetClassifier:
         self._check_params()
         X, y = validate_data(self, X, y, dtype=None, accept_sparse=False)
         check_classification_targets(y)
         self.classes_, ycodes = np.unique(y, return_inverse=True)
-        self.coder_ = _Coder(self.discretizer, self.categorical, self.max_labels).fit(X, ycodes)
+        ycodes = ycodes.reshape(-1)
+        names = _names(self, X.shape[1])
+        attributes = self._attribute_choice(names)
+        self.coder_, table = self._encode(X, ycodes, names)
+        if self.inducer == "auto":
+            self.chosen_, self.cv_scores_, self.cv_folds_ = self._select(
+                X, ycodes, names, attributes, self.coder_, table)
+            self.chosen_params_ = self._config(self.chosen_)
+        else:
+            self.chosen_, self.cv_scores_, self.cv_folds_ = self.inducer, {}, 0
+            self.chosen_params_ = self._config(None)
         self.label_columns_ = self.coder_.labels_
         self.discretizer_ = self.coder_.discretizer_
-        names = _names(self, X.shape[1])
-        table = DecisionTable.from_arrays(self.coder_.transform(X), ycodes.reshape(-1), names, "__y")
-        self.rules_ = fit_rules(
-            table, inducer=self.inducer, kind=self.kind, voting=self.voting,
-            attributes=self._attribute_choice(names), n_reducts=int(self.n_reducts),
-            validation=self.validation, seed=int(self.random_state),
-        )
+        self.rules_, self.subtable_rules_ = self._rules(table, attributes, self.chosen_params_)
         self.attributes_ = list(self.rules_.attributes) if self.rules_.rules else []
-        self.subtable_rules_ = subtable_rules(
-            table, int(self.n_subtables), float(self.subtable_fraction),
-            np.random.default_rng([int(self.random_state), 1]),  # not best's held-out draw
-            inducer=self.inducer, kind=self.kind, attributes=list(self.rules_.attributes),
-        )
         return self
 
     def predict_proba(self, X: Any) -> np.ndarray:
         check_is_fitted(self)
         X = validate_data(self, X, dtype=None, accept_sparse=False, reset=False)
-        codes = self.coder_.transform(X)
-        names = _names(self, X.shape[1])
-        # the rules know the training classes 0..k-1 in order: columns match classes_
-        whole, *parts = [predict_proba(r, codes, columns=names, voting=self.voting,
-                                       partial=bool(self.partial))
-                         for r in [self.rules_, *self.subtable_rules_]]
-        return 0.5 * whole + 0.5 * np.mean(parts, axis=0) if parts else whole
+        return self._proba(self.coder_.transform(X), _names(self, X.shape[1]), self.rules_,
+                           self.subtable_rules_, self.chosen_params_)
 
     def predict(self, X: Any) -> np.ndarray:
         check_is_fitted(self)
@@ -438,6 +563,8 @@ def expected_failed_checks(estimator: BaseEstimator) -> dict[str, str]:
 
 
 __all__ = [
+    "AUTO",
+    "CANDIDATES",
     "ReductSelector",
     "RoughSetClassifier",
     "RoughSetDiscretizer",
