@@ -210,3 +210,13 @@ def test_the_new_inducers_in_the_estimator(inducer):
     x, y = iris()
     scores = cross_val_score(RoughSetClassifier(inducer=inducer), x, y, cv=3)
     assert scores.shape == (3,) and scores.mean() > 0.6
+
+
+def test_auto_scores_folds_that_lack_a_class():
+    # one object of class 1 between two clear classes: the fold holding it out trains on
+    # classes 0 and 2 only, whose codes must not be read as 0 and 1
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.normal(0, 1, 30), [5.0], rng.normal(10, 1, 30)]).reshape(-1, 1)
+    y = np.array([0] * 30 + [1] + [2] * 30)
+    clf = RoughSetClassifier(candidates=("lookup", "lem2", "cn2")).fit(x, y)
+    assert all(s == 60 / 61 for s in clf.cv_scores_.values())

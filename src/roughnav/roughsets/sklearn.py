@@ -390,11 +390,15 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         for c in order:
             config = self._config(c)
             for held, codes, t_f in encoded:
+                # a fold's table may lack a class (one of a single object, held out): its
+                # decision codes and probability columns are those of the classes it has
+                present = np.asarray(t_f.dlabels, dtype=np.int64)
                 if c == "lookup" and isinstance(attributes, str) and attributes == "all":
-                    guess = lookup_classes(t_f, codes)  # what its rules predict, quicker
+                    guess = present[lookup_classes(t_f, codes)]  # what its rules predict, quicker
                 else:
                     rules, subs = self._rules(t_f, attributes, config)
-                    guess = np.argmax(self._proba(codes, names, rules, subs, config), axis=1)
+                    proba = self._proba(codes, names, rules, subs, config)
+                    guess = np.asarray(rules.class_labels, dtype=np.int64)[np.argmax(proba, axis=1)]
                 right[c][held] = guess == y[held]
             scores[c] = float(right[c].mean())
             if c != "lookup" and scores[c] == 1.0:
