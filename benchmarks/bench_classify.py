@@ -366,7 +366,7 @@ def main() -> None:
     print(f"roughnav classification benchmark ({os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f}); accuracy on held-out rows, %")
     print(f"ours: RoughSetClassifier({label}); tree: DecisionTreeClassifier(random_state=0); "
-          f"R: {peer.version if peer else f'not run ({why})'}")
+          + (f"R: {peer.version}" if peer else f"R not measured ({why})"))
 
     jobs: list[tuple[str, str, list[Split], bool]] = []  # name, protocol, splits, categorical
     missing: list[str] = []
