@@ -642,11 +642,12 @@ def group_keys(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True, nogil=True)
-def rule_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes):
+def rule_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes, first):
     """Vote sums of the rows of ``codes`` (n × attributes, value numbers, −1 matching nothing):
     rule r has the conditions ``cond_attr/cond_val[start[r]:start[r+1]]`` and votes
-    ``vweight[u]`` for class ``vclass[u]``, u in ``vstart[r]:vstart[r+1]``. Returns (scores
-    n × n_classes, number of rules fired per row)."""
+    ``vweight[u]`` for class ``vclass[u]``, u in ``vstart[r]:vstart[r+1]``; with ``first`` (a
+    decision list) only the first rule a row matches votes. Returns (scores n × n_classes,
+    number of rules fired per row)."""
     n = codes.shape[0]
     n_rules = start.shape[0] - 1
     scores = np.zeros((n, n_classes), dtype=np.float64)
@@ -663,30 +664,8 @@ def rule_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_cla
                 fired[i] += 1
                 for u in range(vstart[r], vstart[r + 1]):
                     scores[i, vclass[u]] += vweight[u]
-    return scores, fired
-
-
-@numba.njit(cache=True, nogil=True)
-def first_votes(codes, start, cond_attr, cond_val, vstart, vclass, vweight, n_classes):
-    """As :func:`rule_votes` for a decision list: only the first rule a row matches votes.
-    Returns (scores n × n_classes, 1 where a rule matched, else 0)."""
-    n = codes.shape[0]
-    n_rules = start.shape[0] - 1
-    scores = np.zeros((n, n_classes), dtype=np.float64)
-    fired = np.zeros(n, dtype=np.int32)
-    for i in range(n):
-        row = codes[i]
-        for r in range(n_rules):
-            ok = True
-            for t in range(start[r], start[r + 1]):
-                if row[cond_attr[t]] != cond_val[t]:
-                    ok = False
+                if first:
                     break
-            if ok:
-                fired[i] = 1
-                for u in range(vstart[r], vstart[r + 1]):
-                    scores[i, vclass[u]] += vweight[u]
-                break
     return scores, fired
 
 

@@ -303,11 +303,10 @@ def votes(
 
     partly = np.zeros(n, dtype=np.int32)
 
-    kernel = K.first_votes if rules.ordered else K.rule_votes
-
     def run(block: tuple[int, int]) -> tuple[int, int]:
         lo, hi = block
-        s, f = kernel(codes[lo:hi], start, cattr, cval, vstart, vcls, vw, len(classes))
+        s, f = K.rule_votes(codes[lo:hi], start, cattr, cval, vstart, vcls, vw, len(classes),
+                            rules.ordered)
         if partial and not rules.ordered and (f == 0).any():
             rows = np.flatnonzero(f == 0).astype(np.int64)
             ps, pf = K.partial_votes(codes[lo:hi], rows, start, cattr, cval, vstart, vcls, vw,
