@@ -39,9 +39,18 @@ from roughnav.roughsets.table import DecisionTable
 DEFAULT_BEAM = 10
 
 
-def _best_rule(rows: np.ndarray, y: np.ndarray, flat: np.ndarray, pair_col: np.ndarray,
-               k: int, beam: int) -> list[int]:
-    """The pairs of the best rule on the objects ``rows`` (codes), ``y`` their classes."""
+def _matches(flat: np.ndarray, pair_col: np.ndarray, rule: list[int]) -> np.ndarray:
+    """Which objects (rows of pair numbers ``flat``) satisfy every pair of ``rule``."""
+    mask = np.ones(flat.shape[0], dtype=bool)
+    for p in rule:
+        mask &= flat[:, pair_col[p]] == p
+    return mask
+
+
+def _best_rule(flat: np.ndarray, y: np.ndarray, pair_col: np.ndarray, k: int,
+               beam: int) -> list[int]:
+    """The pairs of the best rule on the objects ``flat`` (their pair numbers), ``y`` their
+    classes."""
     n_pairs = pair_col.size
 
     def scores(mask: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -61,10 +70,7 @@ def _best_rule(rows: np.ndarray, y: np.ndarray, flat: np.ndarray, pair_col: np.n
         cands: list[tuple[float, list[int]]] = []
         seen: set[frozenset[int]] = set()
         for rule in frontier:
-            mask = np.ones(rows.shape[0], dtype=bool)
-            for p in rule:
-                mask &= flat[:, pair_col[p]] == p
-            lap, cover = scores(mask)
+            lap, cover = scores(_matches(flat, pair_col, rule))
             used = np.isin(pair_col, pair_col[rule])
             ok = (cover > 0) & ~used
             for p in np.flatnonzero(ok):
@@ -106,10 +112,9 @@ def cn2_rules(table: DecisionTable, attributes: Sequence[str] | None = None,
     out: list[Rule] = []
     left = np.arange(table.n_objects)
     while left.size and cols:
-        rule = _best_rule(codes[left], y[left], flat[left], pair_col, k, beam)
-        match = np.ones(left.size, dtype=bool)
-        for p in rule:
-            match &= flat[left, pair_col[p]] == p
+        here = flat[left]
+        rule = _best_rule(here, y[left], pair_col, k, beam)
+        match = _matches(here, pair_col, rule)
         decided = np.unique(y[left[match]])
         conditions = tuple(sorted(((names[pair_col[p]], table.labels[cols[pair_col[p]]][pair_code[p]])
                                    for p in rule), key=lambda c: names.index(c[0])))

@@ -392,9 +392,9 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
             for held, codes, t_f in encoded:
                 # a fold's table may lack a class (one of a single object, held out): its
                 # decision codes and probability columns are those of the classes it has
-                present = np.asarray(t_f.dlabels, dtype=np.int64)
                 if c == "lookup" and isinstance(attributes, str) and attributes == "all":
-                    guess = present[lookup_classes(t_f, codes)]  # what its rules predict, quicker
+                    # what its rules predict, quicker
+                    guess = np.asarray(t_f.dlabels, dtype=np.int64)[lookup_classes(t_f, codes)]
                 else:
                     rules, subs = self._rules(t_f, attributes, config)
                     proba = self._proba(codes, names, rules, subs, config)
@@ -409,7 +409,7 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         best = max(done, key=lambda c: (scores[c], -done.index(c)))
         if "lookup" in scores:
             diff = right[best] - right["lookup"]
-            se = float(diff.std(ddof=1) / np.sqrt(diff.size)) if diff.size > 1 else 0.0
+            se = float(diff.std(ddof=1) / np.sqrt(diff.size))  # (size >= cv >= 2)
             if scores["lookup"] >= scores[best] - se:
                 return "lookup", scores, k
         return best, scores, k
