@@ -29,8 +29,10 @@ Protocols:
   synthetic-num, glass, pima: 10-fold CV; made here, shipped with scikit-learn or with R, see
   benchmarks/classify_data.py): data sets no default was chosen on.
 * Speed: ``RoughSetClassifier().fit`` on all 8,124 mushroom rows then ``predict`` on them (wall
-  and CPU time, the median of 5 runs; the machine is shared), and the whole command
-  ``roughnav predict rules.json mushroom.csv --out p.csv`` on files on disk.
+  and CPU time, the median of 5 runs; the machine is shared); the same as a user runs it, a
+  fresh ``python -c`` that reads mushroom.csv from disk with pandas, fits and predicts, start-up
+  included (median of 3); and the whole command ``roughnav predict rules.json mushroom.csv --out
+  p.csv`` on files on disk.
 
 Below the table: per data set with several splits the lowest and highest accuracy of ours, the
 tree and R's best classifier, and ours minus R's best split by split (mean, and on how many
@@ -459,6 +461,32 @@ def speed(data_dir: Path | None) -> None:
             fh.write(",".join([*m.names, "class"]) + "\n")
             for xi, yi in zip(m.x.tolist(), m.y.tolist(), strict=True):
                 fh.write(",".join([*xi, yi]) + "\n")
+        # what a user runs: a fresh Python reads the CSV, fits and predicts (start-up included);
+        # it prints when its imports were done, to tell scikit-learn's and pandas' start-up apart
+        script = ("import time; t = time.perf_counter()\n"
+                  "import pandas as pd, sklearn.base\n"
+                  "t1 = time.perf_counter()\n"
+                  "from roughnav.roughsets.sklearn import RoughSetClassifier\n"
+                  "t2 = time.perf_counter()\n"
+                  f"d = pd.read_csv({str(data)!r}, dtype=str)\n"
+                  "y = d.pop('class')\n"
+                  "RoughSetClassifier().fit(d, y).predict(d)\n"
+                  "print(t1 - t, t2 - t1)\n")
+        times, imports = [], []
+        for _ in range(3):
+            t = time.perf_counter()
+            res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+            times.append(time.perf_counter() - t)
+            if res.returncode == 0:
+                imports.append([float(v) for v in res.stdout.split()])
+        w = statistics.median(times)
+        if res.returncode == 0:
+            peers, own = (statistics.median(v) for v in zip(*imports, strict=True))
+            print(f"  whole script (python -c: pandas read_csv of mushroom.csv, fit, predict; start-up "
+                  f"included): {w:.2f} s  {'PASS' if w <= 2 else 'FAIL'}; of it, importing pandas and "
+                  f"scikit-learn {peers:.2f} s, roughnav {own:.2f} s, the rest {w - peers - own:.2f} s")
+        else:
+            print(f"  whole script: exit {res.returncode}: {res.stderr.strip()[-200:]}")
         rules_file = Path(tmp) / "rules.json"
         fit_rules(DecisionTable.from_file(data, decision="class")).to_json(rules_file)
         cmd = [sys.executable, "-m", "roughnav", "predict", str(rules_file), str(data), "--out",

@@ -220,3 +220,39 @@ def test_auto_scores_folds_that_lack_a_class():
     y = np.array([0] * 30 + [1] + [2] * 30)
     clf = RoughSetClassifier(candidates=("lookup", "lem2", "cn2")).fit(x, y)
     assert all(s == 60 / 61 for s in clf.cv_scores_.values())
+
+
+def test_repeated_cross_validation_pools_every_repeat():
+    x, y = iris()
+    one = RoughSetClassifier(cv_repeats=1).fit(x, y)
+    three = RoughSetClassifier(cv_repeats=3).fit(x, y)
+    assert three.cv_folds_ == one.cv_folds_ == 5
+    # a score is a share of right predictions: of 150 objects once, or 3 x 150
+    for s in one.cv_scores_.values():
+        assert abs(s * 150 - round(s * 150)) < 1e-9
+    for s in three.cv_scores_.values():
+        assert abs(s * 450 - round(s * 450)) < 1e-9
+    assert one.cv_scores_ != three.cv_scores_  # the repeats draw new folds
+    assert RoughSetClassifier().cv_repeats == 3
+
+
+def test_a_learner_without_error_is_not_repeated():
+    # y = x0: LEM2 makes no error in the first cross-validation, which ends the search
+    rng = np.random.default_rng(0)
+    x = rng.integers(0, 2, size=(60, 5))
+    y = x[:, 0]
+    clf = RoughSetClassifier(candidates=("lookup", "lem2"), cv_repeats=50)
+    calls = []
+    real = clf._rules
+    clf._rules = lambda *a: calls.append(1) or real(*a)  # type: ignore[method-assign]
+    clf.fit(x, y)
+    assert clf.chosen_ == "lem2" and clf.cv_scores_["lem2"] == 1.0
+    assert len(calls) == 5 + 1  # five folds of one repeat, then the final fit
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "3", None])
+def test_bad_cv_repeats_is_a_one_line_config_error(bad):
+    x, y = iris()
+    with pytest.raises(ConfigError, match="cv_repeats must be") as e:
+        RoughSetClassifier(cv_repeats=bad).fit(x, y)
+    assert "\n" not in str(e.value)

@@ -56,6 +56,7 @@ import numpy as np
 
 from roughnav.errors import ConfigError
 from roughnav.roughsets.cn2 import cn2_rules
+from roughnav.roughsets.concepts import row_keys
 from roughnav.roughsets.lem2 import lem2_rules
 from roughnav.roughsets.predict import DEFAULT_VOTING, predict
 from roughnav.roughsets.quality import majority, measure_rules, table_patterns
@@ -129,7 +130,7 @@ def lookup_classes(table: DecisionTable, codes: np.ndarray) -> np.ndarray:
     rules for every granule of every fold would cost more than the rest of the search."""
     train = np.asarray(table.codes, dtype=np.int64)
     both = np.concatenate([train, np.asarray(codes, dtype=np.int64)])
-    _, inv = np.unique(both, axis=0, return_inverse=True)
+    _, inv = np.unique(row_keys(both), return_inverse=True)
     inv = inv.reshape(-1)
     nd = len(table.dlabels)
     per = np.zeros((int(inv.max(initial=-1)) + 1, nd), dtype=np.int64)

@@ -18,20 +18,34 @@ def _cols(table: DecisionTable, attributes: Sequence[str] | None) -> list[int]:
     return list(range(len(table.conditions))) if attributes is None else table.index_of(attributes)
 
 
+def row_keys(sub: np.ndarray) -> np.ndarray:
+    """One int64 per row of integer codes, equal exactly for equal rows: columns are combined
+    in mixed radix (each shifted to start at 0: a code may be −1, unknown), and the key is
+    ranked densely whenever the next column would overflow it (far quicker than numpy's
+    row-wise unique on wide tables)."""
+    n = sub.shape[0]
+    key = np.zeros(n, dtype=np.int64)
+    top = 1  # key < top
+    for j in range(sub.shape[1]):
+        col = np.asarray(sub[:, j], dtype=np.int64)
+        col = col - col.min(initial=0)
+        radix = int(col.max(initial=0)) + 1
+        if top * radix >= 1 << 62:
+            _, key = np.unique(key, return_inverse=True)
+            key = key.reshape(-1).astype(np.int64)
+            top = int(key.max(initial=0)) + 1
+        key = key * radix + col
+        top *= radix
+    return key
+
+
 def class_ids(codes: np.ndarray, cols: Sequence[int]) -> tuple[np.ndarray, int]:
     """Dense class numbers 0..k-1 of the partition U/IND(cols), numbered by first appearance."""
     n = codes.shape[0]
     if len(cols) == 0:
         return np.zeros(n, dtype=np.int64), 1 if n else 0
-    sub = codes[:, list(cols)]
-    radix = sub.max(axis=0).astype(np.int64) + 1
-    if np.sum(np.log2(radix)) < 62:
-        key = np.zeros(n, dtype=np.int64)
-        for j in range(sub.shape[1]):
-            key = key * radix[j] + sub[:, j]
-        _, first, inv = np.unique(key, return_index=True, return_inverse=True)
-    else:
-        _, first, inv = np.unique(sub, axis=0, return_index=True, return_inverse=True)
+    _, first, inv = np.unique(row_keys(codes[:, list(cols)]), return_index=True,
+                              return_inverse=True)
     # renumber by first appearance so printed classes follow the table's order
     order = np.argsort(np.argsort(first, kind="stable"), kind="stable")
     return order[inv.reshape(-1)].astype(np.int64), int(first.size)

@@ -169,7 +169,9 @@ def encode_labels(values: np.ndarray) -> tuple[np.ndarray, list[Any]]:
     col = np.asarray(values).reshape(-1)
     try:
         if col.dtype.kind == "O":
-            raise TypeError  # objects may mix types that do not sort: hash them below
+            if not all(type(v) is str for v in col.tolist()):
+                raise TypeError  # objects may mix types that do not sort: hash them below
+            col = col.astype(str)  # text only (pandas' columns of str): numpy sorts it in C
         distinct, inv = np.unique(col, return_inverse=True)
         raw = distinct.tolist()
         inv = inv.reshape(-1)

@@ -193,6 +193,8 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
     candidates : the configurations "auto" chooses among (names of :data:`CANDIDATES`; default
         lookup, lem2, dynamic, cn2).
     cv : folds of the internal cross-validation of "auto" (default 5).
+    cv_repeats : how many times that cross-validation is run, on folds drawn anew each time
+        (default 3).
     kind : "certain" (rules of the lower approximations, default) or "possible" (of the upper
         approximations).
     voting : how a matching rule votes (:data:`roughnav.roughsets.predict.VOTING`); default
@@ -218,12 +220,15 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
     **How "auto" chooses.** The training objects are dealt into ``cv`` stratified folds
     (:func:`~roughnav.roughsets.classify.stratified_folds`, drawn from ``random_state``); each
     candidate is fitted on all folds but one — discretisation included — and predicts the one
-    left out, so that every object is predicted once by every candidate. Of the rule learners
+    left out, so that every object is predicted once by every candidate; this is repeated
+    ``cv_repeats`` times on new folds, and a candidate's accuracy is the share of all these
+    predictions that are right (repeats make the choice less a matter of one draw of the
+    folds). Of the rule learners
     (every candidate but "lookup") the one with the highest accuracy wins, ties to the one listed
     first. The lookup table — R's indiscernibility classifier: a row seen in training gets its
     granule's class, any other the majority class — is the null model: it is chosen instead
     unless the winner's accuracy exceeds its own by more than one standard error of the paired
-    per-object difference (rules must show that they generalise). A rule learner with no error
+    per-prediction difference (rules must show that they generalise). A rule learner with no error
     ends the search early (none can beat it). With fewer objects in the largest class than
     ``cv`` (or one class) there is no cross-validation: the first rule learner listed is used.
 
@@ -247,6 +252,7 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         inducer: str = "auto",
         candidates: Sequence[str] = AUTO,
         cv: int = 5,
+        cv_repeats: int = 3,
         kind: str = "certain",
         voting: str = "laplace",
         partial: bool = True,
@@ -263,6 +269,7 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         self.inducer = inducer
         self.candidates = candidates
         self.cv = cv
+        self.cv_repeats = cv_repeats
         self.kind = kind
         self.voting = voting
         self.partial = partial
@@ -295,6 +302,10 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
             if (not isinstance(self.cv, numbers.Integral) or isinstance(self.cv, bool)
                     or self.cv < 2):
                 raise ConfigError(f"cv must be an integer of at least 2, got {self.cv!r}")
+            if (not isinstance(self.cv_repeats, numbers.Integral)
+                    or isinstance(self.cv_repeats, bool) or self.cv_repeats < 1):
+                raise ConfigError(
+                    f"cv_repeats must be an integer of at least 1, got {self.cv_repeats!r}")
         _check_choice("kind", self.kind, RULE_KINDS)
         _check_choice("voting", self.voting, list(VOTING))
         if not isinstance(self.partial, bool | np.bool_):
@@ -375,32 +386,47 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         k = int(self.cv)
         if len(cands) == 1 or np.bincount(y).max() < k or np.unique(y).size < 2:
             return (learners or cands)[0], {}, 0
-        folds = stratified_folds(y, k, [int(self.random_state), 2])
         order = (["lookup"] if "lookup" in cands else []) + learners
-        right = {c: np.zeros(y.size, dtype=np.int64) for c in order}
-        encoded = []
-        for f in range(k):
-            fit, held = np.flatnonzero(folds != f), np.flatnonzero(folds == f)
-            if coder.discretizer_ is None:  # labels only: the fold's own coder would code alike
-                encoded.append((held, np.asarray(table.codes[held]), subtable(table, fit)))
-            else:  # cuts fitted without the held-out objects
-                c_f, t_f = self._encode(X[fit], y[fit], names)
-                encoded.append((held, c_f.transform(X[held]), t_f))
+        reps = int(self.cv_repeats)
+        right = {c: np.zeros((reps, y.size), dtype=np.int64) for c in order}
+        encoded: dict[int, list[tuple[np.ndarray, np.ndarray, DecisionTable]]] = {}
+
+        def repeat(r: int) -> list[tuple[np.ndarray, np.ndarray, DecisionTable]]:
+            """The folds of repeat r: (held-out objects, their codes, the table of the rest)."""
+            if r not in encoded:
+                # repeat 0 has the seed of a single cross-validation (cv_repeats=1)
+                folds = stratified_folds(y, k, [int(self.random_state), 2, *([r] if r else [])])
+                encoded[r] = []
+                for f in range(k):
+                    fit, held = np.flatnonzero(folds != f), np.flatnonzero(folds == f)
+                    if coder.discretizer_ is None:  # labels only: a fold's coder would code alike
+                        encoded[r].append((held, np.asarray(table.codes[held]), subtable(table, fit)))
+                    else:  # cuts fitted without the held-out objects
+                        c_f, t_f = self._encode(X[fit], y[fit], names)
+                        encoded[r].append((held, c_f.transform(X[held]), t_f))
+            return encoded[r]
+
         scores: dict[str, float] = {}
+        ran: dict[str, int] = {}  # repeats run per candidate
         for c in order:
             config = self._config(c)
-            for held, codes, t_f in encoded:
-                # a fold's table may lack a class (one of a single object, held out): its
-                # decision codes and probability columns are those of the classes it has
-                if c == "lookup" and isinstance(attributes, str) and attributes == "all":
-                    # what its rules predict, quicker
-                    guess = np.asarray(t_f.dlabels, dtype=np.int64)[lookup_classes(t_f, codes)]
-                else:
-                    rules, subs = self._rules(t_f, attributes, config)
-                    proba = self._proba(codes, names, rules, subs, config)
-                    guess = np.asarray(rules.class_labels, dtype=np.int64)[np.argmax(proba, axis=1)]
-                right[c][held] = guess == y[held]
-            scores[c] = float(right[c].mean())
+            for r in range(reps):
+                for held, codes, t_f in repeat(r):
+                    # a fold's table may lack a class (one of a single object, held out): its
+                    # decision codes and probability columns are those of the classes it has
+                    if c == "lookup" and isinstance(attributes, str) and attributes == "all":
+                        # what its rules predict, quicker
+                        guess = np.asarray(t_f.dlabels, dtype=np.int64)[lookup_classes(t_f, codes)]
+                    else:
+                        rules, subs = self._rules(t_f, attributes, config)
+                        proba = self._proba(codes, names, rules, subs, config)
+                        guess = np.asarray(rules.class_labels, dtype=np.int64)[
+                            np.argmax(proba, axis=1)]
+                    right[c][r, held] = guess == y[held]
+                ran[c] = r + 1
+                if c != "lookup" and right[c][r].all():
+                    break  # no error in a whole cross-validation: the repeats can only confirm it
+            scores[c] = float(right[c][:ran[c]].mean())
             if c != "lookup" and scores[c] == 1.0:
                 break  # no rule learner can beat it, and ties go to the earlier
         done = [c for c in learners if c in scores]
@@ -408,7 +434,8 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
             return "lookup", scores, k
         best = max(done, key=lambda c: (scores[c], -done.index(c)))
         if "lookup" in scores:
-            diff = right[best] - right["lookup"]
+            n = min(ran[best], ran["lookup"])
+            diff = (right[best][:n] - right["lookup"][:n]).reshape(-1)
             se = float(diff.std(ddof=1) / np.sqrt(diff.size))  # (size >= cv >= 2)
             if scores["lookup"] >= scores[best] - se:
                 return "lookup", scores, k
