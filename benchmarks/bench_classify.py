@@ -428,6 +428,28 @@ def main() -> None:
     speed(args.data_dir)
 
 
+def whole_script(data: Path, imports: str, fit: str) -> tuple[float, list[float]]:
+    """Wall time of a fresh ``python -c`` that imports pandas and scikit-learn, then ``imports``,
+    reads ``data`` with pandas and runs ``fit`` (median of 3), and the median of what the script
+    timed itself: (pandas and scikit-learn's import, ``imports``, reading + ``fit``); [] if it
+    failed (the reason is printed)."""
+    script = ("import time; t0 = time.perf_counter()\n"
+              "import pandas as pd, sklearn.base\n"
+              f"t1 = time.perf_counter()\n{imports}\nt2 = time.perf_counter()\n"
+              f"d = pd.read_csv({str(data)!r}, dtype=str)\ny = d.pop('class')\n{fit}\n"
+              "print(t1 - t0, t2 - t1, time.perf_counter() - t2)\n")
+    walls, parts = [], []
+    for _ in range(3):
+        t = time.perf_counter()
+        res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+        walls.append(time.perf_counter() - t)
+        if res.returncode != 0:
+            print(f"  whole script: exit {res.returncode}: {res.stderr.strip()[-200:]}")
+            return walls[-1], []
+        parts.append([float(v) for v in res.stdout.split()])
+    return statistics.median(walls), [statistics.median(v) for v in zip(*parts, strict=True)]
+
+
 def speed(data_dir: Path | None) -> None:
     print("speed (goal: fit + predict on mushroom <= 2 s)")
     m = cd.uci("mushroom", data_dir)
@@ -462,31 +484,21 @@ def speed(data_dir: Path | None) -> None:
             for xi, yi in zip(m.x.tolist(), m.y.tolist(), strict=True):
                 fh.write(",".join([*xi, yi]) + "\n")
         # what a user runs: a fresh Python reads the CSV, fits and predicts (start-up included);
-        # it prints when its imports were done, to tell scikit-learn's and pandas' start-up apart
-        script = ("import time; t = time.perf_counter()\n"
-                  "import pandas as pd, sklearn.base\n"
-                  "t1 = time.perf_counter()\n"
-                  "from roughnav.roughsets.sklearn import RoughSetClassifier\n"
-                  "t2 = time.perf_counter()\n"
-                  f"d = pd.read_csv({str(data)!r}, dtype=str)\n"
-                  "y = d.pop('class')\n"
-                  "RoughSetClassifier().fit(d, y).predict(d)\n"
-                  "print(t1 - t, t2 - t1)\n")
-        times, imports = [], []
-        for _ in range(3):
-            t = time.perf_counter()
-            res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
-            times.append(time.perf_counter() - t)
-            if res.returncode == 0:
-                imports.append([float(v) for v in res.stdout.split()])
-        w = statistics.median(times)
-        if res.returncode == 0:
-            peers, own = (statistics.median(v) for v in zip(*imports, strict=True))
-            print(f"  whole script (python -c: pandas read_csv of mushroom.csv, fit, predict; start-up "
-                  f"included): {w:.2f} s  {'PASS' if w <= 2 else 'FAIL'}; of it, importing pandas and "
-                  f"scikit-learn {peers:.2f} s, roughnav {own:.2f} s, the rest {w - peers - own:.2f} s")
-        else:
-            print(f"  whole script: exit {res.returncode}: {res.stderr.strip()[-200:]}")
+        # it prints how long its imports and its fit + predict took, to tell them apart
+        ours_w, ours_t = whole_script(data, "from roughnav.roughsets.sklearn import RoughSetClassifier",
+                                      "RoughSetClassifier().fit(d, y).predict(d)")
+        tree_w, tree_t = whole_script(data, "from sklearn.tree import DecisionTreeClassifier",
+                                      "x = pd.get_dummies(d); "
+                                      "DecisionTreeClassifier(random_state=0).fit(x, y).predict(x)")
+        if ours_t and tree_t:
+            print(f"  whole script (python -c: import pandas and scikit-learn, read mushroom.csv with "
+                  f"pandas, fit, predict; start-up included): {ours_w:.2f} s  "
+                  f"{'PASS' if ours_w <= 2 else 'FAIL'}; the same with DecisionTree (one-hot): "
+                  f"{tree_w:.2f} s, ratio {ours_w / tree_w:.2f}")
+            print(f"    of it, importing pandas and scikit-learn {ours_t[0]:.2f} s (tree's run "
+                  f"{tree_t[0]:.2f} s); roughnav's import {ours_t[1]:.2f} s and fit + predict "
+                  f"{ours_t[2]:.2f} s (tree: {tree_t[1] + tree_t[2]:.2f} s); the rest (start and "
+                  f"exit of Python, reading) {ours_w - sum(ours_t):.2f} s")
         rules_file = Path(tmp) / "rules.json"
         fit_rules(DecisionTable.from_file(data, decision="class")).to_json(rules_file)
         cmd = [sys.executable, "-m", "roughnav", "predict", str(rules_file), str(data), "--out",
