@@ -42,3 +42,11 @@ def test_text_columns_encode_as_their_normalised_labels(cells, mixed):
     for c, n in zip(codes.tolist(), norm, strict=True):
         assert (c == -1) if n is None else labels[c] == n
     assert len(set(labels)) == len(labels)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.text(alphabet="ab1 ?", max_size=2), min_size=1, max_size=30))
+def test_text_as_objects_or_as_a_numpy_text_array_gets_the_same_codes(cells):
+    codes, labels = encode_labels(np.array(cells, dtype=object))
+    codes_u, labels_u = encode_labels(np.array(cells, dtype=str))
+    assert codes.tolist() == codes_u.tolist() and labels == labels_u
