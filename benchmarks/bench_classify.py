@@ -31,7 +31,8 @@ Protocols:
 * Speed: ``RoughSetClassifier().fit`` on all 8,124 mushroom rows then ``predict`` on them (wall
   and CPU time, the median of 5 runs; the machine is shared); the same as a user runs it, a
   fresh ``python -c`` that reads mushroom.csv from disk with pandas, fits and predicts, start-up
-  included (median of 3); and the whole command ``roughnav predict rules.json mushroom.csv --out
+  included (median of 3), beside the same script with DecisionTreeClassifier on one-hot columns;
+  and the whole command ``roughnav predict rules.json mushroom.csv --out
   p.csv`` on files on disk.
 
 Below the table: per data set with several splits the lowest and highest accuracy of ours, the

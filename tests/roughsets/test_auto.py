@@ -256,3 +256,19 @@ def test_bad_cv_repeats_is_a_one_line_config_error(bad):
     with pytest.raises(ConfigError, match="cv_repeats must be") as e:
         RoughSetClassifier(cv_repeats=bad).fit(x, y)
     assert "\n" not in str(e.value)
+
+
+def test_a_learner_that_erred_once_runs_every_repeat():
+    # y = [x0 + x1 > 2] on 26 objects: LEM2 errs in the first cross-validation and not in the
+    # second, which must not end its repeats (only a learner with no error at all is not repeated)
+    rng = np.random.default_rng(1)
+    n = int(rng.integers(15, 40))
+    x = rng.integers(0, 3, size=(n, 3))
+    y = ((x[:, 0] + x[:, 1]) > 2).astype(int)
+    clf = RoughSetClassifier(candidates=("lookup", "lem2"), cv_repeats=3)
+    calls = []
+    real = clf._rules
+    clf._rules = lambda *a: calls.append(1) or real(*a)  # type: ignore[method-assign]
+    clf.fit(x, y)
+    assert clf.cv_scores_["lem2"] < 1.0
+    assert len(calls) == 3 * 5 + 1  # every fold of every repeat, then the final fit

@@ -424,7 +424,7 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
                             np.argmax(proba, axis=1)]
                     right[c][r, held] = guess == y[held]
                 ran[c] = r + 1
-                if c != "lookup" and right[c][r].all():
+                if c != "lookup" and right[c][: r + 1].all():
                     break  # no error in a whole cross-validation: the repeats can only confirm it
             scores[c] = float(right[c][:ran[c]].mean())
             if c != "lookup" and scores[c] == 1.0:
