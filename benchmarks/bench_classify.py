@@ -29,11 +29,12 @@ Protocols:
   synthetic-num, glass, pima: 10-fold CV; made here, shipped with scikit-learn or with R, see
   benchmarks/classify_data.py): data sets no default was chosen on.
 * Speed: ``RoughSetClassifier().fit`` on all 8,124 mushroom rows then ``predict`` on them (wall
-  and CPU time, the median of 5 runs; the machine is shared); the same as a user runs it, a
-  fresh ``python -c`` that reads mushroom.csv from disk with pandas, fits and predicts, start-up
-  included (median of 3), beside the same script with DecisionTreeClassifier on one-hot columns;
-  and the whole command ``roughnav predict rules.json mushroom.csv --out
-  p.csv`` on files on disk.
+  and CPU time, the median of 5 runs; the machine is shared); then what a user runs, from
+  mushroom.csv on disk, start-up included (median of 3 each): the whole command ``roughnav
+  classify mushroom.csv -d class --test mushroom.csv --out p.csv``; its peers in the same run, a
+  pandas script with DecisionTreeClassifier on one-hot columns and (with R) ``Rscript
+  r_classify.R --classifiers LEM2`` on the same file; and a fresh ``python -c`` that imports
+  pandas and scikit-learn, reads the CSV with pandas, fits and predicts RoughSetClassifier.
 
 Below the table: per data set with several splits the lowest and highest accuracy of ours, the
 tree and R's best classifier, and ours minus R's best split by split (mean, and on how many
@@ -426,7 +427,7 @@ def main() -> None:
 
     if args.no_speed:
         return
-    speed(args.data_dir)
+    speed(args.data_dir, peer)
 
 
 def whole_script(data: Path, imports: str, fit: str) -> tuple[float, list[float]]:
@@ -451,7 +452,17 @@ def whole_script(data: Path, imports: str, fit: str) -> tuple[float, list[float]
     return statistics.median(walls), [statistics.median(v) for v in zip(*parts, strict=True)]
 
 
-def speed(data_dir: Path | None) -> None:
+def wall(cmd: list[str], runs: int = 3) -> tuple[float, subprocess.CompletedProcess[str]]:
+    """Median wall time of ``runs`` runs of a command, and the last run's result."""
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times), res
+
+
+def speed(data_dir: Path | None, peer: RPeer | None) -> None:
     print("speed (goal: fit + predict on mushroom <= 2 s)")
     m = cd.uci("mushroom", data_dir)
     if m is None:
@@ -475,8 +486,6 @@ def speed(data_dir: Path | None) -> None:
         tree(True).fit(m.x, m.y).predict(m.x)
         peer_t.append(time.perf_counter() - t)
     print(f"  DecisionTree (one-hot) fit + predict, same rows: {statistics.median(peer_t):.2f} s")
-    from roughnav.roughsets import DecisionTable
-    from roughnav.roughsets.classify import fit_rules
 
     with tempfile.TemporaryDirectory(prefix="bench_classify_") as tmp:
         data = Path(tmp) / "mushroom.csv"
@@ -484,35 +493,48 @@ def speed(data_dir: Path | None) -> None:
             fh.write(",".join([*m.names, "class"]) + "\n")
             for xi, yi in zip(m.x.tolist(), m.y.tolist(), strict=True):
                 fh.write(",".join([*xi, yi]) + "\n")
-        # what a user runs: a fresh Python reads the CSV, fits and predicts (start-up included);
-        # it prints how long its imports and its fit + predict took, to tell them apart
+        print("  what a user runs, from mushroom.csv on disk, start-up included (median of 3):")
+        # the command line: fit on the file, predict it, write the predictions
+        out = Path(tmp) / "p.csv"
+        cli_w, res = wall([sys.executable, "-m", "roughnav", "classify", str(data), "-d", "class",
+                           "--test", str(data), "--out", str(out), "--quiet"])
+        if res.returncode != 0:
+            print(f"    roughnav classify: exit {res.returncode}: {res.stderr.strip()[-200:]}")
+        else:
+            test_line = next((ln for ln in res.stdout.splitlines() if ln.startswith("Test")), "")
+            print(f"    roughnav classify mushroom.csv -d class --test mushroom.csv --out p.csv: "
+                  f"{cli_w:.2f} s  {'PASS' if cli_w <= 2 else 'FAIL'}  ({test_line.split(': ', 1)[-1]})")
+        # a script: a fresh Python imports pandas and scikit-learn, reads the CSV, fits and
+        # predicts; it prints how long its imports and its fit + predict took, to tell them apart
         ours_w, ours_t = whole_script(data, "from roughnav.roughsets.sklearn import RoughSetClassifier",
                                       "RoughSetClassifier().fit(d, y).predict(d)")
         tree_w, tree_t = whole_script(data, "from sklearn.tree import DecisionTreeClassifier",
                                       "x = pd.get_dummies(d); "
                                       "DecisionTreeClassifier(random_state=0).fit(x, y).predict(x)")
+        if tree_t:
+            line = f"    peer: the same with DecisionTree (one-hot) as a pandas script: {tree_w:.2f} s"
+            if res.returncode == 0:
+                line += f"; roughnav classify / it: {cli_w / tree_w:.2f}"
+            print(line)
+        if peer is not None:
+            # R RoughSets' LEM2 (its best here); the file has the decision last, as R wants
+            r_w, r_res = wall(peer.command("--classifiers", "LEM2", str(data), str(data)))
+            r_in = [ln.split("\t") for ln in r_res.stdout.splitlines() if ln.startswith("result")]
+            if r_res.returncode == 0 and r_in and r_in[0][3] not in ("error", "timeout"):
+                print(f"    peer: R RoughSets' LEM2, Rscript reading the CSV, fit, predict: {r_w:.2f} s "
+                      f"(of it fit + predict {float(r_in[0][4]):.2f} s); roughnav classify / it: "
+                      f"{cli_w / r_w:.2f}")
+            else:
+                print(f"    peer: R RoughSets' LEM2: failed: {(r_res.stderr or r_res.stdout).strip()[-200:]}")
         if ours_t and tree_t:
-            print(f"  whole script (python -c: import pandas and scikit-learn, read mushroom.csv with "
-                  f"pandas, fit, predict; start-up included): {ours_w:.2f} s  "
-                  f"{'PASS' if ours_w <= 2 else 'FAIL'}; the same with DecisionTree (one-hot): "
-                  f"{tree_w:.2f} s, ratio {ours_w / tree_w:.2f}")
-            print(f"    of it, importing pandas and scikit-learn {ours_t[0]:.2f} s (tree's run "
+            print(f"    a scikit-learn script (python -c: import pandas and scikit-learn, read with "
+                  f"pandas, RoughSetClassifier().fit(d, y).predict(d)): {ours_w:.2f} s  "
+                  f"{'PASS' if ours_w <= 2 else 'FAIL'}; ratio to the DecisionTree script "
+                  f"{ours_w / tree_w:.2f}")
+            print(f"      of it, importing pandas and scikit-learn {ours_t[0]:.2f} s (tree's run "
                   f"{tree_t[0]:.2f} s); roughnav's import {ours_t[1]:.2f} s and fit + predict "
                   f"{ours_t[2]:.2f} s (tree: {tree_t[1] + tree_t[2]:.2f} s); the rest (start and "
                   f"exit of Python, reading) {ours_w - sum(ours_t):.2f} s")
-        rules_file = Path(tmp) / "rules.json"
-        fit_rules(DecisionTable.from_file(data, decision="class")).to_json(rules_file)
-        cmd = [sys.executable, "-m", "roughnav", "predict", str(rules_file), str(data), "--out",
-               str(Path(tmp) / "p.csv")]
-        times = []
-        for _ in range(3):
-            t = time.perf_counter()
-            res = subprocess.run(cmd, capture_output=True, text=True)
-            times.append(time.perf_counter() - t)
-        status = "" if res.returncode == 0 else f"  exit {res.returncode}: {res.stderr.strip()[-200:]}"
-        print(f"  roughnav predict rules.json mushroom.csv --out p.csv (whole command, start-up "
-              f"included): {statistics.median(times):.2f} s{status}")
-        print(f"  {res.stdout.strip().splitlines()[-1] if res.stdout.strip() else ''}")
 
 
 if __name__ == "__main__":

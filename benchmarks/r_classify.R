@@ -2,7 +2,7 @@
 # benchmarks/bench_classify.py, which writes the splits and reads what this prints.
 #
 #   Rscript benchmarks/r_classify.R [--lib DIR] [--time-limit SEC] [--numeric COLS]
-#                                   TRAIN.csv TEST.csv [TRAIN.csv TEST.csv ...]
+#                                   [--classifiers NAMES] TRAIN.csv TEST.csv [TRAIN.csv TEST.csv ...]
 #   Rscript benchmarks/r_classify.R [--lib DIR] --check   (is RoughSets there? its version)
 #
 # --lib DIR is searched before R's own library paths (which R_LIBS sets as usual).
@@ -12,6 +12,7 @@
 # defaults (D.discretization.RST(type.method = "local.discernibility"): at most 2 cuts per
 # attribute, the method of RoughSetClassifier's default discretizer).
 #
+# --classifiers runs only the named ones (comma separated; default all four, as below).
 # The classifiers, at the defaults their documentation shows, then predict(rules, test):
 #   indiscernibility  RI.indiscernibilityBasedRules.RST(train, reduct), the reduct as in its
 #                     example: FS.reduct.computation(train, method = "permutation.heuristic",
@@ -36,15 +37,21 @@ fail <- function(msg) {
 
 parse_args <- function(args) {
   opts <- list(lib = NULL, time_limit = 600, numeric = integer(0), files = character(0),
-               check = FALSE)
+               check = FALSE, classifiers = CLASSIFIERS)
   i <- 1
   while (i <= length(args)) {
     a <- args[[i]]
-    if (a %in% c("--lib", "--time-limit", "--numeric")) {
+    if (a %in% c("--lib", "--time-limit", "--numeric", "--classifiers")) {
       if (i == length(args)) fail(paste0(a, " needs a value"))
       v <- args[[i + 1]]
       if (a == "--lib") {
         opts$lib <- v
+      } else if (a == "--classifiers") {
+        names <- strsplit(v, ",", fixed = TRUE)[[1]]
+        if (length(names) == 0 || !all(names %in% CLASSIFIERS))
+          fail(paste0("--classifiers wants names from ", paste(CLASSIFIERS, collapse = ", "),
+                      ", got '", v, "'"))
+        opts$classifiers <- names
       } else if (a == "--time-limit") {
         t <- suppressWarnings(as.numeric(v))
         if (is.na(t) || t <= 0) fail(paste0("--time-limit wants a positive number of seconds, got '", v, "'"))
@@ -61,7 +68,7 @@ parse_args <- function(args) {
       i <- i + 1
     } else if (startsWith(a, "--")) {
       fail(paste0("unknown option '", a,
-                  "' (options: --lib DIR, --time-limit SEC, --numeric COLS, --check)"))
+                  "' (options: --lib DIR, --time-limit SEC, --numeric COLS, --classifiers NAMES, --check)"))
     } else {
       opts$files <- c(opts$files, a)
       i <- i + 1
@@ -129,7 +136,7 @@ main <- function() {
   if (opts$check) return(invisible())
   timed_out <- character(0)
   for (k in seq_len(length(opts$files) / 2)) {
-    data <- if (length(timed_out) == length(CLASSIFIERS)) NULL else tryCatch({
+    data <- if (length(timed_out) == length(opts$classifiers)) NULL else tryCatch({
       setTimeLimit(elapsed = opts$time_limit, transient = TRUE)
       d <- tables(opts$files[[2 * k - 1]], opts$files[[2 * k]], opts$numeric)
       setTimeLimit()
@@ -139,8 +146,8 @@ main <- function() {
       e
     })
     if (inherits(data, "error") && grepl("time limit", conditionMessage(data)))
-      timed_out <- CLASSIFIERS  # the discretisation alone took the time of a fit
-    for (name in CLASSIFIERS) {
+      timed_out <- opts$classifiers  # the discretisation alone took the time of a fit
+    for (name in opts$classifiers) {
       if (inherits(data, "error")) {
         status <- if (grepl("time limit", conditionMessage(data))) "timeout" else "error"
         cat("result\t", k, "\t", name, "\t", status, "\t0\t",

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets import DecisionTable, is_consistent
+from roughnav.roughsets import DecisionTable, classifier, is_consistent
 from roughnav.roughsets.classify import (
     induce,
     lookup_classes,
@@ -236,15 +236,15 @@ def test_repeated_cross_validation_pools_every_repeat():
     assert RoughSetClassifier().cv_repeats == 3
 
 
-def test_a_learner_without_error_is_not_repeated():
+def test_a_learner_without_error_is_not_repeated(monkeypatch):
     # y = x0: LEM2 makes no error in the first cross-validation, which ends the search
     rng = np.random.default_rng(0)
     x = rng.integers(0, 2, size=(60, 5))
     y = x[:, 0]
     clf = RoughSetClassifier(candidates=("lookup", "lem2"), cv_repeats=50)
     calls = []
-    real = clf._rules
-    clf._rules = lambda *a: calls.append(1) or real(*a)  # type: ignore[method-assign]
+    real = classifier._rules
+    monkeypatch.setattr(classifier, "_rules", lambda *a: calls.append(1) or real(*a))
     clf.fit(x, y)
     assert clf.chosen_ == "lem2" and clf.cv_scores_["lem2"] == 1.0
     assert len(calls) == 5 + 1  # five folds of one repeat, then the final fit
@@ -258,7 +258,7 @@ def test_bad_cv_repeats_is_a_one_line_config_error(bad):
     assert "\n" not in str(e.value)
 
 
-def test_a_learner_that_erred_once_runs_every_repeat():
+def test_a_learner_that_erred_once_runs_every_repeat(monkeypatch):
     # y = [x0 + x1 > 2] on 26 objects: LEM2 errs in the first cross-validation and not in the
     # second, which must not end its repeats (only a learner with no error at all is not repeated)
     rng = np.random.default_rng(1)
@@ -267,8 +267,8 @@ def test_a_learner_that_erred_once_runs_every_repeat():
     y = ((x[:, 0] + x[:, 1]) > 2).astype(int)
     clf = RoughSetClassifier(candidates=("lookup", "lem2"), cv_repeats=3)
     calls = []
-    real = clf._rules
-    clf._rules = lambda *a: calls.append(1) or real(*a)  # type: ignore[method-assign]
+    real = classifier._rules
+    monkeypatch.setattr(classifier, "_rules", lambda *a: calls.append(1) or real(*a))
     clf.fit(x, y)
     assert clf.cv_scores_["lem2"] < 1.0
     assert len(calls) == 3 * 5 + 1  # every fold of every repeat, then the final fit

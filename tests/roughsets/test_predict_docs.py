@@ -61,3 +61,19 @@ def test_parameter_table_is_the_code():
     assert list(table) == list(params)
     for name, cell in table.items():
         assert cell == f"`{params[name].default!r}`".replace("'", '"'), name
+
+
+def test_classify_example_prints_what_is_documented(capsys, monkeypatch):
+    from roughnav.cli import main
+
+    text = section()
+    block = text[text.index("$ roughnav classify tests/"):]
+    block = block[:block.index("```")]
+    command, *shown = block.splitlines()
+    shown = [ln for ln in shown if ln.strip() != "..." and not ln.startswith("$ ")]
+    monkeypatch.chdir(ROOT)
+    with pytest.raises(SystemExit) as exc:
+        main([*command.split()[2:], "--quiet"])  # after "$ roughnav"
+    assert exc.value.code == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[:len(shown)] == shown

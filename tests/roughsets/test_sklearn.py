@@ -121,3 +121,48 @@ def test_dynamic_rules_vote_half_and_are_seeded():
                        ({"subtable_fraction": 1.5}, "fraction")):
         with pytest.raises(ConfigError, match=match):
             RoughSetClassifier(**bad).fit(x, y)
+
+
+def test_constructor_defaults_are_the_classifiers_parameters():
+    import inspect
+
+    from roughnav.roughsets.classifier import ClassifierParams
+
+    sig = inspect.signature(RoughSetClassifier.__init__).parameters
+    fields = ClassifierParams.__dataclass_fields__
+    assert [n for n in sig if n != "self"] == list(fields)
+    assert all(sig[n].default == fields[n].default for n in fields)
+
+
+def test_a_missing_cell_is_a_value_of_its_own():
+    # the class is 1 exactly where x0 is missing (NaN in a continuous column, None in labels)
+    rng = np.random.default_rng(0)
+    n = 200
+    x0 = rng.normal(size=n)
+    gone = rng.random(n) < 0.3
+    x0[gone] = np.nan
+    lab = rng.choice(["a", "b"], n).astype(object)
+    y = gone.astype(int)
+    x = np.column_stack([x0, lab]).astype(object)
+    clf = RoughSetClassifier(inducer="lem2").fit(x, y)
+    assert (clf.predict(x) == y).all()
+    new = np.array([[np.nan, "a"], [0.5, "b"]], dtype=object)
+    assert clf.predict(new).tolist() == [1, 0]
+    # a label column: None is "missing", and a label never seen satisfies no condition, not
+    # even a rule's "missing"
+    col = np.where(gone, None, rng.choice(["p", "q"], n)).astype(object)
+    clf = RoughSetClassifier(inducer="lem2", partial=False).fit(col.reshape(-1, 1), y)
+    assert (clf.predict(col.reshape(-1, 1)) == y).all()
+    missing_code = len(clf.coder_.categories_[0])
+    assert any(c == ("x0", missing_code) for r in clf.rules_.rules for c in r.conditions)
+    p = clf.predict_proba(np.array([["never seen"]], dtype=object))
+    assert np.allclose(p, clf.predict_proba(np.array([["also new"]], dtype=object)))
+    assert not np.allclose(p, clf.predict_proba(np.array([[None]], dtype=object)))
+
+
+def test_infinity_is_refused():
+    x, y = iris()
+    x = x.copy()
+    x[3, 1] = np.inf
+    with pytest.raises(ValueError, match="infinity"):
+        RoughSetClassifier().fit(x, y)

@@ -31,6 +31,7 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "reduce": ("reduce_cmd", "Reduce a decision table: consistency, core, reducts, reduced table "
                "and minimal rules."),
     "predict": ("predict_cmd", "Classify every row of DATA with the rules of RULES.json."),
+    "classify": ("classify_cmd", "Fit the rough-set rule classifier on TRAIN and predict --test."),
     "train": ("train_cmd", "Train one agent and save q_table.npz, metrics.csv, config.json, "
               "provenance.json and trajectories.png in OUT."),
     "reproduce": ("reproduce_cmd", "Run the paper's protocol (simple world 150 cycles; complex "

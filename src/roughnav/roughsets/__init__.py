@@ -2,7 +2,8 @@
 
 Vocabulary after R's RoughSets: basic concepts (:mod:`.concepts`), feature selection
 (:mod:`.reducts`), rule induction (:mod:`.rules`), discretisation (:mod:`.discretize`, R's D.*),
-missing values (:mod:`.missing`, R's MV.*).
+missing values (:mod:`.missing`, R's MV.*), prediction (:mod:`.predict`) and the rule classifier
+(:mod:`.classifier`; its scikit-learn estimators in :mod:`.sklearn`).
 """
 
 from roughnav.roughsets.concepts import (

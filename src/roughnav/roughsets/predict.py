@@ -169,8 +169,11 @@ def encode_labels(values: np.ndarray) -> tuple[np.ndarray, list[Any]]:
     col = np.asarray(values).reshape(-1)
     try:
         if col.dtype.kind == "O":
-            if not all(type(v) is str for v in col.tolist()):
-                raise TypeError  # objects may mix types that do not sort: hash them below
+            # objects may mix types that do not sort: hash them below; so too text with NUL,
+            # whose trailing NULs numpy's text arrays drop
+            cells = col.tolist()
+            if set(map(type, cells)) != {str} or "\x00" in "".join(cells):
+                raise TypeError
             col = col.astype(str)  # text only (pandas' columns of str): numpy sorts it in C
         distinct, inv = np.unique(col, return_inverse=True)
         raw = distinct.tolist()

@@ -12,20 +12,15 @@ them and learns attributes ending in ``_``; they clone, pickle, work in ``Pipeli
 :func:`expected_failed_checks` (each with its reason).
 
 **Columns.** X may hold numbers and labels (strings, or any value; a pandas DataFrame keeps its
-column names). With ``categorical="auto"`` a column is a *label* column when it holds a value
-that is not a number, or when its numbers are all integers with at most ``max_labels``
-distinct values (a code such as MONK's 1..4, a 0/1 flag); every other column is *continuous*
-and discretised, with cuts fitted on the training data (``discretizer``). ``categorical`` may
-instead be "all", "none", a boolean mask or column indices. A label never seen in training
-satisfies no rule condition; a continuous value outside the training range falls into an outer
-interval.
+column names); which columns are labels and which are discretised is said in
+:mod:`roughnav.roughsets.classifier`, the classifier without scikit-learn that
+:class:`RoughSetClassifier` wraps (``categorical``, ``max_labels``, ``discretizer``).
 
 scikit-learn is optional: nothing else in roughnav imports this module.
 """
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Sequence
 from typing import Any
 
@@ -35,133 +30,18 @@ from sklearn.feature_selection import SelectorMixin
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from roughnav.errors import ConfigError, InputError
-from roughnav.roughsets.classify import (
-    ATTRIBUTE_CHOICES,
-    INDUCERS,
-    RULE_KINDS,
-    fit_rules,
-    lookup_classes,
-    stratified_folds,
-    subtable,
-    subtable_rules,
+from roughnav.errors import InputError
+from roughnav.roughsets.classifier import (
+    AUTO,
+    CANDIDATES,
+    ClassifierParams,
+    Coder,
+    check_choice,
+    fit_classifier,
 )
-from roughnav.roughsets.discretize import METHODS, Discretizer
-from roughnav.roughsets.predict import VOTING, encode_labels, predict_proba
+from roughnav.roughsets.discretize import Discretizer
 from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
-from roughnav.roughsets.rules import RuleSet
 from roughnav.roughsets.table import DecisionTable
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
-
-
-def _label_columns(x: np.ndarray, categorical: Any, max_labels: int) -> np.ndarray:
-    """Which columns are label columns (see the module docstring)."""
-    m = x.shape[1]
-    if isinstance(categorical, str):
-        if categorical == "all":
-            return np.ones(m, dtype=bool)
-        if categorical == "none":
-            return np.zeros(m, dtype=bool)
-        if categorical != "auto":
-            raise ConfigError(
-                f"categorical must be 'auto', 'all', 'none', a boolean mask or column indices, "
-                f"got {categorical!r}"
-            )
-        out = np.zeros(m, dtype=bool)
-        for j in range(m):
-            col = x[:, j]
-            if col.dtype.kind in "fiub" or all(_is_number(v) for v in col):
-                vals = col.astype(np.float64)
-            else:
-                out[j] = True
-                continue
-            if col.dtype.kind == "b":
-                out[j] = True
-            else:
-                finite = vals[np.isfinite(vals)]
-                out[j] = bool(np.all(finite == np.round(finite))) and np.unique(finite).size <= max_labels
-        return out
-    mask = np.asarray(categorical)
-    if mask.dtype == bool:
-        if mask.shape != (m,):
-            raise ConfigError(f"the categorical mask must have one entry per column ({m})")
-        return mask.copy()
-    out = np.zeros(m, dtype=bool)
-    try:
-        idx = [int(i) for i in mask.reshape(-1)]
-    except (TypeError, ValueError):
-        raise ConfigError("categorical column indices must be integers") from None
-    if any(not -m <= i < m for i in idx):
-        raise ConfigError(f"a categorical column index is out of range (the data have {m} columns)")
-    out[idx] = True
-    return out
-
-
-class _Coder:
-    """Turns X into integer codes: label columns by their (normalised) labels, continuous columns
-    by the fitted cuts. Shared by the classifier and the selector."""
-
-    def __init__(self, discretizer: Any, categorical: Any, max_labels: int) -> None:
-        self.discretizer = discretizer
-        self.categorical = categorical
-        self.max_labels = max_labels
-
-    def fit(self, x: np.ndarray, y: np.ndarray) -> _Coder:
-        if not isinstance(self.max_labels, numbers.Integral) or self.max_labels < 0:
-            raise ConfigError(f"max_labels must be a non-negative integer, got {self.max_labels!r}")
-        self.labels_ = _label_columns(x, self.categorical, int(self.max_labels))
-        cont = np.flatnonzero(~self.labels_)
-        self.discretizer_ = None
-        if cont.size:
-            d = self.discretizer
-            if d is None:
-                raise ConfigError(
-                    "the data have continuous columns but discretizer=None: give a "
-                    "discretisation method or mark the columns categorical"
-                )
-            if isinstance(d, str):
-                d = Discretizer(d)
-            elif isinstance(d, RoughSetDiscretizer):
-                d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts)
-            elif not isinstance(d, Discretizer):
-                raise ConfigError(
-                    f"discretizer must be a method name ({', '.join(METHODS)}), a "
-                    f"RoughSetDiscretizer or None, got {d!r}"
-                )
-            else:
-                d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts, missing=d.missing)
-            self.discretizer_ = d.fit(x[:, cont].astype(np.float64), y)
-        self.categories_: list[dict[Any, int] | None] = []
-        for j in range(x.shape[1]):
-            if self.labels_[j]:
-                _, labels = encode_labels(x[:, j])
-                self.categories_.append({v: k for k, v in enumerate(labels)})
-            else:
-                self.categories_.append(None)
-        return self
-
-    def transform(self, x: np.ndarray) -> np.ndarray:
-        """Codes (n, m) int64; a label not seen in training gets a code no rule names."""
-        out = np.empty(x.shape, dtype=np.int64)
-        cont = np.flatnonzero(~self.labels_)
-        if cont.size:
-            assert self.discretizer_ is not None
-            out[:, cont] = self.discretizer_.transform(x[:, cont].astype(np.float64))
-        for j, cats in enumerate(self.categories_):
-            if cats is not None:
-                codes, labels = encode_labels(x[:, j])
-                lut = np.asarray([cats.get(v, len(cats)) for v in labels] + [len(cats)],
-                                 dtype=np.int64)  # unseen and missing: a code no rule names
-                out[:, j] = lut[codes]
-        return out
-
-
-def _check_choice(name: str, value: Any, choices: Sequence[str]) -> None:
-    if not isinstance(value, str) or value not in choices:
-        raise ConfigError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
 
 
 def _names(est: BaseEstimator, m: int) -> list[str]:
@@ -169,17 +49,11 @@ def _names(est: BaseEstimator, m: int) -> list[str]:
     return [str(c) for c in names] if names is not None else [f"x{j}" for j in range(m)]
 
 
-#: The configurations ``inducer="auto"`` chooses among, by name: the parameters each sets (the
-#: others are the estimator's own). "lookup" is the null model: it does not generalise.
-CANDIDATES: dict[str, dict[str, Any]] = {
-    "lookup": {"inducer": "lookup", "kind": "possible", "partial": False, "n_subtables": 0},
-    "lem2": {"inducer": "lem2"},
-    "dynamic": {"inducer": "lem2", "n_subtables": 10},
-    "cn2": {"inducer": "cn2"},
-}
-AUTO = ("lookup", "lem2", "dynamic", "cn2")
-#: The five parameters a candidate configuration consists of.
-CONFIG_KEYS = ("inducer", "kind", "voting", "partial", "n_subtables")
+def _discretizer(d: Any) -> Any:
+    """A RoughSetDiscretizer as the Discretizer of its settings (any other value as given)."""
+    if isinstance(d, RoughSetDiscretizer):
+        return Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts)
+    return d
 
 
 class RoughSetClassifier(ClassifierMixin, BaseEstimator):
@@ -213,7 +87,8 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
     discretizer : a method name ("md_local", default: at most 2 MD cuts per attribute;
         "md_global", "equal_width", "quantiles"), a :class:`RoughSetDiscretizer` (its settings
         are used), or None (no continuous columns allowed).
-    categorical, max_labels : which columns are labels (see the module docstring).
+    categorical, max_labels : which columns are labels (see
+        :mod:`roughnav.roughsets.classifier`, which also says how missing cells are read).
     random_state : seed of the cross-validation folds, of the held-out split
         (attributes="best") and of the subtables; the only randomness.
 
@@ -287,188 +162,36 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.input_tags.string = True
         tags.input_tags.categorical = True
+        tags.input_tags.allow_nan = True  # a missing cell is a value of its own
         return tags
 
-    def _check_params(self) -> None:
-        _check_choice("inducer", self.inducer, ["auto", *INDUCERS])
-        if self.inducer == "auto":
-            cands = self.candidates
-            if (isinstance(cands, str) or not isinstance(cands, Sequence) or not cands
-                    or any(not isinstance(c, str) or c not in CANDIDATES for c in cands)
-                    or len(set(cands)) != len(cands)):
-                raise ConfigError(
-                    f"candidates must be a non-empty sequence of distinct names from "
-                    f"{', '.join(CANDIDATES)}, got {cands!r}")
-            if (not isinstance(self.cv, numbers.Integral) or isinstance(self.cv, bool)
-                    or self.cv < 2):
-                raise ConfigError(f"cv must be an integer of at least 2, got {self.cv!r}")
-            if (not isinstance(self.cv_repeats, numbers.Integral)
-                    or isinstance(self.cv_repeats, bool) or self.cv_repeats < 1):
-                raise ConfigError(
-                    f"cv_repeats must be an integer of at least 1, got {self.cv_repeats!r}")
-        _check_choice("kind", self.kind, RULE_KINDS)
-        _check_choice("voting", self.voting, list(VOTING))
-        if not isinstance(self.partial, bool | np.bool_):
-            raise ConfigError(f"partial must be True or False, got {self.partial!r}")
-        if not isinstance(self.n_reducts, numbers.Integral) or self.n_reducts < 0:
-            raise ConfigError(f"n_reducts must be a non-negative integer, got {self.n_reducts!r}")
-        if not isinstance(self.n_subtables, numbers.Integral) or self.n_subtables < 0:
-            raise ConfigError(f"n_subtables must be a non-negative integer, got {self.n_subtables!r}")
-        if (not isinstance(self.subtable_fraction, numbers.Real)
-                or not 0.0 < float(self.subtable_fraction) <= 1.0):
-            raise ConfigError(
-                f"subtable_fraction must lie in (0, 1], got {self.subtable_fraction!r}")
-        if not isinstance(self.random_state, numbers.Integral):
-            raise ConfigError(f"random_state must be an integer, got {self.random_state!r}")
+    def _params(self) -> ClassifierParams:
+        p = self.get_params(deep=False)
+        return ClassifierParams(**{**p, "discretizer": _discretizer(p["discretizer"])})
 
-    def _attribute_choice(self, names: list[str]) -> Any:
-        a = self.attributes
-        if isinstance(a, str):
-            _check_choice("attributes", a, ATTRIBUTE_CHOICES)
-            return a
-        try:
-            items = list(a)
-        except TypeError:
-            raise ConfigError("attributes must be 'all', 'reduct', 'best' or a list of columns") from None
-        out = []
-        for item in items:
-            if isinstance(item, numbers.Integral) and not isinstance(item, bool):
-                if not 0 <= item < len(names):
-                    raise ConfigError(f"attribute index {item} is out of range")
-                out.append(names[int(item)])
-            elif str(item) in names:
-                out.append(str(item))
-            else:
-                raise ConfigError(f"unknown attribute {item!r}")
-        return out
-
-    # ------------------------------------------------------------------ one configuration
-    def _config(self, name: str | None) -> dict[str, Any]:
-        """The five parameters of candidate ``name`` (None: the estimator's own)."""
-        own = {k: getattr(self, k) for k in CONFIG_KEYS}
-        return own if name is None else {**own, **CANDIDATES[name]}
-
-    def _encode(self, X: np.ndarray, y: np.ndarray, names: list[str]) -> tuple[_Coder, DecisionTable]:
-        coder = _Coder(self.discretizer, self.categorical, self.max_labels).fit(X, y)
-        return coder, DecisionTable.from_arrays(coder.transform(X), y, names, "__y")
-
-    def _rules(self, table: DecisionTable, attributes: Any, config: dict[str, Any]) -> tuple[
-        RuleSet, list[RuleSet]
-    ]:
-        rules = fit_rules(
-            table, inducer=config["inducer"], kind=config["kind"], voting=config["voting"],
-            attributes=attributes, n_reducts=int(self.n_reducts), validation=self.validation,
-            seed=int(self.random_state),
-        )
-        subs = subtable_rules(
-            table, int(config["n_subtables"]), float(self.subtable_fraction),
-            np.random.default_rng([int(self.random_state), 1]),  # not best's held-out draw
-            inducer=config["inducer"], kind=config["kind"], attributes=list(rules.attributes),
-        )
-        return rules, subs
-
-    @staticmethod
-    def _proba(codes: np.ndarray, names: list[str], rules: RuleSet, subs: list[RuleSet],
-               config: dict[str, Any]) -> np.ndarray:
-        # the rules know the training classes 0..k-1 in order: columns match classes_
-        whole, *parts = [predict_proba(r, codes, columns=names, voting=config["voting"],
-                                       partial=bool(config["partial"]))
-                         for r in [rules, *subs]]
-        return 0.5 * whole + 0.5 * np.mean(parts, axis=0) if parts else whole
-
-    # ------------------------------------------------------------------ choosing by CV
-    def _select(self, X: np.ndarray, y: np.ndarray, names: list[str], attributes: Any,
-                coder: _Coder, table: DecisionTable) -> tuple[str, dict[str, float], int]:
-        """(chosen candidate, cross-validated accuracy per candidate evaluated, folds);
-        ``coder`` and ``table``: those of all the training data."""
-        cands = list(self.candidates)
-        learners = [c for c in cands if c != "lookup"]
-        k = int(self.cv)
-        if len(cands) == 1 or np.bincount(y).max() < k or np.unique(y).size < 2:
-            return (learners or cands)[0], {}, 0
-        order = (["lookup"] if "lookup" in cands else []) + learners
-        reps = int(self.cv_repeats)
-        right = {c: np.zeros((reps, y.size), dtype=np.int64) for c in order}
-        encoded: dict[int, list[tuple[np.ndarray, np.ndarray, DecisionTable]]] = {}
-
-        def repeat(r: int) -> list[tuple[np.ndarray, np.ndarray, DecisionTable]]:
-            """The folds of repeat r: (held-out objects, their codes, the table of the rest)."""
-            if r not in encoded:
-                # repeat 0 has the seed of a single cross-validation (cv_repeats=1)
-                folds = stratified_folds(y, k, [int(self.random_state), 2, *([r] if r else [])])
-                encoded[r] = []
-                for f in range(k):
-                    fit, held = np.flatnonzero(folds != f), np.flatnonzero(folds == f)
-                    if coder.discretizer_ is None:  # labels only: a fold's coder would code alike
-                        encoded[r].append((held, np.asarray(table.codes[held]), subtable(table, fit)))
-                    else:  # cuts fitted without the held-out objects
-                        c_f, t_f = self._encode(X[fit], y[fit], names)
-                        encoded[r].append((held, c_f.transform(X[held]), t_f))
-            return encoded[r]
-
-        scores: dict[str, float] = {}
-        ran: dict[str, int] = {}  # repeats run per candidate
-        for c in order:
-            config = self._config(c)
-            for r in range(reps):
-                for held, codes, t_f in repeat(r):
-                    # a fold's table may lack a class (one of a single object, held out): its
-                    # decision codes and probability columns are those of the classes it has
-                    if c == "lookup" and isinstance(attributes, str) and attributes == "all":
-                        # what its rules predict, quicker
-                        guess = np.asarray(t_f.dlabels, dtype=np.int64)[lookup_classes(t_f, codes)]
-                    else:
-                        rules, subs = self._rules(t_f, attributes, config)
-                        proba = self._proba(codes, names, rules, subs, config)
-                        guess = np.asarray(rules.class_labels, dtype=np.int64)[
-                            np.argmax(proba, axis=1)]
-                    right[c][r, held] = guess == y[held]
-                ran[c] = r + 1
-                if c != "lookup" and right[c][: r + 1].all():
-                    break  # no error in a whole cross-validation: the repeats can only confirm it
-            scores[c] = float(right[c][:ran[c]].mean())
-            if c != "lookup" and scores[c] == 1.0:
-                break  # no rule learner can beat it, and ties go to the earlier
-        done = [c for c in learners if c in scores]
-        if not done:
-            return "lookup", scores, k
-        best = max(done, key=lambda c: (scores[c], -done.index(c)))
-        if "lookup" in scores:
-            n = min(ran[best], ran["lookup"])
-            diff = (right[best][:n] - right["lookup"][:n]).reshape(-1)
-            se = float(diff.std(ddof=1) / np.sqrt(diff.size))  # (size >= cv >= 2)
-            if scores["lookup"] >= scores[best] - se:
-                return "lookup", scores, k
-        return best, scores, k
-
-    # ------------------------------------------------------------------ the estimator API
     def fit(self, X: Any, y: Any) -> RoughSetClassifier:
-        self._check_params()
-        X, y = validate_data(self, X, y, dtype=None, accept_sparse=False)
+        params = self._params()
+        params.check()
+        X, y = validate_data(self, X, y, dtype=None, accept_sparse=False,
+                             ensure_all_finite="allow-nan")
         check_classification_targets(y)
         self.classes_, ycodes = np.unique(y, return_inverse=True)
-        ycodes = ycodes.reshape(-1)
-        names = _names(self, X.shape[1])
-        attributes = self._attribute_choice(names)
-        self.coder_, table = self._encode(X, ycodes, names)
-        if self.inducer == "auto":
-            self.chosen_, self.cv_scores_, self.cv_folds_ = self._select(
-                X, ycodes, names, attributes, self.coder_, table)
-            self.chosen_params_ = self._config(self.chosen_)
-        else:
-            self.chosen_, self.cv_scores_, self.cv_folds_ = self.inducer, {}, 0
-            self.chosen_params_ = self._config(None)
-        self.label_columns_ = self.coder_.labels_
-        self.discretizer_ = self.coder_.discretizer_
-        self.rules_, self.subtable_rules_ = self._rules(table, attributes, self.chosen_params_)
-        self.attributes_ = list(self.rules_.attributes) if self.rules_.rules else []
+        m = fit_classifier(X, ycodes.reshape(-1), params, _names(self, X.shape[1]))
+        self.fitted_ = m
+        self.coder_ = m.coder
+        self.chosen_, self.cv_scores_, self.cv_folds_ = m.chosen, m.cv_scores, m.cv_folds
+        self.chosen_params_ = m.chosen_params
+        self.label_columns_ = m.coder.labels_
+        self.discretizer_ = m.coder.discretizer_
+        self.rules_, self.subtable_rules_ = m.rules, m.subtable_rules
+        self.attributes_ = m.attributes
         return self
 
     def predict_proba(self, X: Any) -> np.ndarray:
         check_is_fitted(self)
-        X = validate_data(self, X, dtype=None, accept_sparse=False, reset=False)
-        return self._proba(self.coder_.transform(X), _names(self, X.shape[1]), self.rules_,
-                           self.subtable_rules_, self.chosen_params_)
+        X = validate_data(self, X, dtype=None, accept_sparse=False, reset=False,
+                          ensure_all_finite="allow-nan")
+        return self.fitted_.predict_proba(X)
 
     def predict(self, X: Any) -> np.ndarray:
         check_is_fitted(self)
@@ -514,17 +237,20 @@ class ReductSelector(SelectorMixin, BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.input_tags.string = True
         tags.input_tags.categorical = True
+        tags.input_tags.allow_nan = True  # a missing cell is a value of its own
         tags.target_tags.required = True
         return tags
 
     def fit(self, X: Any, y: Any) -> ReductSelector:
-        _check_choice("search", self.search, ["greedy", "exact"])
-        _check_choice("quality", self.quality, list(QUALITIES))
-        X, y = validate_data(self, X, y, dtype=None, accept_sparse=False)
+        check_choice("search", self.search, ["greedy", "exact"])
+        check_choice("quality", self.quality, list(QUALITIES))
+        X, y = validate_data(self, X, y, dtype=None, accept_sparse=False,
+                             ensure_all_finite="allow-nan")
         check_classification_targets(y)
         _, ycodes = np.unique(y, return_inverse=True)
-        coder = _Coder(self.discretizer, self.categorical, self.max_labels).fit(X, ycodes)
         names = _names(self, X.shape[1])
+        coder = Coder(_discretizer(self.discretizer), self.categorical,
+                      self.max_labels).fit(X, ycodes, names)
         table = DecisionTable.from_arrays(coder.transform(X), ycodes.reshape(-1), names, "__y")
         if self.search == "greedy":
             red = greedy_reduct(table, self.method, quality=self.quality, epsilon=self.epsilon)

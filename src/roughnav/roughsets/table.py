@@ -89,7 +89,7 @@ def _python_column(col: list[Any], column: str, where: str, na: set[str], labels
     return tio.Column(column, codes, tuple(present), missing)
 
 
-def _select(
+def select_columns(
     columns: Sequence[str],
     decision: str | None,
     conditions: Sequence[str] | None,
@@ -189,7 +189,7 @@ class DecisionTable:
             else:
                 raise InputError(f"{where}column names are required for rows given as sequences")
         columns = [str(c).strip() for c in columns]
-        conds, decision = _select(columns, decision, conditions, where)
+        conds, decision = select_columns(columns, decision, conditions, where)
         if not rows:
             raise InputError(f"{where}the table is empty (no objects)")
         index = {c: i for i, c in enumerate(columns)}
@@ -502,7 +502,7 @@ def load_table(
     missing = check_strategy(missing)
     src = source if isinstance(source, tio.Source) else tio.read_source(source, comment=comment)
     where = f"{src.name}: "
-    conds, decision = _select(src.columns, decision, conditions, where, count)
+    conds, decision = select_columns(src.columns, decision, conditions, where, count)
     if not src.arrays or len(src.arrays[0]) == 0:
         raise InputError(f"{where}the table is empty (no objects)")
     index = {c: i for i, c in enumerate(src.columns)}
@@ -782,7 +782,7 @@ def fit_cuts(
     fitting, objects without a decision too. Nothing else is encoded or checked."""
     src = tio.read_source(path, comment=comment)
     where = f"{src.name}: "
-    conds, decision = _select(src.columns, decision, conditions, where)
+    conds, decision = select_columns(src.columns, decision, conditions, where)
     if not src.arrays or len(src.arrays[0]) == 0:
         raise InputError(f"{where}the table is empty (no objects)")
     index = {c: i for i, c in enumerate(src.columns)}

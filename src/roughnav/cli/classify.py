@@ -1,0 +1,265 @@
+"""``roughnav classify``: fit the rough-set rule classifier on a table file and predict another.
+
+The classifier is :func:`roughnav.roughsets.classifier.fit_classifier`, the one behind
+``RoughSetClassifier``, with the same defaults: this command gives what a scikit-learn user gets
+from ``RoughSetClassifier().fit(X, y).predict(X_test)`` on the same cells, without importing
+pandas or scikit-learn.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import IO, Any
+
+import click
+import numpy as np
+
+from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
+from roughnav.errors import ConfigError, InputError
+from roughnav.fileio import atomic_open
+from roughnav.roughsets import io as tio
+from roughnav.roughsets.classifier import (
+    CANDIDATES,
+    ClassifierParams,
+    FittedClassifier,
+    fit_classifier,
+)
+from roughnav.roughsets.classify import INDUCERS
+from roughnav.roughsets.discretize import METHODS
+from roughnav.roughsets.predict import VOTING, normalize_label
+from roughnav.roughsets.rules import Rule
+from roughnav.roughsets.table import select_columns
+
+DEFAULTS = ClassifierParams()
+#: Rules listed in the text summary (the most supported first).
+TEXT_RULES = 10
+
+
+class _Data:
+    """The condition cells of a table file as the classifier's values: a column of numbers as
+    float64 (NaN where missing), any other column as its labels (None where missing)."""
+
+    def __init__(self, src: tio.Source, columns: list[str], na: set[str],
+                 numeric: set[str] | None = None, decision: str | None = None) -> None:
+        self.where = f"{src.name}: "
+        if not src.arrays or len(src.arrays[0]) == 0:
+            raise InputError(f"{self.where}the table is empty (no rows)")
+        index = {c: i for i, c in enumerate(src.columns)}
+        for c in columns:
+            if c not in index:
+                raise InputError(f"{self.where}column {c!r} not found (columns: "
+                                 f"{', '.join(src.columns)})")
+        cols: list[np.ndarray] = []
+        self.numeric: set[str] = set()
+        for c in columns:
+            arr = src.arrays[index[c]]
+            nums = None
+            if numeric is None or c in numeric:
+                nums = tio.numbers(arr, c, na=na, where=self.where, place=src.place)
+                if nums is None and numeric is not None:
+                    raise InputError(f"{self.where}column {c!r} holds labels that are not "
+                                     "numbers, but it holds numbers in the training table (if "
+                                     "such a label means 'missing', name it with --na)")
+            if nums is not None:
+                self.numeric.add(c)
+                cols.append(nums.values.astype(object))
+            else:
+                col = tio.encode(arr, c, na=na, where=self.where, place=src.place)
+                cols.append(np.asarray([*col.labels, None], dtype=object)[col.codes])
+        n = len(src.arrays[0])
+        # numbers only: a float array, as pandas would give (the codes are the same either way)
+        self.x = np.empty((n, 0), object) if not cols else np.column_stack(
+            cols).astype(np.float64 if len(self.numeric) == len(cols) else object)
+        self.decision: tio.Column | None = None
+        if decision is not None and decision in index:
+            self.decision = tio.encode(src.arrays[index[decision]], decision, na=na,
+                                       where=self.where, place=src.place)
+
+
+def describe_rule(model: FittedClassifier, rule: Rule, classes: tuple[Any, ...],
+                  decision: str) -> str:
+    """A rule of ``model`` (on codes) in the data's own labels and intervals."""
+    parts = []
+    for a, code in rule.conditions:
+        j = model.names.index(a)
+        what = model.coder.describe(j, int(code))
+        parts.append(f"{a}={what}" if model.coder.categories_[j] is not None or what == "missing"
+                     else f"{a} ∈ {what}")
+    lhs = " ∧ ".join(parts) or "TRUE"
+    if len(rule.decisions) == 1 or rule.counts is None:
+        ds = ", ".join(str(classes[int(d)]) for d in rule.sorted_decisions)
+        return f"{lhs} ⇒ {decision}={ds}   (support {rule.support:,})"
+    # a rule of several classes (a decision list's, a possible rule): its objects per class
+    per = ", ".join(f"{classes[k]} {c:,}" for k, c in enumerate(rule.counts) if c)
+    return f"{lhs} ⇒ {decision}: {per}"
+
+
+def _write(out: IO[str], decision: str, classes: tuple[Any, ...], pred: np.ndarray,
+           proba: np.ndarray | None) -> None:
+    w = csv.writer(out, lineterminator="\n")
+    head = ["row", decision] + ([f"p({c})" for c in classes] if proba is not None else [])
+    w.writerow(head)
+    names = [str(c) for c in classes]
+    for i, k in enumerate(pred.tolist()):
+        rec: list[Any] = [i + 1, names[k]]
+        if proba is not None:
+            rec += [f"{p:.6g}" for p in proba[i]]
+        w.writerow(rec)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2f}%"
+
+
+@click.command("classify")
+@click.argument("train", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--test", "test", type=click.Path(dir_okay=False, path_type=Path),
+              help="Predict the rows of this table file (CSV, Parquet or Feather/Arrow with the "
+              "condition columns); with the decision column too, the accuracy is given.")
+@click.option("--decision", "-d", metavar="COL", help="Decision column (default: the last column).")
+@click.option("--conditions", "-c", metavar="A,B,...",
+              help="Condition columns (default: all others).")
+@click.option("--na", "na", multiple=True, metavar="TOKEN",
+              help="A cell text that means 'missing' (repeatable; the empty cell always does). "
+              "Missing is a value of its own, which rules may name; a training object without "
+              "a decision is left out.")
+@click.option("--comment", metavar="PREFIX", help="Lines starting with PREFIX are comments.")
+@click.option("--inducer", type=click.Choice(["auto", *INDUCERS]), default=DEFAULTS.inducer,
+              show_default=True,
+              help="auto: choose among --candidates by repeated cross-validation; or one of: "
+              + "; ".join(f"{k}: {v}" for k, v in INDUCERS.items()) + ".")
+@click.option("--candidates", metavar="A,B,...", default=",".join(DEFAULTS.candidates),
+              show_default=True,
+              help=f"What auto chooses among (of: {', '.join(CANDIDATES)}).")
+@click.option("--cv", type=click.IntRange(min=2), default=DEFAULTS.cv, show_default=True,
+              help="Folds of auto's cross-validation.")
+@click.option("--cv-repeats", type=click.IntRange(min=1), default=DEFAULTS.cv_repeats,
+              show_default=True, help="How many times auto's cross-validation is run.")
+@click.option("--discretizer", type=click.Choice(list(METHODS)), default=DEFAULTS.discretizer,
+              show_default=True, help="Cuts of the continuous columns: " + "; ".join(
+                  f"{k}: {v}" for k, v in METHODS.items()) + ".")
+@click.option("--max-labels", type=click.IntRange(min=0), default=DEFAULTS.max_labels,
+              show_default=True,
+              help="A column of integers with at most this many values is a label column; any "
+              "other column of numbers is discretised.")
+@click.option("--voting", type=click.Choice(list(VOTING)), default=DEFAULTS.voting,
+              show_default=True, help="How a matching rule votes.")
+@click.option("--seed", type=int, default=DEFAULTS.random_state, show_default=True,
+              help="Seed of the cross-validation folds and of the subtables (the only randomness).")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the predictions of --test here (CSV: row, predicted class; written "
+              "to a temporary name, then renamed).")
+@click.option("--proba", is_flag=True, help="Add one probability column per class to --out.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def classify_cmd(train: Path, test: Path | None, decision: str | None, conditions: str | None,
+                 na: tuple[str, ...], comment: str | None, inducer: str, candidates: str,
+                 cv: int, cv_repeats: int, discretizer: str, max_labels: int, voting: str,
+                 seed: int, out: Path | None, proba: bool, quiet: bool) -> None:
+    """Fit the rough-set rule classifier on TRAIN and predict --test.
+
+    \b
+    TRAIN is a CSV file with a header row, a Parquet or a Feather/Arrow file. A column whose
+    cells are all numbers with more than --max-labels values (or a fraction) is discretised by
+    cuts fitted on TRAIN; every other column is a label column. The classifier is
+    RoughSetClassifier's with the same defaults: auto chooses the rule learner by cross-validation
+    on TRAIN, its rules vote, and each --test row gets the class with the most votes.
+    \b
+    Examples:
+      roughnav classify train.csv -d class --test test.csv --out predictions.csv
+      roughnav classify mushroom.csv -d edibility --inducer lem2
+    """
+    if (out is not None or proba) and test is None:
+        raise ConfigError("--out and --proba need --test: the rows to predict")
+    na_set = {"", *na}
+    params = ClassifierParams(
+        inducer=inducer, candidates=tuple(_names_list(candidates, "--candidates") or ()), cv=cv,
+        cv_repeats=cv_repeats, voting=voting, discretizer=discretizer, max_labels=max_labels,
+        random_state=seed)
+    params.check()
+    with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
+        bar.next("reading the training table")
+        src = tio.read_source(train, comment=comment)
+        conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
+                                      f"{src.name}: ")
+        data = _Data(src, conds, na_set, decision=dname)
+        assert data.decision is not None
+        known = np.asarray(data.decision.codes) >= 0
+        if not known.any():
+            raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
+        y = np.unique(np.asarray(data.decision.codes)[known], return_inverse=True)
+        classes = tuple(data.decision.labels[int(k)] for k in y[0])
+        bar.next("fitting")
+        model = fit_classifier(data.x[known], y[1].reshape(-1), params, conds,
+                               progress=lambda d, t, w: bar.sub(d, t, w))
+        bar.next("summing up")
+        lines = _summary(train, data, int(known.sum()), int((~known).sum()), classes, model, dname,
+                         params)
+        if test is not None:
+            bar.next("reading the test table")
+            tdata = _Data(tio.read_source(test, comment=comment), conds, na_set,
+                          numeric=data.numeric, decision=dname)
+            bar.next("predicting")
+            p = model.predict_proba(tdata.x)
+            pred = np.argmax(p, axis=1)
+            lines += _test_lines(test, tdata, pred, classes, dname)
+            if out is not None:
+                with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
+                    _write(fh, dname, classes, pred, p if proba else None)
+    click.echo("\n".join(lines))
+    if out is not None:
+        click.echo(f"predictions written to {out}")
+
+
+def _summary(train: Path, data: _Data, n: int, unlabelled: int, classes: tuple[Any, ...],
+             model: FittedClassifier, decision: str, params: ClassifierParams) -> list[str]:
+    m = len(model.names)
+    cont = int((~model.coder.labels_).sum())
+    lines = [click.style(
+        f"Classifier on {train}: {n:,} objects, {m} attribute{'' if m == 1 else 's'} "
+        f"({m - cont} label, {cont} discretised), {len(classes)} classes of {decision!r}", bold=True)]
+    if unlabelled:
+        lines.append(f"  {unlabelled:,} objects without a decision left out")
+    if model.cv_scores:
+        lines.append(f"  chose {model.chosen} by {params.cv_repeats} × {model.cv_folds}-fold "
+                     "cross-validation on the training objects:")
+        rows = [[c + (" ←" if c == model.chosen else ""), _pct(s).rjust(7)]
+                for c, s in model.cv_scores.items()]
+        lines.append(_fmt_table(["candidate", "accuracy"], rows, indent="    "))
+    elif params.inducer == "auto":
+        lines.append(f"  {model.chosen} (too few objects per class for a {params.cv}-fold "
+                     "cross-validation)")
+    if model.coder.discretizer_ is not None:
+        d = model.coder.discretizer_
+        lines.append(f"  cuts ({d.method}): " + ", ".join(
+            f"{model.names[j]} {c.size}" for j, c in zip(
+                np.flatnonzero(~model.coder.labels_).tolist(), d.cuts_, strict=True)))
+    rules = model.rules.rules
+    subs = f" + {len(model.subtable_rules)} subtables' rule sets" if model.subtable_rules else ""
+    order = "in order (a decision list: the first that matches decides)" if model.rules.ordered \
+        else "the most supported"
+    lines.append(f"  {len(rules):,} rule{'' if len(rules) == 1 else 's'} on the whole training "
+                 f"table{subs}" + (f"; {order}:" if rules else ""))
+    top = rules[:TEXT_RULES] if model.rules.ordered else sorted(
+        rules, key=lambda r: -r.support)[:TEXT_RULES]
+    for r in top:
+        lines.append(f"    {describe_rule(model, r, classes, decision)}")
+    if len(rules) > len(top):
+        lines.append(f"    … {len(rules) - len(top):,} more")
+    return lines
+
+
+def _test_lines(test: Path, tdata: _Data, pred: np.ndarray, classes: tuple[Any, ...],
+                decision: str) -> list[str]:
+    line = f"Test {test}: {pred.size:,} rows"
+    col = tdata.decision
+    if col is not None:
+        names = [normalize_label(c) for c in classes]
+        labels = [normalize_label(v) for v in col.labels]
+        codes = np.asarray(col.codes)
+        ok = codes >= 0
+        right = sum(names[int(k)] == labels[int(c)] for k, c in zip(pred[ok], codes[ok], strict=True))
+        if ok.any():
+            line += (f"; accuracy {_pct(right / int(ok.sum()))} ({right:,}/{int(ok.sum()):,}) "
+                     f"against column {decision!r}")
+    return [line]
