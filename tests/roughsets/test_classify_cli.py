@@ -65,7 +65,8 @@ def test_the_same_predictions_as_the_estimator_on_pandas_cells(tmp_path, capsys,
     assert [r["class"] for r in got] == list(clf.predict(te))
     proba = np.asarray([[float(r[f"p({c})"]) for c in clf.classes_] for r in got])
     assert np.allclose(proba, clf.predict_proba(te), atol=1e-5)
-    assert f"chose {clf.chosen_} by 3 × 5-fold" in stdout
+    assert (f"chose {clf.chosen_} by cross-validation on the training objects (5 folds, up to 3 "
+            "repeats)") in stdout
     right = int((clf.predict(te) == truth).sum())
     assert f"({right}/{len(te)}) against column 'class'" in stdout
     assert "(2 label, 2 discretised)" in stdout  # colour and code are labels, size and count cut

@@ -217,12 +217,14 @@ def _summary(train: Path, data: _Data, n: int, unlabelled: int, classes: tuple[A
     cont = int((~model.coder.labels_).sum())
     lines = [click.style(
         f"Classifier on {train}: {n:,} objects, {m} attribute{'' if m == 1 else 's'} "
-        f"({m - cont} label, {cont} discretised), {len(classes)} classes of {decision!r}", bold=True)]
+        f"({m - cont} label, {cont} discretised), {len(classes)} class{'' if len(classes) == 1 else 'es'} "
+        f"of {decision!r}", bold=True)]
     if unlabelled:
         lines.append(f"  {unlabelled:,} objects without a decision left out")
     if model.cv_scores:
-        lines.append(f"  chose {model.chosen} by {params.cv_repeats} × {model.cv_folds}-fold "
-                     "cross-validation on the training objects:")
+        reps = f"up to {params.cv_repeats} repeats" if params.cv_repeats > 1 else "one run"
+        lines.append(f"  chose {model.chosen} by cross-validation on the training objects "
+                     f"({model.cv_folds} folds, {reps}):")
         rows = [[c + (" ←" if c == model.chosen else ""), _pct(s).rjust(7)]
                 for c, s in model.cv_scores.items()]
         lines.append(_fmt_table(["candidate", "accuracy"], rows, indent="    "))
