@@ -8,13 +8,13 @@ pandas or scikit-learn.
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import click
 import numpy as np
 
+from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
 from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import atomic_open
@@ -27,7 +27,7 @@ from roughnav.roughsets.classifier import (
 )
 from roughnav.roughsets.classify import INDUCERS
 from roughnav.roughsets.discretize import METHODS
-from roughnav.roughsets.predict import VOTING, normalize_label
+from roughnav.roughsets.predict import VOTING
 from roughnav.roughsets.rules import Rule
 from roughnav.roughsets.table import select_columns
 
@@ -41,7 +41,7 @@ class _Data:
     float64 (NaN where missing), any other column as its labels (None where missing)."""
 
     def __init__(self, src: tio.Source, columns: list[str], na: set[str],
-                 numeric: set[str] | None = None, decision: str | None = None) -> None:
+                 numeric: set[str] | None = None) -> None:
         self.where = f"{src.name}: "
         if not src.arrays or len(src.arrays[0]) == 0:
             raise InputError(f"{self.where}the table is empty (no rows)")
@@ -63,18 +63,12 @@ class _Data:
                                      "such a label means 'missing', name it with --na)")
             if nums is not None:
                 self.numeric.add(c)
-                cols.append(nums.values.astype(object))
+                cols.append(nums.values)
             else:
                 col = tio.encode(arr, c, na=na, where=self.where, place=src.place)
                 cols.append(np.asarray([*col.labels, None], dtype=object)[col.codes])
-        n = len(src.arrays[0])
-        # numbers only: a float array, as pandas would give (the codes are the same either way)
-        self.x = np.empty((n, 0), object) if not cols else np.column_stack(
-            cols).astype(np.float64 if len(self.numeric) == len(cols) else object)
-        self.decision: tio.Column | None = None
-        if decision is not None and decision in index:
-            self.decision = tio.encode(src.arrays[index[decision]], decision, na=na,
-                                       where=self.where, place=src.place)
+        # numbers only: a float array; with labels an object array (as pandas would give)
+        self.x = np.column_stack(cols)
 
 
 def describe_rule(model: FittedClassifier, rule: Rule, classes: tuple[Any, ...],
@@ -93,19 +87,6 @@ def describe_rule(model: FittedClassifier, rule: Rule, classes: tuple[Any, ...],
     # a rule of several classes (a decision list's, a possible rule): its objects per class
     per = ", ".join(f"{classes[k]} {c:,}" for k, c in enumerate(rule.counts) if c)
     return f"{lhs} ⇒ {decision}: {per}"
-
-
-def _write(out: IO[str], decision: str, classes: tuple[Any, ...], pred: np.ndarray,
-           proba: np.ndarray | None) -> None:
-    w = csv.writer(out, lineterminator="\n")
-    head = ["row", decision] + ([f"p({c})" for c in classes] if proba is not None else [])
-    w.writerow(head)
-    names = [str(c) for c in classes]
-    for i, k in enumerate(pred.tolist()):
-        rec: list[Any] = [i + 1, names[k]]
-        if proba is not None:
-            rec += [f"{p:.6g}" for p in proba[i]]
-        w.writerow(rec)
 
 
 def _pct(x: float) -> str:
@@ -182,36 +163,38 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
         src = tio.read_source(train, comment=comment)
         conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
                                       f"{src.name}: ")
-        data = _Data(src, conds, na_set, decision=dname)
-        assert data.decision is not None
-        known = np.asarray(data.decision.codes) >= 0
+        data = _Data(src, conds, na_set)
+        dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na_set,
+                          where=data.where, place=src.place)
+        known = np.asarray(dcol.codes) >= 0
         if not known.any():
             raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
-        y = np.unique(np.asarray(data.decision.codes)[known], return_inverse=True)
-        classes = tuple(data.decision.labels[int(k)] for k in y[0])
+        classes = dcol.labels  # each one a known object's: the codes of those are 0..k-1
         bar.next("fitting")
-        model = fit_classifier(data.x[known], y[1].reshape(-1), params, conds,
+        model = fit_classifier(data.x[known], np.asarray(dcol.codes)[known], params, conds,
                                progress=lambda d, t, w: bar.sub(d, t, w))
         bar.next("summing up")
-        lines = _summary(train, data, int(known.sum()), int((~known).sum()), classes, model, dname,
+        lines = _summary(train, int(known.sum()), int((~known).sum()), classes, model, dname,
                          params)
         if test is not None:
             bar.next("reading the test table")
-            tdata = _Data(tio.read_source(test, comment=comment), conds, na_set,
-                          numeric=data.numeric, decision=dname)
+            tsrc = tio.read_source(test, comment=comment)
+            tdata = _Data(tsrc, conds, na_set, numeric=data.numeric)
             bar.next("predicting")
             p = model.predict_proba(tdata.x)
             pred = np.argmax(p, axis=1)
-            lines += _test_lines(test, tdata, pred, classes, dname)
+            truth = truth_labels(tsrc, dname, na_set)
+            lines.append(f"Test {test}: {pred.size:,} rows" + (
+                accuracy_text(classes, pred, truth, dname) if truth is not None else ""))
             if out is not None:
                 with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
-                    _write(fh, dname, classes, pred, p if proba else None)
+                    write_predictions(fh, dname, classes, pred, p if proba else None)
     click.echo("\n".join(lines))
     if out is not None:
         click.echo(f"predictions written to {out}")
 
 
-def _summary(train: Path, data: _Data, n: int, unlabelled: int, classes: tuple[Any, ...],
+def _summary(train: Path, n: int, unlabelled: int, classes: tuple[Any, ...],
              model: FittedClassifier, decision: str, params: ClassifierParams) -> list[str]:
     m = len(model.names)
     cont = int((~model.coder.labels_).sum())
@@ -249,19 +232,3 @@ def _summary(train: Path, data: _Data, n: int, unlabelled: int, classes: tuple[A
     if len(rules) > len(top):
         lines.append(f"    … {len(rules) - len(top):,} more")
     return lines
-
-
-def _test_lines(test: Path, tdata: _Data, pred: np.ndarray, classes: tuple[Any, ...],
-                decision: str) -> list[str]:
-    line = f"Test {test}: {pred.size:,} rows"
-    col = tdata.decision
-    if col is not None:
-        names = [normalize_label(c) for c in classes]
-        labels = [normalize_label(v) for v in col.labels]
-        codes = np.asarray(col.codes)
-        ok = codes >= 0
-        right = sum(names[int(k)] == labels[int(c)] for k, c in zip(pred[ok], codes[ok], strict=True))
-        if ok.any():
-            line += (f"; accuracy {_pct(right / int(ok.sum()))} ({right:,}/{int(ok.sum()):,}) "
-                     f"against column {decision!r}")
-    return [line]

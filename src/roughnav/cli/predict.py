@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -18,7 +19,7 @@ from roughnav.roughsets.predict import DEFAULT_VOTING, VOTING, decide, normalize
 from roughnav.roughsets.rules import RuleSet
 
 
-def _truth(src: tio.Source, decision: str, na: set[str]) -> list[Any] | None:
+def truth_labels(src: tio.Source, decision: str, na: set[str]) -> list[Any] | None:
     """The data's own decision column (normalised labels; None for a missing cell), if any."""
     if decision not in src.columns:
         return None
@@ -28,20 +29,31 @@ def _truth(src: tio.Source, decision: str, na: set[str]) -> list[Any] | None:
     return [None if c < 0 else labels[c] for c in np.asarray(col.codes).tolist()]
 
 
-def _write(out: IO[str], rules: RuleSet, pred: np.ndarray, how: list[str],
-           proba: np.ndarray | None) -> None:
+def write_predictions(out: IO[str], decision: str, classes: Sequence[Any], pred: np.ndarray,
+                      proba: np.ndarray | None, how: list[str] | None = None) -> None:
+    """The predictions CSV: row number, predicted class, [how it was decided], [p(class)...]."""
     w = csv.writer(out, lineterminator="\n")
-    classes = rules.class_labels
-    head = ["row", rules.decision, "by"]
-    if proba is not None:
-        head += [f"p({c})" for c in classes]
-    w.writerow(head)
+    w.writerow(["row", decision, *(["by"] if how is not None else []),
+                *([f"p({c})" for c in classes] if proba is not None else [])])
     names = [str(c) for c in classes]
     for i, k in enumerate(pred.tolist()):
-        rec: list[Any] = [i + 1, names[k], how[i]]
+        rec: list[Any] = [i + 1, names[k], *([how[i]] if how is not None else [])]
         if proba is not None:
             rec += [f"{p:.6g}" for p in proba[i]]
         w.writerow(rec)
+
+
+def accuracy_text(classes: Sequence[Any], pred: np.ndarray, truth: list[Any],
+                  decision: str) -> str:
+    """"; accuracy 98.62% (429/435) against column 'class'" over the rows whose truth is known
+    (labels compared normalised), or "" if none is."""
+    names = [normalize_label(c) for c in classes]
+    known = [i for i, t in enumerate(truth) if t is not None]
+    if not known:
+        return ""
+    right = sum(names[pred[i]] == truth[i] for i in known)
+    return (f"; accuracy {100 * right / len(known):.2f}% ({right:,}/{len(known):,}) against "
+            f"column {decision!r}")
 
 
 @click.command("predict")
@@ -101,24 +113,20 @@ def predict_cmd(rules_file: Path, data: Path, out: Path | None, voting: str, def
                   na=na_set, progress=lambda d, t: bar.sub(d, t, "rows"))
         pred, p = decide(rules, v, default)
         how = np.where(v.fired > 0, "rules", np.where(v.partly > 0, "partial", "default")).tolist()
-        truth = _truth(src, rules.decision, na_set)
+        truth = truth_labels(src, rules.decision, na_set)
         bar.next("writing")
+        args = (rules.decision, rules.class_labels, pred, p if proba else None, how)
         if out is not None:
             with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
-                _write(fh, rules, pred, how, p if proba else None)
+                write_predictions(fh, *args)
         else:
-            _write(sys.stdout, rules, pred, how, p if proba else None)
+            write_predictions(sys.stdout, *args)
     n = len(how)
     counts = {k: how.count(k) for k in ("rules", "partial", "default")}
     line = (f"{n:,} rows: {counts['rules']:,} by matching rules, {counts['partial']:,} by partial "
             f"matching, {counts['default']:,} by the default class")
     if truth is not None:
-        names = [normalize_label(c) for c in rules.class_labels]
-        known = [i for i, t in enumerate(truth) if t is not None]
-        right = sum(names[pred[i]] == truth[i] for i in known)
-        if known:
-            line += f"; accuracy {100 * right / len(known):.2f}% ({right:,}/{len(known):,}) " \
-                    f"against column {rules.decision!r}"
+        line += accuracy_text(rules.class_labels, pred, truth, rules.decision)
     if out is not None:
         click.echo(line)
         click.echo(f"predictions written to {out}")

@@ -135,14 +135,14 @@ class Coder:
                     "discretisation method or mark the columns categorical"
                 )
             if isinstance(d, str):
-                d = Discretizer(d, missing="keep")
+                d = Discretizer(d)
             elif not isinstance(d, Discretizer):
                 raise ConfigError(
                     f"discretizer must be a method name ({', '.join(METHODS)}), a "
                     f"RoughSetDiscretizer or None, got {d!r}"
                 )
-            else:  # NaN is "missing", a value of its own
-                d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts, missing="keep")
+            # a fresh one of the same settings; NaN is "missing", a value of its own
+            d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts, missing="keep")
             self.discretizer_ = d.fit(x[:, cont].astype(np.float64), y,
                                       [names[j] for j in cont.tolist()])
         self.categories_: list[dict[Any, int] | None] = []
@@ -175,9 +175,7 @@ class Coder:
         """What code ``code`` of column j stands for: a label, an interval, "missing"."""
         cats = self.categories_[j]
         if cats is not None:
-            if code == len(cats):
-                return "missing"
-            return str(next((v for v, k in cats.items() if k == code), "unseen"))
+            return "missing" if code == len(cats) else str(list(cats)[code])  # codes in order
         assert self.discretizer_ is not None
         i = int(np.searchsorted(np.flatnonzero(~self.labels_), j))
         labels = self.discretizer_.interval_labels(i)
@@ -277,7 +275,6 @@ class FittedClassifier:
     """A fitted classifier: how it codes X, what it chose, its rules. ``predict_proba`` gives one
     column per class code 0..k-1 of the training labels."""
 
-    params: ClassifierParams
     names: list[str]
     coder: Coder
     chosen: str
@@ -295,10 +292,6 @@ class FittedClassifier:
     def predict_proba(self, x: np.ndarray) -> np.ndarray:
         return _proba(self.coder.transform(x), self.names, self.rules, self.subtable_rules,
                       self.chosen_params)
-
-    def predict(self, x: np.ndarray) -> np.ndarray:
-        """Class codes (indices of the training labels)."""
-        return np.argmax(self.predict_proba(x), axis=1)
 
 
 def _encode(p: ClassifierParams, x: np.ndarray, y: np.ndarray, names: list[str]) -> tuple[
@@ -423,7 +416,7 @@ def fit_classifier(x: np.ndarray, y: np.ndarray, params: ClassifierParams | None
         chosen, scores, folds = p.inducer, {}, 0
         chosen_params = p.config(None)
     rules, subs = _rules(p, table, attributes, chosen_params)
-    return FittedClassifier(p, cols, coder, chosen, chosen_params, scores, folds, rules, subs)
+    return FittedClassifier(cols, coder, chosen, chosen_params, scores, folds, rules, subs)
 
 
 __all__ = [

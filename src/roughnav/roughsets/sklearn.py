@@ -171,7 +171,7 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
 
     def fit(self, X: Any, y: Any) -> RoughSetClassifier:
         params = self._params()
-        params.check()
+        params.check()  # before the data's checks, as scikit-learn's estimators do
         X, y = validate_data(self, X, y, dtype=None, accept_sparse=False,
                              ensure_all_finite="allow-nan")
         check_classification_targets(y)
