@@ -452,14 +452,14 @@ def whole_script(data: Path, imports: str, fit: str) -> tuple[float, list[float]
     return statistics.median(walls), [statistics.median(v) for v in zip(*parts, strict=True)]
 
 
-def wall(cmd: list[str], runs: int = 3) -> tuple[float, subprocess.CompletedProcess[str]]:
-    """Median wall time of ``runs`` runs of a command, and the last run's result."""
-    times = []
+def wall(cmd: list[str], runs: int = 3) -> tuple[float, list[subprocess.CompletedProcess[str]]]:
+    """Median wall time of ``runs`` runs of a command, and every run's result."""
+    times, results = [], []
     for _ in range(runs):
         t = time.perf_counter()
-        res = subprocess.run(cmd, capture_output=True, text=True)
+        results.append(subprocess.run(cmd, capture_output=True, text=True))
         times.append(time.perf_counter() - t)
-    return statistics.median(times), res
+    return statistics.median(times), results
 
 
 def speed(data_dir: Path | None, peer: RPeer | None) -> None:
@@ -496,7 +496,7 @@ def speed(data_dir: Path | None, peer: RPeer | None) -> None:
         print("  what a user runs, from mushroom.csv on disk, start-up included (median of 3):")
         # the command line: fit on the file, predict it, write the predictions
         out = Path(tmp) / "p.csv"
-        cli_w, res = wall([sys.executable, "-m", "roughnav", "classify", str(data), "-d", "class",
+        cli_w, (*_, res) = wall([sys.executable, "-m", "roughnav", "classify", str(data), "-d", "class",
                            "--test", str(data), "--out", str(out), "--quiet"])
         if res.returncode != 0:
             print(f"    roughnav classify: exit {res.returncode}: {res.stderr.strip()[-200:]}")
@@ -518,13 +518,18 @@ def speed(data_dir: Path | None, peer: RPeer | None) -> None:
             print(line)
         if peer is not None:
             # R RoughSets' LEM2 (its best here); the file has the decision last, as R wants
-            r_w, r_res = wall(peer.command("--classifiers", "LEM2", str(data), str(data)))
-            r_in = [ln.split("\t") for ln in r_res.stdout.splitlines() if ln.startswith("result")]
-            if r_res.returncode == 0 and r_in and r_in[0][3] not in ("error", "timeout"):
+            r_w, r_runs = wall(peer.command("--classifiers", "LEM2", str(data), str(data)))
+            # the seconds R's own fit + predict took, per run ("result" lines; see r_classify.R)
+            r_in = [[ln.split("\t") for ln in r.stdout.splitlines() if ln.startswith("result")]
+                    for r in r_runs]
+            if all(r.returncode == 0 and f and f[0][3] not in ("error", "timeout")
+                   for r, f in zip(r_runs, r_in, strict=True)):
+                inner = statistics.median(float(f[0][4]) for f in r_in)
                 print(f"    peer: R RoughSets' LEM2, Rscript reading the CSV, fit, predict: {r_w:.2f} s "
-                      f"(of it fit + predict {float(r_in[0][4]):.2f} s); roughnav classify / it: "
+                      f"(of it fit + predict {inner:.2f} s); roughnav classify / it: "
                       f"{cli_w / r_w:.2f}")
             else:
+                r_res = r_runs[-1]
                 print(f"    peer: R RoughSets' LEM2: failed: {(r_res.stderr or r_res.stdout).strip()[-200:]}")
         if ours_t and tree_t:
             print(f"    a scikit-learn script (python -c: import pandas and scikit-learn, read with "
