@@ -1,203 +1,237 @@
-"""Do rules learned from experience hold on worlds their training never saw?
+"""Does the learned shield hold on worlds its training never saw?
 
 The rules of ``hybrid-learned`` are learned once, exactly as ``roughnav reproduce`` learns them
-(plain Q-learning practising in random training worlds drawn from the training stream, then a
-rough-set reduction). Then the four methods learn from scratch, ``--seeds`` runs each, in
-``--worlds`` generator worlds that no training saw (``random_world(default_rng(N),
-n_circles=18)`` for N = 1, 2, ...: the worlds of ``roughnav world random --seed N --circles 18``),
-and in the built-in complex world. Per world the goals of issue 9 are printed as ratios to
-plain Q-learning, for both rule methods, and their worst case over the worlds; ``--markdown``
-writes the table for docs/experiments.md.
+(plain Q-learning practising in random training worlds of the training stream, then the rough-set
+reduction), and the ablations from the same experience. Then every method learns, ``--seeds``
+runs each, in ``--worlds`` generator worlds drawn from an evaluation stream of their own
+(:data:`EVALUATION_STREAM`: disjoint by construction from the training worlds and from the
+validation worlds, which are further indices of the training stream), ``n_circles`` drawn from
+8..26 so that sparse and dense worlds both occur, and in the built-in complex world; from
+scratch, and continued from the method's own simple-world Q-table (``transfer``, as
+``roughnav reproduce``). ``--validation`` evaluates on validation worlds instead: the place to
+choose the rule learning's parameters (levels K, ε, the fallback) without looking at the
+evaluation worlds.
 
-    python benchmarks/generalization.py [--worlds 12] [--seeds 10] [--cycles 300] [--workers 2]
-        [--markdown table.md]
+Per world and start: the share of the oracle's collision reduction each method captures,
+(Q - M) / (Q - oracle) on the mean total collisions; steps per cycle over all cycles and the last
+20 against Q-learning and the oracle; success in the last 20 cycles; stalled runs (success below
+50% in the last 20 cycles); steps per cycle priced with collisions (each collision k = 5 extra
+decisions); the exact shortest path over the robot's moves (:mod:`roughnav.sim.planning`) and
+the straight-line bound; then the worst case and the median over worlds, and which goals hold.
 
-The goals (hybrid-learned against Q-learning): collisions <= 0.2x with disjoint 95% intervals,
-success in the last 20 cycles >= 99%, steps per cycle over all cycles <= 0.85x with a one-sided
-p < 0.01, steps per cycle over the last 20 cycles <= 1.03x.
+    python benchmarks/generalization.py [--worlds 30] [--seeds 10] [--workers 2]
+        [--validation] [--markdown table.md] [--levels K] [--epsilon E] [--variants ...]
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import multiprocessing as mp
 import os
 import sys
 import time
-from pathlib import Path
+import zlib
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from roughnav.agents.methods import DEFAULT_METHODS, RULE_METHODS
-from roughnav.agents.rule_learning import RuleLearningConfig, learn_rules
-from roughnav.experiments.analysis import LEARNED_GOALS, condition_stats, run_measures
-from roughnav.experiments.backends import Task, make_backend, run_all
+from roughnav.agents.qlearning import QLearner
+from roughnav.agents.rule_learning import (
+    TRAINING_STREAM,
+    collect_experience,
+    reduce_experience,
+)
 from roughnav.experiments.config import ExperimentConfig
-from roughnav.experiments.runs import RunContext, RunResult, RunSpec
-from roughnav.experiments.stats import mann_whitney_u
-from roughnav.sim.config import SimConfig
-from roughnav.sim.shield import Shield
+from roughnav.sim.planning import shortest_path
 from roughnav.sim.world import load_world, random_world
 
-CIRCLES = 18
+#: the evaluation worlds' stream: SeedSequence([EVALUATION_STREAM, i]) draws world i
+EVALUATION_STREAM = zlib.crc32(b"roughnav evaluation worlds")
 LAST = 20
+PRICE = 5
+CIRCLES = (8, 26)
+#: the learned shield's variants: name -> changes to the default RuleLearningConfig
+VARIANTS: dict[str, dict[str, Any]] = {
+    "learned": {},
+    "zones": {"conditions": "zones"},
+    "no-online": {"online": False},
+    "retreat_yield": {"fallback": "retreat_yield"},
+    "yield": {"fallback": "yield"},
+}
+GOALS = {"capture": 0.90, "success": 0.99, "last": 1.03, "oracle_margin": 0.10}
 
 
-def evaluation_worlds(n: int, sim: SimConfig, validation: bool = False) -> dict[str, object]:
-    """The complex world and ``n`` random worlds of the generator; with ``validation``, instead
-    of the random worlds a user makes, more worlds of the training stream (indices beyond any
-    training world's): a place to choose the rule learning's parameters without looking at the
-    evaluation worlds."""
-    from roughnav.agents.rule_learning import TRAINING_STREAM
-
-    worlds: dict[str, object] = {"complex": load_world("complex", robot_radius=sim.robot_radius)}
-    for seed in range(1, n + 1):
-        rng = (np.random.default_rng([TRAINING_STREAM, 0, 1_000_000 + seed]) if validation
-               else np.random.default_rng(seed))
-        name = f"{'validation' if validation else 'random'}-{seed}"
-        worlds[name] = random_world(rng, n_circles=CIRCLES, robot_radius=sim.robot_radius,
+def worlds_of(n: int, sim: Any, validation: bool) -> dict[str, Any]:
+    worlds: dict[str, Any] = {} if validation else {
+        "complex": load_world("complex", robot_radius=sim.robot_radius)}
+    for i in range(1, n + 1):
+        rng = (np.random.default_rng([TRAINING_STREAM, 0, 1_000_000 + i]) if validation
+               else np.random.default_rng([EVALUATION_STREAM, i]))
+        name = f"{'validation' if validation else 'eval'}-{i}"
+        worlds[name] = random_world(rng, n_circles=int(rng.integers(CIRCLES[0], CIRCLES[1] + 1)),
+                                    robot_radius=sim.robot_radius,
                                     goal_tol=sim.goal_tolerance, name=name)
     return worlds
 
 
-def verdicts(runs: dict[str, list[RunResult]], world: str, method: str) -> dict[str, float]:
-    """The goals' ratios of one rule method against Q-learning in one world."""
-    q = run_measures(runs[f"{world}/scratch/qlearning"], LAST)
-    h = run_measures(runs[f"{world}/scratch/{method}"], LAST)
-    qs, hs = condition_stats(q), condition_stats(h)
-    col = hs["collisions_total_mean"] / max(qs["collisions_total_mean"], 1e-9)
+_STATE: dict[str, Any] = {}
+
+
+def _init(state: dict[str, Any]) -> None:
+    _STATE.update(state)
+
+
+def _run(job: tuple[str, str, str, int, int]) -> tuple[tuple[str, str, str, int], Any]:
+    """One run: (world, start, variant, seed, cycles) -> its per-cycle metrics."""
+    world, start, variant, seed, cycles = job
+    cfg = _STATE["cfg"]
+    method = variant if variant in ("qlearning", "oracle") else "hybrid-learned"
+    shield = _STATE["shields"].get(variant)
+    q_init = None
+    rng = np.random.default_rng([seed, zlib.crc32(f"{world}/{start}/{variant}".encode())])
+    if start == "transfer":
+        simple = QLearner(cfg.learner, method, shield, _STATE["sim"]).fit(
+            _STATE["simple"], cfg.simple_cycles,
+            np.random.default_rng([seed, zlib.crc32(f"simple/{variant}".encode())]))
+        q_init = simple.q_table_
+    fit = QLearner(cfg.learner, method, shield, _STATE["sim"]).fit(
+        _STATE["worlds"][world], cycles, rng, q_init=q_init)
+    return (world, start, variant, seed), fit.metrics_
+
+
+def measures(ms: list[Any]) -> dict[str, np.ndarray]:
     return {
-        "collisions": col,
-        "disjoint": float(hs["collisions_total_ci"][1] < qs["collisions_total_ci"][0]),
-        "steps_all": hs["steps_mean"] / qs["steps_mean"],
-        "p_faster": mann_whitney_u(h["steps_mean"], q["steps_mean"], "less").p_value,
-        "steps_last": hs["steps_last20_mean"] / qs["steps_last20_mean"],
-        "success": hs["success_rate"],
-        "q_success": qs["success_rate"],
-        "q_collisions": qs["collisions_total_mean"],
-        # how much a shield could take off Q-learning's steps at most: its steps over all cycles
-        # over its own final (last 20 cycles) path; below 1 / 0.85 = 1.18 the steps goal asks a
-        # method to average, from its first cycle, less than the path Q-learning converges to
-        "q_all_over_last": qs["steps_mean"] / qs["steps_last20_mean"],
-        "q_steps": qs["steps_mean"],
-        **oracle(runs, world, qs),
+        "collisions": np.array([m.collisions.sum() for m in ms], dtype=float),
+        "steps_all": np.array([m.steps.mean() for m in ms]),
+        "steps_last": np.array([m.steps[-LAST:].mean() for m in ms]),
+        "success": np.array([m.reached[-LAST:].mean() for m in ms]),
+        "priced": np.array([(m.steps + PRICE * m.collisions).mean() for m in ms]),
     }
-
-
-def oracle(runs: dict[str, list[RunResult]], world: str, qs: dict[str, Any]) -> dict[str, float]:
-    """The perfect one-step shield (no collision at all) in the same world: its success and its
-    steps over all cycles against Q-learning's."""
-    key = f"{world}/scratch/oracle"
-    if key not in runs:
-        return {"oracle_success": float("nan"), "oracle_steps_all": float("nan")}
-    o = condition_stats(run_measures(runs[key], LAST))
-    return {"oracle_success": o["success_rate"], "oracle_steps_all": o["steps_mean"] / qs["steps_mean"]}
-
-
-def straight_line(world: Any, sim: SimConfig) -> int:
-    """The fewest decisions any method can take to the goal: every decision moves the robot by
-    at most one step, and the goal is reached within ``goal_tol`` of its centre. Where this is
-    above 0.85 of Q-learning's mean steps, no method can meet the steps goal there."""
-    (gx, gy, _), (sx, sy, _) = world.goal, world.start
-    return math.ceil(max(0.0, math.hypot(gx - sx, gy - sy) - sim.goal_tolerance) / sim.step_length)
-
-
-def meets(v: dict[str, float]) -> dict[str, bool]:
-    g = LEARNED_GOALS
-    return {"collisions": v["collisions"] <= g["collision_ratio"] and bool(v["disjoint"]),
-            "steps_all": v["steps_all"] <= g["steps_ratio"] and v["p_faster"] < g["steps_p"],
-            "steps_last": v["steps_last"] <= g["last_ratio"],
-            "success": v["success"] >= g["success"]}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--worlds", type=int, default=12, help="random evaluation worlds (>= 10)")
-    ap.add_argument("--seeds", type=int, default=10, help="runs per world and method (>= 10)")
+    ap.add_argument("--worlds", type=int, default=30, help="random evaluation worlds (>= 30)")
+    ap.add_argument("--seeds", type=int, default=10, help="runs per world, start and method")
     ap.add_argument("--cycles", type=int, default=300, help="learning cycles per run")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    ap.add_argument("--markdown", type=Path, default=None, help="write the table here")
     ap.add_argument("--validation", action="store_true",
-                    help="evaluate on held-out worlds of the training stream instead")
-    ap.add_argument("--threshold", type=float, default=RuleLearningConfig().threshold)
-    ap.add_argument("--min-visits", type=int, default=RuleLearningConfig().min_visits)
+                    help="validation worlds of the training stream instead")
+    ap.add_argument("--starts", nargs="+", default=["scratch", "transfer"])
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS))
+    ap.add_argument("--levels", type=int, default=None, help="sonar levels K (default: the "
+                    "configuration's)")
+    ap.add_argument("--epsilon", type=float, default=None)
+    ap.add_argument("--threshold", type=float, default=None)
+    ap.add_argument("--markdown", default=None, help="write the per-world table here")
     args = ap.parse_args()
 
     cfg = ExperimentConfig()
     sim = cfg.sim_config()
+    changes = {k: v for k, v in (("levels", args.levels), ("epsilon", args.epsilon),
+                                 ("threshold", args.threshold)) if v is not None}
+    base = replace(cfg.learned_rules, **changes)
     t0 = time.perf_counter()
-    learned = learn_rules(RuleLearningConfig(threshold=args.threshold,
-                                             min_visits=args.min_visits), cfg.learner, sim)
+    experience = {}
+    shields = {}
+    for name in args.variants:
+        lc = replace(base, **VARIANTS[name])
+        key = (lc.conditions, lc.levels)
+        if key not in experience:
+            experience[key] = collect_experience(lc, cfg.learner, sim)
+        shields[name] = reduce_experience(experience[key], lc, sim.d_r).shield()
     t_rules = time.perf_counter() - t0
-    shields = {"hybrid": Shield.from_source(cfg.rules, cfg.shield_domain),
-               "hybrid-learned": Shield(learned.forbidden, "learned")}
-    worlds = evaluation_worlds(args.worlds, sim, args.validation)
-    ctx = RunContext(worlds, cfg.learner, sim, shields)
-    tasks = [Task(RunSpec(w, "scratch", m, seed, args.cycles))
-             for w in worlds for m in DEFAULT_METHODS for seed in range(args.seeds)]
-    runs: dict[str, list[RunResult]] = {}
+    worlds = worlds_of(args.worlds, sim, args.validation)
     t0 = time.perf_counter()
-    backend = make_backend("local", ctx, args.workers)
-    done = [0]
-
-    def store(r: RunResult) -> None:
-        runs.setdefault(r.spec.condition, []).append(r)
-        done[0] += 1
-        print(f"\r{done[0]}/{len(tasks)} runs", end="", file=sys.stderr, flush=True)
-
-    try:
-        run_all(backend, tasks, {}, store)
-    finally:
-        backend.close()
+    paths = {w: shortest_path(world, sim) for w, world in worlds.items()}
+    t_paths = time.perf_counter() - t0
+    methods = ["qlearning", "oracle", *args.variants]
+    jobs = [(w, s, m, seed, args.cycles) for w in worlds for s in args.starts for m in methods
+            for seed in range(args.seeds)]
+    state = {"cfg": cfg, "sim": sim, "shields": shields, "worlds": worlds,
+             "simple": load_world(cfg.simple_world, robot_radius=sim.robot_radius)}
+    results: dict[tuple[str, str, str], list[Any]] = {}
+    t0 = time.perf_counter()
+    with mp.get_context("fork").Pool(args.workers, _init, (state,)) as pool:
+        for i, (key, metrics) in enumerate(pool.imap_unordered(_run, jobs, chunksize=4)):
+            results.setdefault(key[:3], []).append((key[3], metrics))
+            print(f"\r{i + 1}/{len(jobs)} runs", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
-    for rs in runs.values():
-        rs.sort(key=lambda r: r.spec.seed)
     t_runs = time.perf_counter() - t0
+    print(f"rules learned in {t_rules:.1f} s; shortest paths in {t_paths:.1f} s; {len(jobs)} "
+          f"runs in {t_runs:.0f} s on {args.workers} workers; "
+          f"{'validation' if args.validation else 'evaluation'} worlds; shield "
+          f"{base.conditions}, K = {base.levels}, ε = {base.epsilon}, threshold "
+          f"{base.threshold}")
 
-    print(f"rules learned in {t_rules:.1f} s ({learned.summary()['restricted_states']} states "
-          f"restricted, reduct {{{', '.join(learned.reduct)}}}); {len(tasks)} runs in "
-          f"{t_runs:.0f} s on {args.workers} workers")
-    lines = ["| world | Q-learning collisions | method | collisions / Q | steps all / Q (p) | "
-             "steps last 20 / Q | success | Q success | oracle success | oracle steps all / Q | "
-             "Q steps all / Q steps last 20 | straight line / Q steps all |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    worst: dict[str, dict[str, float]] = {m: {} for m in RULE_METHODS}
-    held: dict[str, dict[str, int]] = {m: {} for m in RULE_METHODS}
+    head = ("| world | start | Q collisions | method | capture | steps all / Q | oracle's | "
+            "steps last 20 / Q | success | oracle success | stalled | priced (k=5) / Q | "
+            "shortest path | Q last 20 |")
+    lines = [head, "|---" * 14 + "|"]
+    summary: dict[str, dict[str, list[float]]] = {m: {} for m in args.variants}
+    fails: dict[str, dict[str, int]] = {m: {} for m in args.variants}
     for w in worlds:
-        for m in RULE_METHODS:
-            v = verdicts(runs, w, m)
-            ok = meets(v)
-            for k, good in ok.items():
-                held[m][k] = held[m].get(k, 0) + good
-            for k in ("collisions", "steps_all", "steps_last"):
-                worst[m][k] = max(worst[m].get(k, 0.0), v[k])
-            worst[m]["success"] = min(worst[m].get("success", 1.0), v["success"])
-
-            def mark(text: str, good: bool) -> str:
-                return text if good else f"**{text}**"
-
-            col = mark(f"{v['collisions']:.2f}", ok["collisions"])
-            steps = mark(f"{v['steps_all']:.2f} ({v['p_faster']:.2g})", ok["steps_all"])
-            last = mark(f"{v['steps_last']:.2f}", ok["steps_last"])
-            succ = mark(f"{100 * v['success']:.0f}%", ok["success"])
-            lines.append(f"| {w} | {v['q_collisions']:.0f} | {m} | {col} | {steps} | {last} | "
-                         f"{succ} | {100 * v['q_success']:.0f}% | "
-                         f"{100 * v['oracle_success']:.0f}% | {v['oracle_steps_all']:.2f} | "
-                         f"{v['q_all_over_last']:.2f} | "
-                         f"{straight_line(worlds[w], sim) / v['q_steps']:.2f} |")
+        for s in args.starts:
+            ms = {m: measures([x for _, x in sorted(results[(w, s, m)], key=lambda t: t[0])])
+                  for m in methods}
+            q, o = ms["qlearning"], ms["oracle"]
+            qc, oc = q["collisions"].mean(), o["collisions"].mean()
+            o_ratio = o["steps_all"].mean() / q["steps_all"].mean()
+            o_success = o["success"].mean()
+            for m in args.variants:
+                h = ms[m]
+                capture = (qc - h["collisions"].mean()) / (qc - oc) if qc > oc else 1.0
+                steps = h["steps_all"].mean() / q["steps_all"].mean()
+                last = h["steps_last"].mean() / q["steps_last"].mean()
+                success = h["success"].mean()
+                stalled = int((h["success"] < 0.5).sum())
+                priced = h["priced"].mean() / q["priced"].mean()
+                ok = {"capture": capture >= GOALS["capture"],
+                      "steps_all": steps <= o_ratio + GOALS["oracle_margin"]}
+                if o_success >= 0.95:
+                    ok["success"] = success >= GOALS["success"]
+                    ok["last"] = last <= GOALS["last"]
+                    ok["stalls"] = stalled == 0
+                for k, good in ok.items():
+                    fails[m][k] = fails[m].get(k, 0) + (not good)
+                for k, v in (("capture", capture), ("steps_all", steps),
+                             ("steps_all_minus_oracle", steps - o_ratio), ("last", last),
+                             ("success", success), ("stalled", stalled), ("priced", priced)):
+                    summary[m].setdefault(k, []).append(v)
+                sp = paths[w]
+                lines.append(
+                    f"| {w} | {s} | {qc:.0f} | {m} | {_mark(f'{100 * capture:.0f}%', ok['capture'])}"
+                    f" | {_mark(f'{steps:.2f}', ok['steps_all'])} | {o_ratio:.2f} | "
+                    f"{_mark(f'{last:.2f}', ok.get('last', True))} | "
+                    f"{_mark(f'{100 * success:.0f}%', ok.get('success', True))} | "
+                    f"{100 * o_success:.0f}% | {_mark(str(stalled), ok.get('stalls', True))} | "
+                    f"{priced:.2f} | {sp.decisions} (bound {sp.lower_bound}) | "
+                    f"{q['steps_last'].mean():.1f} |")
     table = "\n".join(lines)
     print(table)
-    n = len(worlds)
-    for m in RULE_METHODS:
-        wst = worst[m]
-        print(f"{m}: worst over {n} worlds: collisions {wst['collisions']:.2f}x, steps all "
-              f"{wst['steps_all']:.2f}x, steps last {wst['steps_last']:.2f}x, success "
-              f"{100 * wst['success']:.0f}%; goals met in: "
-              + ", ".join(f"{k} {held[m][k]}/{n}" for k in ("collisions", "steps_all",
-                                                           "steps_last", "success")))
-    if args.markdown is not None:
-        args.markdown.write_text(table + "\n", encoding="utf-8")
+    n = len(worlds) * len(args.starts)
+    print(f"\nover {len(worlds)} worlds x {len(args.starts)} starts ({n} cases), {args.seeds} "
+          "seeds each:")
+    for m in args.variants:
+        sm = summary[m]
+        print(f"- {m}: capture worst {100 * min(sm['capture']):.0f}%, median "
+              f"{100 * np.median(sm['capture']):.0f}%; steps all / Q worst "
+              f"{max(sm['steps_all']):.2f}, median {np.median(sm['steps_all']):.2f} (minus the "
+              f"oracle's: worst {max(sm['steps_all_minus_oracle']):+.2f}, median "
+              f"{np.median(sm['steps_all_minus_oracle']):+.2f}); last 20 / Q worst "
+              f"{max(sm['last']):.2f}; success worst {100 * min(sm['success']):.0f}%; stalled "
+              f"runs {int(sum(sm['stalled']))}; priced (k={PRICE}) / Q median "
+              f"{np.median(sm['priced']):.2f}; goals missed in: "
+              + (", ".join(f"{k} {v}/{n}" for k, v in fails[m].items() if v) or "none"))
+    if args.markdown:
+        from pathlib import Path
+
+        Path(args.markdown).write_text(table + "\n", encoding="utf-8")
+
+
+def _mark(text: str, good: bool) -> str:
+    return text if good else f"**{text}**"
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from roughnav.agents.rule_learning import (
 from roughnav.errors import ConfigError
 from roughnav.sim.state import N_STATES, TABLE_ATTRIBUTES, table_codes, unflatten
 
-SMALL = RuleLearningConfig(worlds=2, cycles=8)
+SMALL = RuleLearningConfig(worlds=2, cycles=8, conditions="zones")
 
 
 def _experience(rng: np.random.Generator, states: int) -> Experience:
@@ -59,7 +59,7 @@ def test_the_shield_restates_the_table_and_generalises_by_the_reduct(
     for the paper's rules), so a state the robot never met is judged by the reduct: like the
     described states with the same values on it, or not at all."""
     e = _experience(np.random.default_rng(seed), states)
-    cfg = RuleLearningConfig(threshold=threshold, min_visits=5, method=method)
+    cfg = RuleLearningConfig(threshold=threshold, min_visits=5, method=method, conditions="zones")
     try:
         learned = reduce_experience(e, cfg)
     except ConfigError:  # no state tried 5 times: nothing to learn
@@ -86,7 +86,7 @@ def test_learning_is_a_pure_function_of_the_configuration() -> None:
     a, b = learn_rules(SMALL), learn_rules(SMALL)
     assert a.forbidden.tobytes() == b.forbidden.tobytes()
     assert a.experience.visits.tobytes() == b.experience.visits.tobytes()
-    other = learn_rules(RuleLearningConfig(worlds=2, cycles=8, seed=1))
+    other = learn_rules(RuleLearningConfig(worlds=2, cycles=8, seed=1, conditions="zones"))
     assert other.experience.visits.tobytes() != a.experience.visits.tobytes()
 
 
@@ -120,7 +120,8 @@ def test_rules_learn_writes_a_table_that_reads_back_and_rules_the_shield_takes(
 
     out = tmp_path / "rules"
     with pytest.raises(SystemExit) as done:
-        main(["rules", "learn", "--worlds", "2", "--cycles", "8", "--quiet", "--out", str(out)])
+        main(["rules", "learn", "--worlds", "2", "--cycles", "8", "--conditions", "zones", "--quiet",
+              "--out", str(out)])
     assert done.value.code == 0
     text = capsys.readouterr().out
     for words in ("experience:", "decision table:", "core:", "reducts (", "Disahead ",
@@ -140,7 +141,8 @@ def test_rules_learn_writes_a_table_that_reads_back_and_rules_the_shield_takes(
     # the same command again: the folder is this configuration's, nothing changes
     before = (out / "rules.json").read_bytes()
     with pytest.raises(SystemExit):
-        main(["rules", "learn", "--worlds", "2", "--cycles", "8", "--quiet", "--out", str(out)])
+        main(["rules", "learn", "--worlds", "2", "--cycles", "8", "--conditions", "zones", "--quiet",
+              "--out", str(out)])
     assert (out / "rules.json").read_bytes() == before
 
 

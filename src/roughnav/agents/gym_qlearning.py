@@ -104,6 +104,7 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
         "roughnav:Nav-simple-v0", world=world, config=sim, shield=shield,
         on_collision=cfg.on_collision, back_move=cfg.back_move,
         on_all_forbidden=cfg.on_all_forbidden, retreat_window=cfg.retreat_window,
+        online=cfg.online,
         max_episode_steps=sim.max_steps))
     env.unwrapped.np_random = rng
 
@@ -120,7 +121,7 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     collision_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
     visit_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
     audit = np.zeros(len(AUDIT_FIELDS), dtype=np.int64)
-    audited = env.unwrapped.shield_mode == "table"
+    audited = env.unwrapped.shield_mode in ("table", "sonar")
     paths: dict[int, np.ndarray] = {}
 
     for c in range(n_cycles):

@@ -53,7 +53,7 @@ from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.generators import addresses, generator_at
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
-from roughnav.sim.state import N_STATES
+from roughnav.sim.state import N_STATES, shield_key_weights
 
 ENGINES: tuple[str, ...] = ("compiled", "python")
 Engine = Literal["compiled", "python"]
@@ -96,7 +96,8 @@ class QLearningConfig:
             goal, so a robot touching an obstacle that lies towards the goal can push into it
             for the rest of the cycle; backing off is what gets it free), ``"continue"`` none.
             ``back_move``: ``"forced"`` or also a sixth ``"choice"``. ``on_all_forbidden``:
-            ``"back"``, ``"yield"`` or ``"retreat_yield"``.
+            ``"back"``, ``"yield"`` or ``"retreat_yield"``. ``online``: online refinement of a
+            rule shield (a pair that collided is forbidden for the rest of the run).
     """
 
     alpha: float = 0.5
@@ -114,6 +115,7 @@ class QLearningConfig:
     back_move: C.BackMove = _CONTROLLER.back_move
     on_all_forbidden: C.OnAllForbidden = _CONTROLLER.on_all_forbidden
     retreat_window: int = _CONTROLLER.retreat_window
+    online: bool = _CONTROLLER.online
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -142,7 +144,7 @@ class QLearningConfig:
     def controller(self) -> C.ControllerConfig:
         """The controller's options."""
         return C.ControllerConfig(self.on_collision, self.back_move, self.on_all_forbidden,
-                                  self.retreat_window)
+                                  self.retreat_window, self.online)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -257,6 +259,8 @@ class LearnerParams(NamedTuple):
     use_allowed: bool  # bootstrap over the allowed actions
     max_steps: int  # decisions per cycle at most
     explore: np.ndarray  # float64 (cycles,): T or ε of each cycle
+    log_levels: int  # the decision log's sonar levels K (0: no log)
+    log_weights: np.ndarray  # int64 (11,): the log's mixed-radix key of a whole shield state
 
 
 #: what ``RunBuffers.audit`` counts, in order: decisions whose state the table shield forbids
@@ -280,6 +284,28 @@ class RunBuffers(NamedTuple):
     slots: np.ndarray  # int64 (cycles,)
     paths: np.ndarray  # float64 (kept, max_steps + 1, 2)
     path_lengths: np.ndarray  # int64 (kept,)
+    log: DecisionLog
+
+
+class DecisionLog(NamedTuple):
+    """Every decision's shield state over the individual sonars (its whole key, all eleven
+    attributes at ``log_levels`` levels), the move made and whether it collided: the experience
+    a sonar shield is learned from. Decisions past the capacity are not logged (``count`` keeps
+    counting)."""
+
+    keys: np.ndarray  # int64 (capacity,)
+    moves: np.ndarray  # int8 (capacity,)
+    collided: np.ndarray  # bool (capacity,)
+    count: np.ndarray  # int64 (1,): decisions seen
+
+    @classmethod
+    def empty(cls, capacity: int = 0) -> DecisionLog:
+        return cls(np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int8),
+                   np.zeros(capacity, dtype=np.bool_), np.zeros(1, dtype=np.int64))
+
+    def used(self) -> DecisionLog:
+        n = min(int(self.count[0]), self.keys.shape[0])
+        return DecisionLog(self.keys[:n], self.moves[:n], self.collided[:n], self.count)
 
 
 @nb.njit(cache=True)
@@ -302,6 +328,8 @@ def learn(world, params, control, learner, generator, out):
     allowed = np.ones(N_MOVES if control.back_choice else N_ACTIONS, dtype=np.bool_)
     probs = np.empty(allowed.shape[0])
     learning = learner.policy != POLICY_RANDOM
+    log = out.log
+    log_values = np.zeros(11, dtype=np.float64)
     for c in range(learner.explore.shape[0]):
         # step 1 / 2(1): the robot at the start; sense and discretise
         K.draw_noise(params, rng, noise)
@@ -324,17 +352,30 @@ def learn(world, params, control, learner, generator, out):
             a = ACTION_BACK
             if not robot[0].forced:
                 a = select_action(Q[s], allowed, learner.policy, learner.explore[c], rng, probs)
-            if control.shield == C.SHIELD_TABLE:  # the shield's verdict against the geometry
+            if control.shield == C.SHIELD_TABLE or control.shield == C.SHIELD_SONAR:
+                # the rule shield's verdict against the geometry
                 n_forbidden, n_free = C.audit(world, params, control, robot)
                 out.audit[2] += n_forbidden
                 out.audit[3] += n_free
                 if n_forbidden == N_ACTIONS:
                     out.audit[0] += 1
                     out.audit[1] += n_free > 0
+            i = log.count[0]
+            if learner.log_levels > 0:  # the state before the move, over the nine sonars
+                C.sonar_values(params, sensing, learner.log_levels, robot[0].last_move,
+                               log_values)
+                log.count[0] += 1
             # 2(4): move, sense the new state, reward of eq. (6)
             K.draw_noise(params, rng, noise)
             a, r, col, got, moved, intervention = C.step(world, params, control, robot, a,
                                                          noise, sensing, allowed)
+            if learner.log_levels > 0 and i < log.keys.shape[0]:
+                key = 0
+                for j in range(11):
+                    key += int(log_values[j]) * learner.log_weights[j]
+                log.keys[i] = key
+                log.moves[i] = a
+                log.collided[i] = col
             out.visit_table[s, a] += 1
             t += 1
             dist += moved
@@ -472,8 +513,11 @@ class QLearner:
         if engine not in ENGINES:
             raise ConfigError(f"unknown engine {engine!r} (choose from: {', '.join(ENGINES)})")
         self.config = config or QLearningConfig()
-        if method == "hybrid-learned":
-            self.config = replace(self.config, on_all_forbidden=LEARNED_FALLBACK)
+        if method == "hybrid-learned":  # run as the learned shield says (fallback, online)
+            self.config = replace(self.config,
+                                  on_all_forbidden=getattr(shield, "fallback", None)
+                                  or LEARNED_FALLBACK,
+                                  online=bool(getattr(shield, "online", False)))
         self.random_policy = random_policy or method == "random"
         self.method = method
         self.shield = shield
@@ -490,13 +534,17 @@ class QLearner:
     def fit(self, world: Any, cycles: int, rng: np.random.Generator,
             q_init: np.ndarray | None = None, record: tuple[int, ...] = (),
             schedule_offset: int = 0, *, chunk_cycles: int | None = None,
-            progress: Callable[[int], None] | None = None) -> QLearner:
+            progress: Callable[[int], None] | None = None, log_levels: int = 0,
+            log_capacity: int = 0) -> QLearner:
         """Learn for ``cycles`` cycles in ``world`` (a :class:`roughnav.sim.world.World`) from
         ``q_init`` (copied; e.g. a table learned in another world) or a table of
         ``config.q_init``. ``record``: the cycle indices whose paths to keep.
         ``schedule_offset``: the exploration schedule's first cycle index. The compiled loop
         runs ``chunk_cycles`` cycles per call (default: about CHUNK_DECISIONS decisions), and
-        ``progress(cycles done)`` is called after each chunk; neither changes a number."""
+        ``progress(cycles done)`` is called after each chunk; neither changes a number.
+        ``log_levels`` K > 0 keeps a :class:`DecisionLog` of up to ``log_capacity`` decisions
+        (their shield states over the nine sonars at K levels) in ``decision_log_`` (compiled
+        engine only; it draws no random number and changes no number)."""
         cfg = self.config
         Q = check_q_table(q_init) if q_init is not None else np.full(
             (N_STATES, N_MOVES), cfg.q_init, dtype=np.float64)
@@ -513,12 +561,13 @@ class QLearner:
             self.collision_table_, self.visit_table_ = res.collision_table, res.visit_table
             self.audit_, self.trajectories_ = res.audit, res.paths
             return self
-        mode, forbidden = C.resolve_shield(self.shield_argument)
+        shield = C.resolve_shield(self.shield_argument)
         policy = (POLICY_RANDOM if self.random_policy
                   else POLICY_BOLTZMANN if cfg.exploration == "boltzmann" else POLICY_EPSILON)
         max_steps = int(self.sim.max_steps)
         learner = LearnerParams(policy, cfg.alpha, cfg.gamma, cfg.bootstrap == "allowed",
-                                max_steps, explore)
+                                max_steps, explore, int(log_levels),
+                                shield_key_weights(max(int(log_levels), 1)))
         slots = np.full(cycles, -1, dtype=np.int64)
         slots[kept] = np.arange(len(kept))
         m = CycleMetrics.zeros(cycles)
@@ -526,9 +575,11 @@ class QLearner:
                          np.zeros((N_STATES, N_MOVES), dtype=np.int64),
                          np.zeros(len(AUDIT_FIELDS), dtype=np.int64), m, slots,
                          np.zeros((len(kept), max_steps + 1, 2)),
-                         np.zeros(len(kept), dtype=np.int64))
+                         np.zeros(len(kept), dtype=np.int64),
+                         DecisionLog.empty(log_capacity if log_levels > 0 else 0))
         wrec, params = world.pack(), self.sim.params()
-        control = cfg.controller().record(mode, forbidden)
+        control = cfg.controller().record(shield.mode, shield.forbidden,
+                                          shield.matcher(self.sim.d_r))
         generator = addresses(rng)[None]  # rng stays alive (and referenced) for every call
         step = chunk_cycles or max(1, CHUNK_DECISIONS // max_steps)
         for c0 in range(0, cycles, step):  # Ctrl-C is seen between chunks
@@ -544,6 +595,7 @@ class QLearner:
         self.metrics_ = m
         self.trajectories_ = {c: out.paths[i, : out.path_lengths[i]].copy()
                               for i, c in enumerate(kept)}
+        self.decision_log_ = out.log.used()
         return self
 
 

@@ -20,8 +20,20 @@ avoidance learning"; its Table 1 is written by hand instead. Here the robot writ
    Kryszkiewicz 2001) or the positive-region one (``"pos"``) reduces it; the core and every
    reduct show which attributes the experience needs (does Disahead survive?).
 4. **Minimal rules** (``possible`` rules, the set-valued "in every matching state these actions
-   are forbidden" reading) on the first reduct, and the shield they make: the method
-   ``hybrid-learned`` uses it with the ``retreat_yield`` fallback.
+   are forbidden" reading) on the first reduct, and the shield they make.
+
+That is ``conditions: zones``, the paper's four attributes. ``conditions: sonars`` (the
+default) gives the shield a finer view (the Q-learner keeps its 256 states): the experience
+logs every decision's nine sonar readings at ``levels`` levels, the goal level and the last move
+(:data:`roughnav.sim.state.SHIELD_ATTRIBUTES`); one decision table per action, an object per
+distinct state the action was tried in, ``D`` = ``blocked`` where more than ``threshold`` of the
+tries collided, else ``free``; a greedy ε-reduct (``epsilon``) of each table says which sonars
+matter for that action; the table projected on it (classes merged, their tries summed and
+labelled again by the threshold) gives minimal certain rules for ``blocked``, which apply
+wherever they match (open world): the shield forbids an action where one of its rules matches.
+The method ``hybrid-learned`` runs the shield with the learned ``fallback`` (when all five are
+forbidden) and ``online`` refinement (a (shield state, move) pair that collided in the run is
+forbidden from then on).
 
 Everything is a pure function of the configuration: the same seed gives the same worlds, the same
 experience, the same table and the same rules, in any process.
@@ -39,7 +51,13 @@ import numpy as np
 
 from roughnav.errors import ConfigError, check_keys
 from roughnav.sim.config import N_ACTIONS
-from roughnav.sim.state import N_STATES, TABLE_ATTRIBUTES, table_codes, unflatten
+from roughnav.sim.state import (
+    N_STATES,
+    SHIELD_ATTRIBUTES,
+    TABLE_ATTRIBUTES,
+    table_codes,
+    unflatten,
+)
 
 #: the decision of a state in which the experience forbids nothing
 NOTHING_FORBIDDEN = "none"
@@ -49,9 +67,15 @@ SUPPORT = "support"
 #: the generator stream of the training worlds: SeedSequence([TRAINING_STREAM, seed, i]) draws
 #: training world i, never equal to the plain-integer streams of the evaluation worlds
 TRAINING_STREAM = zlib.crc32(b"roughnav training worlds")
-#: the fallback of the method that uses learned rules (issue 9: one retreat, then the shield
-#: yields if the robot is in an all-forbidden state again within the retreat window)
+#: the fallback of the method that uses learned rules when its shield names none (issue 9: one
+#: retreat, then the shield yields if the robot is in an all-forbidden state again within the
+#: retreat window); the learned shields name theirs (``RuleLearningConfig.fallback``)
 LEARNED_FALLBACK = "retreat_yield"
+CONDITIONS: tuple[str, ...] = ("zones", "sonars")
+#: the labels of a sonar table's decision
+BLOCKED, FREE = "blocked", "free"
+#: decisions a training run's decision log keeps at most (a 150-cycle run makes at most 75,000)
+LOG_CAPACITY = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -69,6 +93,16 @@ class RuleLearningConfig:
         min_visits: ... and only where it was tried at least this often (rarer evidence is not
             trusted; such a state is not described at all).
         method: the discernibility matrix of the reduction, ``gd`` or ``pos``.
+        conditions: ``sonars`` (the nine sonars at ``levels`` levels, the goal level and the
+            last move; one table per action) or ``zones`` (the paper's four attributes).
+        levels: sonar levels K of ``sonars`` (equal widths over [0, d_r]).
+        epsilon: the ε of the greedy ε-approximate reduct of each action's table (``sonars``).
+        fallback: the controller's ``on_all_forbidden`` when the shield forbids all five.
+        online: online refinement: a (shield state, move) pair that collided in a run is
+            forbidden for the rest of it.
+
+    ``min_visits`` applies to ``zones``; a sonar state is rarely met twice, and its tables keep
+    every state that was tried (``support`` counts the tries).
     """
 
     worlds: int = 30
@@ -78,6 +112,11 @@ class RuleLearningConfig:
     threshold: float = 0.1
     min_visits: int = 10
     method: str = "gd"
+    conditions: str = "sonars"
+    levels: int = 10
+    epsilon: float = 0.01
+    fallback: str = "back"
+    online: bool = True
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -100,6 +139,20 @@ class RuleLearningConfig:
             raise bad("threshold", "must be a number in [0, 1)")
         if self.method not in ("gd", "pos"):
             raise bad("method", "must be 'gd' or 'pos'")
+        if self.conditions not in CONDITIONS:
+            raise bad("conditions", "must be 'zones' or 'sonars'")
+        k = self.levels
+        if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 2 <= k <= 32:
+            raise bad("levels", "must be an integer from 2 to 32")
+        e = self.epsilon
+        if isinstance(e, bool) or not isinstance(e, int | float) or not 0.0 <= e < 1.0:
+            raise bad("epsilon", "must be a number in [0, 1)")
+        from roughnav.sim.config import FALLBACKS
+
+        if self.fallback not in FALLBACKS:
+            raise bad("fallback", "must be one of " + ", ".join(map(repr, FALLBACKS)))
+        if not isinstance(self.online, bool):
+            raise bad("online", "must be true or false")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -133,10 +186,15 @@ def training_worlds(cfg: RuleLearningConfig, robot_radius: float, goal_tol: floa
 
 @dataclass(frozen=True, eq=False)
 class Experience:
-    """Decisions and collisions per (flat state, move made), summed over the training worlds."""
+    """Decisions and collisions per (flat state, move made), summed over the training worlds;
+    with ``conditions: sonars`` also every decision's shield state over the nine sonars (its
+    whole key at ``levels`` levels), move and collision."""
 
     visits: np.ndarray  # int64 (256, 6)
     collisions: np.ndarray  # int64 (256, 6)
+    log_keys: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    log_moves: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int8))
+    log_collided: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.bool_))
 
     def forbidden(self, threshold: float, min_visits: int) -> tuple[np.ndarray, np.ndarray]:
         """(forbidden, known): bool (256, 5) each. ``known``: tried at least ``min_visits``
@@ -159,14 +217,22 @@ def collect_experience(cfg: RuleLearningConfig, learner: Any = None, sim: Any = 
     sim = sim or SimConfig()
     visits = np.zeros((N_STATES, N_ACTIONS + 1), dtype=np.int64)
     collisions = np.zeros_like(visits)
+    levels = cfg.levels if cfg.conditions == "sonars" else 0
+    logs = []
     for i, world in enumerate(training_worlds(cfg, sim.robot_radius, sim.goal_tolerance)):
         fit = QLearner(learner, "qlearning", sim=sim).fit(
-            world, cfg.cycles, np.random.default_rng([TRAINING_STREAM, cfg.seed, i, 1]))
+            world, cfg.cycles, np.random.default_rng([TRAINING_STREAM, cfg.seed, i, 1]),
+            log_levels=levels, log_capacity=LOG_CAPACITY)
         visits += fit.visit_table_
         collisions += fit.collision_table_
+        logs.append(fit.decision_log_)
         if progress is not None:
             progress(i + 1)
-    return Experience(visits, collisions)
+    if not levels:
+        return Experience(visits, collisions)
+    return Experience(visits, collisions, np.concatenate([g.keys for g in logs]),
+                      np.concatenate([g.moves for g in logs]),
+                      np.concatenate([g.collided for g in logs]))
 
 
 # ------------------------------------------------------------------------------------------------
@@ -221,16 +287,32 @@ class LearnedRules:
     core: list[str]
     reducts: list[list[str]]
     rules: Any  # RuleSet: the forbidding rules (a rule stating only "none" is dropped)
-    forbidden: np.ndarray  # bool (256, 5): the shield the rules make
+    forbidden: np.ndarray  # bool (256, 5): the shield the rules make (all False for sonars)
+    sonar: Any = None  # SonarRules of ``conditions: sonars``
+    # sonars: per action, its table (label rows: the attributes, D, support) and its reduct
+    action_rows: dict[int, list[list[Any]]] = field(default_factory=dict)
+    action_reducts: dict[int, list[str]] = field(default_factory=dict)
 
     @property
     def reduct(self) -> list[str]:
-        """The reduct the rules are induced on (the first: shortest, then alphabetical)."""
+        """The reduct the rules are induced on (the first: shortest, then alphabetical); for
+        sonars, the attributes of any action's reduct."""
         return self.reducts[0]
+
+    def shield(self) -> Any:
+        """The shield the rules make, with the learned fallback and online refinement."""
+        from roughnav.sim.shield import Shield
+
+        how = {"fallback": self.config.fallback, "online": self.config.online}
+        if self.sonar is not None:
+            return Shield.from_sonar_rules(self.sonar, "learned", **how)
+        return Shield(self.forbidden, "learned", **how)
 
     def summary(self) -> dict[str, Any]:
         """What a person reads first: the size of the experience and of the table, the
         reduction, the rules and the shield."""
+        if self.sonar is not None:
+            return self._sonar_summary()
         decisions = [r[DECISION] for r in self.rows]
         return {
             "config": self.config.to_dict(),
@@ -247,25 +329,67 @@ class LearnedRules:
             "blocked_states": int(self.forbidden.all(axis=1).sum()),
         }
 
+    def _sonar_summary(self) -> dict[str, Any]:
+        from roughnav.sim.config import move_label
+
+        per_action = {}
+        for a in range(N_ACTIONS):
+            rows = self.action_rows[a]
+            per_action[move_label(a, "°")] = {
+                "states": len(rows),
+                "blocked_states": sum(r[-2] == BLOCKED for r in rows),
+                "reduct": self.action_reducts[a],
+                "rules": sum(a in r.decisions for r in self.rules.rules),
+            }
+        return {
+            "config": self.config.to_dict(),
+            "conditions": "sonars",
+            "attributes": list(SHIELD_ATTRIBUTES),
+            "decisions": int(self.experience.visits.sum()),
+            "collisions": int(self.experience.collisions.sum()),
+            "actions": per_action,
+            "rules_attributes": list(self.sonar.attributes_used),
+            "rules": len(self.rules.rules),
+        }
+
     def save(self, folder: Path) -> list[str]:
-        """table.csv, rules.json (usable by ``--rules FILE``), experience.npz (the counts) and
-        learned.json (the summary) in ``folder``. Returns the file names."""
-        from roughnav.fileio import atomic_path, atomic_write_json
+        """The table (``table.csv``; for sonars one per action, ``table_A.csv``), rules.json
+        (usable by ``--rules FILE``), experience.npz (the counts; for sonars also the decision
+        log) and learned.json (the summary) in ``folder``. Returns the file names."""
+        from roughnav.fileio import atomic_path, atomic_write_json, atomic_write_text
 
         folder.mkdir(parents=True, exist_ok=True)
-        write_table_csv(self.rows, folder / "table.csv")
+        names = []
+        if self.sonar is None:
+            write_table_csv(self.rows, folder / "table.csv")
+            names.append("table.csv")
+        else:
+            cols = [*SHIELD_ATTRIBUTES, DECISION, SUPPORT]
+            for a in range(N_ACTIONS):
+                lines = [",".join(cols)] + [",".join(map(str, r)) for r in self.action_rows[a]]
+                atomic_write_text(folder / f"table_{a}.csv", "\n".join(lines) + "\n")
+                names.append(f"table_{a}.csv")
         self.rules.to_json(folder / "rules.json")
+        e = self.experience
         with atomic_path(folder / "experience.npz") as tmp:
-            np.savez_compressed(tmp, visits=self.experience.visits,
-                                collisions=self.experience.collisions)
+            np.savez_compressed(tmp, visits=e.visits, collisions=e.collisions,
+                                log_keys=e.log_keys, log_moves=e.log_moves,
+                                log_collided=e.log_collided)
         atomic_write_json(folder / "learned.json", self.summary())
-        return ["table.csv", "rules.json", "experience.npz", "learned.json"]
+        return [*names, "rules.json", "experience.npz", "learned.json"]
 
 
-def reduce_experience(experience: Experience, cfg: RuleLearningConfig) -> LearnedRules:
-    """Steps 2-4 of the module docstring on collected experience."""
+def reduce_experience(experience: Experience, cfg: RuleLearningConfig,
+                      d_r: float | None = None) -> LearnedRules:
+    """Steps 2-4 of the module docstring on collected experience (``d_r``: the sonar range the
+    sonar levels divide; the simulator's default)."""
     from roughnav.roughsets import RuleSet, all_reducts, core, induce_rules
     from roughnav.sim.shield import forbidden_table
+
+    if cfg.conditions == "sonars":
+        from roughnav.sim.config import SimConfig
+
+        return reduce_sonar_experience(experience, cfg, d_r or SimConfig().d_r)
 
     rows = experience_rows(experience, cfg.threshold, cfg.min_visits)
     if not rows:
@@ -284,23 +408,94 @@ def reduce_experience(experience: Experience, cfg: RuleLearningConfig) -> Learne
     return LearnedRules(cfg, experience, rows, the_core, reducts, rules, forbidden_table(rules))
 
 
+def action_table(experience: Experience, action: int, threshold: float,
+                 levels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One action's sonar table from the decision log: (values (n, 11) of the distinct shield
+    states it was tried in, tries, collisions)."""
+    from roughnav.sim.state import decode_shield_keys
+
+    sel = experience.log_moves == action
+    keys, inv = np.unique(experience.log_keys[sel], return_inverse=True)
+    tries = np.bincount(inv, minlength=keys.size).astype(np.int64)
+    hits = np.bincount(inv, weights=experience.log_collided[sel],
+                       minlength=keys.size).astype(np.int64)
+    return decode_shield_keys(keys, levels), tries, hits
+
+
+def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
+                            d_r: float) -> LearnedRules:
+    """``conditions: sonars`` (module docstring): per action a table, its greedy ε-reduct, the
+    table projected on it and labelled again, and its minimal certain rules for ``blocked``."""
+    from roughnav.roughsets import DecisionTable, Rule, RuleSet, greedy_reduct, induce_rules
+    from roughnav.sim.sonar_shield import SonarRules, level_labels, values_to_labels
+
+    if experience.log_keys.size == 0:
+        raise ConfigError("the experience holds no decision log (learn with conditions: "
+                          "sonars)", where="learned_rules")
+    k = cfg.levels
+    names = list(SHIELD_ATTRIBUTES)
+    kept: list[Any] = []
+    action_rows: dict[int, list[list[Any]]] = {}
+    reducts: dict[int, list[str]] = {}
+    for a in range(N_ACTIONS):
+        values, tries, hits = action_table(experience, a, cfg.threshold, k)
+        blocked = hits > cfg.threshold * tries
+        label_rows = values_to_labels(values, k, d_r)
+        action_rows[a] = [[*row, BLOCKED if b else FREE, int(t)]
+                          for row, b, t in zip(label_rows, blocked, tries, strict=True)]
+        if not blocked.any() or blocked.all():  # nothing to tell apart: no rule, no reduct
+            reducts[a] = []
+            if blocked.all() and values.shape[0]:
+                kept.append(Rule((), frozenset({a}), int(tries.sum())))
+            continue
+        table = DecisionTable.from_arrays(values, blocked.astype(np.int64), names, DECISION)
+        reduct = greedy_reduct(table, "pos", epsilon=cfg.epsilon)
+        reducts[a] = reduct
+        cols = [names.index(c) for c in reduct]
+        # classes of the reduct merge states: their tries and collisions summed, labelled again
+        proj, inv = np.unique(values[:, cols], axis=0, return_inverse=True)
+        inv = inv.reshape(-1)
+        p_tries = np.bincount(inv, weights=tries)
+        p_hits = np.bincount(inv, weights=hits)
+        p_blocked = p_hits > cfg.threshold * p_tries
+        ptable = DecisionTable.from_arrays(proj, p_blocked.astype(np.int64), reduct, DECISION)
+        induced = induce_rules(ptable, "certain", domain=None)
+        labels = level_labels(k, d_r)
+        for rule in induced.rules:
+            if 1 not in rule.decisions:
+                continue
+            conds = []
+            for attr, v in rule.conditions:
+                j = names.index(attr)
+                conds.append((attr, labels[v] if j < 9 else v if attr == "Disgoal"
+                              else values_to_labels(np.array([[0] * 10 + [v]]), k, d_r)[0][-1]))
+            kept.append(Rule(tuple(conds), frozenset({a}), rule.support))
+    rules = RuleSet(kept, tuple(names), DECISION, "possible", None)
+    sonar = SonarRules.from_ruleset(rules) if kept else SonarRules(rules, d_r / k)
+    used = [c for c in names if any(c in r for r in reducts.values())]
+    return LearnedRules(cfg, experience, [], [], [used], rules,
+                        np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_), sonar, action_rows,
+                        reducts)
+
+
 def learn_rules(cfg: RuleLearningConfig | None = None, learner: Any = None, sim: Any = None,
                 progress: Any = None) -> LearnedRules:
     """Practise, tabulate, reduce, induce: the whole knowledge acquisition."""
     cfg = cfg or RuleLearningConfig()
-    return reduce_experience(collect_experience(cfg, learner, sim, progress), cfg)
+    return reduce_experience(collect_experience(cfg, learner, sim, progress), cfg,
+                             None if sim is None else sim.d_r)
 
 
 def fingerprint(learned: LearnedRules) -> str:
     """A short digest of the learned shield, for configuration records."""
-    import hashlib
-
-    return hashlib.sha256(learned.forbidden.tobytes()).hexdigest()
+    return learned.shield().fingerprint()
 
 
 def describe(learned: LearnedRules) -> str:
     """A few lines for the terminal: the table, the core and reducts, the rules, the shield."""
     s = learned.summary()
+    if learned.sonar is not None:
+        return _describe_sonars(learned, s)
     core = "{" + ", ".join(s["core"]) + "}" if s["core"] else "∅"
     reds = "; ".join("{" + ", ".join(r) + "}" for r in s["reducts"][:10])
     dropped = [a for a in TABLE_ATTRIBUTES if a not in s["rules_reduct"]]
@@ -323,3 +518,23 @@ def describe(learned: LearnedRules) -> str:
 
 def json_summary(learned: LearnedRules) -> str:
     return json.dumps(learned.summary(), indent=2)
+
+
+def _describe_sonars(learned: LearnedRules, s: dict[str, Any]) -> str:
+    cfg = learned.config
+    lines = [
+        f"experience: {s['decisions']:,} decisions, {s['collisions']:,} collisions in "
+        f"{cfg.worlds} training worlds",
+        f"conditions: the nine sonars at {cfg.levels} levels, Disgoal and the last move; one "
+        f"table per action, a greedy ε-reduct (ε = {cfg.epsilon:g}) of each:",
+    ]
+    for move, a in s["actions"].items():
+        red = a["reduct"]
+        dropped = [c for c in SHIELD_ATTRIBUTES if c not in red]
+        lines.append(f"  action {move:>4}: {a['states']:,} states ({a['blocked_states']:,} "
+                     f"blocked), reduct {{{', '.join(red)}}} ({len(red)} of "
+                     f"{len(SHIELD_ATTRIBUTES)}; dropped: {', '.join(dropped) or 'none'}), "
+                     f"{a['rules']} rules")
+    lines.append(f"rules: {s['rules']} over {{{', '.join(s['rules_attributes'])}}}; fallback "
+                 f"'{cfg.fallback}', online refinement {'on' if cfg.online else 'off'}")
+    return "\n".join(lines)

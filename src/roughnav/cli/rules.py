@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from roughnav.agents.rule_learning import RuleLearningConfig
+from roughnav.agents.rule_learning import CONDITIONS, RuleLearningConfig
+from roughnav.sim.config import FALLBACKS
 
 _DEFAULTS = RuleLearningConfig()
 
@@ -31,27 +32,45 @@ def rules_cmd() -> None:
 @click.option("--min-visits", type=click.IntRange(1, 10**9), default=_DEFAULTS.min_visits,
               show_default=True, help="... if it was tried there at least this often.")
 @click.option("--method", type=click.Choice(["gd", "pos"]), default=_DEFAULTS.method,
-              show_default=True, help="Discernibility matrix of the reduction.")
+              show_default=True, help="Discernibility matrix of the reduction (zones).")
+@click.option("--conditions", type=click.Choice(list(CONDITIONS)), default=_DEFAULTS.conditions,
+              show_default=True, help="The shield's conditions: the nine individual sonars "
+              "(with the goal level and the last move), or the paper's four zone attributes.")
+@click.option("--levels", type=click.IntRange(2, 32), default=_DEFAULTS.levels,
+              show_default=True, help="Sonar levels K (sonars).")
+@click.option("--epsilon", type=click.FloatRange(0.0, 1.0, max_open=True),
+              default=_DEFAULTS.epsilon, show_default=True,
+              help="ε of each action's greedy ε-reduct (sonars).")
+@click.option("--fallback", type=click.Choice(list(FALLBACKS)), default=_DEFAULTS.fallback,
+              show_default=True, help="What the shield does where it forbids all five actions.")
+@click.option("--online/--no-online", default=_DEFAULTS.online, show_default=True,
+              help="Online refinement: a (state, move) that collided is forbidden from then on.")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Output folder (created; reused only with the same configuration).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits: int,
-              method: str, out: Path, quiet: bool) -> None:
-    """Let plain Q-learning practise in random training worlds, write its experience as a
-    decision table in the paper's Table 1 form (OUT/table.csv, with a support count per row),
-    reduce it with rough sets (core, reducts) and write the minimal rules (OUT/rules.json,
+              method: str, conditions: str, levels: int, epsilon: float, fallback: str,
+              online: bool, out: Path, quiet: bool) -> None:
+    """Let plain Q-learning practise in random training worlds, write its experience as
+    decision tables, reduce them with rough sets and write the minimal rules (OUT/rules.json,
     usable by `roughnav train --rules FILE` and `roughnav reproduce --rules FILE`).
+
+    With --conditions sonars (the default) one table per action (OUT/table_A.csv: the nine
+    sonar levels, Disgoal, the last move, D = blocked or free, support = tries); each action's
+    greedy ε-reduct says which sonars matter for it. With --conditions zones one table in the
+    paper's Table 1 form (OUT/table.csv), its core and reducts.
 
     \b
     Example:
       roughnav rules learn --worlds 30 --out results/rules
-      roughnav reduce results/rules/table.csv -d D --count support --method gd
+      roughnav reduce results/rules/table_0.csv -d D --count support --search greedy
     """
     from roughnav.agents.rule_learning import describe, learn_rules
     from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
 
     cfg = RuleLearningConfig(worlds, seed, cycles, threshold=threshold, min_visits=min_visits,
-                             method=method)
+                             method=method, conditions=conditions, levels=levels,
+                             epsilon=epsilon, fallback=fallback, online=online)
     record = cfg.to_dict()
     check_folder(out, "rules", record)
     bar = None
@@ -76,5 +95,9 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
         names = learned.save(out)
     click.echo(describe(learned))
     click.echo(f"wrote {out}/" + ", ".join(names))
-    click.echo(f"read the table back: roughnav reduce {out}/table.csv -d D --count support "
-               f"--method {method}")
+    if conditions == "zones":
+        click.echo(f"read the table back: roughnav reduce {out}/table.csv -d D --count support "
+                   f"--method {method}")
+    else:
+        click.echo(f"read a table back: roughnav reduce {out}/table_0.csv -d D --count support "
+                   "--search greedy")

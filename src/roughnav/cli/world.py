@@ -49,6 +49,9 @@ def show_cmd(world: str, out: str | None) -> None:
         f"at ({w.goal[0]:g}, {w.goal[1]:g}) half-size {w.goal[2]:g}"
     )
     click.echo(f"  solvable for robot radius {cfg.robot_radius:g}: {answer}")
+    from roughnav.sim.planning import shortest_path
+
+    click.echo(f"  {shortest_path(w, cfg).describe()} over the robot's own moves")
     if out is not None:
         from roughnav.sim.render import save_world_png
 

@@ -264,16 +264,31 @@ def _setup(w: Any, config: dict[str, Any]) -> None:
             continue
         source = (f"rules `{config['rules']}`, domain `{config['shield_domain']}`"
                   if m == "hybrid" else "rules learned from experience")
+        if info.get("conditions") == "sonars":
+            w(f"- {m}: {source}: {info['rules']} rules over the individual sonars "
+              f"({', '.join(info['attributes'])}); fallback `{info['fallback']}`, online "
+              f"refinement {'on' if info['online'] else 'off'}.")
+            continue
         w(f"- {m}: {source}: {info['restricted_states']} of 256 states restricted, "
           f"{info['blocked_states']} with all five actions forbidden.")
     if "hybrid-learned" in config.get("methods", ()):
         lr = config["learned_rules"]
-        w(f"- Learned rules: plain Q-learning practised {lr['cycles']} cycles in each of "
-          f"{lr['worlds']} random training worlds ({lr['circles'][0]}–{lr['circles'][1]} "
-          f"circles, seed {lr['seed']}); an action is forbidden where it was tried at least "
-          f"{lr['min_visits']} times and collided in more than {lr['threshold']:.0%} of them; "
-          f"reduced with the `{lr['method']}` matrix; fallback `retreat_yield` (the table, "
-          "the reduction and the rules: `rules_learned/`).")
+        practice = (f"- Learned rules: plain Q-learning practised {lr['cycles']} cycles in each "
+                    f"of {lr['worlds']} random training worlds ({lr['circles'][0]}–"
+                    f"{lr['circles'][1]} circles, seed {lr['seed']}); ")
+        if lr.get("conditions", "zones") == "sonars":
+            w(practice + f"conditions: the nine sonars at {lr['levels']} levels, Disgoal and "
+              f"the last move; per action a state is blocked where more than "
+              f"{lr['threshold']:.0%} of its tries collided; a greedy ε-reduct (ε = "
+              f"{lr['epsilon']}) per action, minimal certain rules on it; fallback "
+              f"`{lr['fallback']}`, online refinement {'on' if lr['online'] else 'off'} (the "
+              "tables, the reducts and the rules: `rules_learned/`).")
+        else:
+            w(practice + f"an action is forbidden where it was tried at least "
+              f"{lr['min_visits']} times and collided in more than {lr['threshold']:.0%} of "
+              f"them; reduced with the `{lr['method']}` matrix; fallback "
+              f"`{lr.get('fallback', 'retreat_yield')}` (the table, the reduction and the "
+              "rules: `rules_learned/`).")
     lc = config["learner"]
     w(f"- Learner: α = {lc['alpha']}, γ = {lc['gamma']}, {lc['exploration']} exploration, "
       f"T = {lc['temperature']} × {lc['temperature_decay']}^cycle, floor {lc['temperature_min']};"

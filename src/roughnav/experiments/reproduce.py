@@ -50,9 +50,17 @@ RECORDED_CYCLES = 5  # paths kept per run for the trajectory figures
 def shield_info(shield: Shield | None) -> dict[str, Any] | None:
     if shield is None:
         return None
-    return {"restricted_states": shield.restricted_states,
+    if shield.sonar is not None:
+        return {"conditions": "sonars", "rules": len(shield.sonar.rules.rules),
+                "attributes": list(shield.sonar.attributes_used),
+                "fallback": shield.fallback, "online": shield.online,
+                "sha256": shield.fingerprint()}
+    info = {"restricted_states": shield.restricted_states,
             "blocked_states": shield.blocked_states,
             "forbidden_sha256": hashlib.sha256(shield.forbidden.tobytes()).hexdigest()}
+    if shield.fallback is not None:  # a learned table: how it is run
+        info.update(conditions="zones", fallback=shield.fallback, online=shield.online)
+    return info
 
 
 #: the folder of an output folder where the learned rules are kept
@@ -78,7 +86,7 @@ def build_context(cfg: ExperimentConfig, progress: bool = False
     learned = None
     if "hybrid-learned" in cfg.methods:
         learned = _learn_rules(cfg, sim, progress)
-        shields["hybrid-learned"] = Shield(learned.forbidden, "learned")
+        shields["hybrid-learned"] = learned.shield()
     ctx = RunContext(worlds, cfg.learner, sim, shields, RECORDED_CYCLES)
     record = cfg.to_dict()
     del record["seeds"]
@@ -250,7 +258,8 @@ def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task
                              where=str(out / t.spec.relpath()))
         by_condition.setdefault(t.spec.condition, []).append(r)
     summary = summarize(by_condition, cfg.seeds, cfg.last,
-                        {m: sh.forbidden for m, sh in ctx.shields.items()})
+                        {m: sh.forbidden for m, sh in ctx.shields.items()
+                         if sh.sonar is None})
     figures = figure_plan(ctx, by_condition)
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "report.md",

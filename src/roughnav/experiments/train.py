@@ -54,7 +54,7 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
         from roughnav.agents.rule_learning import learn_rules
 
         learned = learn_rules(cfg.learned_rules, cfg.learner, sim)
-        shield = Shield(learned.forbidden, "learned")
+        shield = learned.shield()
     q0 = load_q_file(q_init) if q_init is not None else None
     key = world if world in BUILTIN_WORLDS and not Path(world).exists() else w.name
     spec = RunSpec(key, "scratch" if q0 is None else "transfer", method, seed, cycles)

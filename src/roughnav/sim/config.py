@@ -43,6 +43,9 @@ def move_label(move: int, unit: str = "") -> str:
     return ("0" if a == 0 else f"{a:+g}") + unit
 
 
+#: what the controller does where the shield forbids all five actions (roughnav.sim.controller)
+FALLBACKS: tuple[str, ...] = ("back", "yield", "retreat_yield")
+
 #: the moves' names, as the columns of a saved Q-table
 MOVE_LABELS: tuple[str, ...] = tuple(move_label(m) for m in range(N_MOVES))
 

@@ -44,12 +44,17 @@ import numpy as np
 from roughnav._numba import numba as nb
 from roughnav.errors import ConfigError
 from roughnav.sim import kernels as K
-from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES, TURN_ANGLES_DEG
-from roughnav.sim.state import N_STATES
+from roughnav.sim.borrow import scratch
+from roughnav.sim.config import ACTION_BACK, FALLBACKS, N_ACTIONS, N_MOVES, TURN_ANGLES_DEG
+from roughnav.sim.sonar_shield import RuleMatcher, empty_matcher
+from roughnav.sim.state import GOAL_CODE, LAST_MOVE_START, N_SHIELD_ATTRIBUTES, N_STATES
 
-SHIELD_NONE, SHIELD_TABLE, SHIELD_ORACLE = 0, 1, 2
-FALLBACKS: tuple[str, ...] = ("back", "yield", "retreat_yield")
+SHIELD_NONE, SHIELD_TABLE, SHIELD_ORACLE, SHIELD_SONAR = 0, 1, 2, 3
 FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD = 0, 1, 2
+#: slots of a robot's online memory (a power of two): it holds at most 3/4 of them, 3,072
+#: (shield state, move) pairs that collided; a fuller memory learns nothing more (never seen in
+#: a 300-cycle run, which collides far less than that under a shield)
+MEMORY_SLOTS = 4096
 #: the largest retreat window accepted (a larger one is a typo; it would mean "always yield after
 #: the first retreat")
 MAX_RETREAT_WINDOW = 1_000_000
@@ -74,12 +79,17 @@ class ControllerConfig:
             ``"yield"`` or ``"retreat_yield"`` (module docstring).
         retreat_window: for ``"retreat_yield"``: an all-forbidden state met within this many
             decisions after a retreat makes the shield yield.
+        online: online refinement of a rule shield: a (shield state, move) pair that collided
+            is forbidden from then on, for the rest of the run (the robot's, or the env's,
+            lifetime; the shield state is the flat state for a table, the rules' attributes
+            for a sonar shield).
     """
 
     on_collision: OnCollision = "back"
     back_move: BackMove = "forced"
     on_all_forbidden: OnAllForbidden = "back"
     retreat_window: int = 2
+    online: bool = False
 
     def __post_init__(self) -> None:
         choices = {"on_collision": ("continue", "back"), "back_move": ("forced", "choice"),
@@ -93,6 +103,8 @@ class ControllerConfig:
                 or not 0 <= w <= MAX_RETREAT_WINDOW:
             raise ConfigError(f"must be an integer from 0 to {MAX_RETREAT_WINDOW:_} (got {w!r})",
                               where="retreat_window")
+        if not isinstance(self.online, bool | np.bool_):
+            raise ConfigError(f"must be true or false (got {self.online!r})", where="online")
 
     @property
     def n_choices(self) -> int:
@@ -102,10 +114,15 @@ class ControllerConfig:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
-    def record(self, shield_mode: int, forbidden: np.ndarray | None = None) -> ControlParams:
-        """The record the compiled functions read; ``forbidden`` (256, 5) bool for a table."""
+    def record(self, shield_mode: int, forbidden: np.ndarray | None = None,
+               matcher: RuleMatcher | None = None, robots: int = 1) -> ControlParams:
+        """The record the compiled functions read; ``forbidden`` (256, 5) bool for a table,
+        ``matcher`` for a sonar shield; ``robots``: how many robots keep an online memory (rows
+        indexed by the robot record's ``row``)."""
         if forbidden is None:
             forbidden = np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_)
+        online = self.online and shield_mode in (SHIELD_TABLE, SHIELD_SONAR)
+        rows, slots = (robots, MEMORY_SLOTS) if online else (0, 0)
         return ControlParams(
             shield=int(shield_mode),
             forbidden=np.ascontiguousarray(forbidden, dtype=np.bool_),
@@ -113,6 +130,11 @@ class ControllerConfig:
             back_choice=self.back_move == "choice",
             fallback=FALLBACKS.index(self.on_all_forbidden),
             retreat_window=int(self.retreat_window),
+            rules=matcher if matcher is not None else empty_matcher(),
+            online=online,
+            memory_keys=np.zeros((rows, slots), dtype=np.int64),
+            memory_bits=np.zeros((rows, slots), dtype=np.int64),
+            memory_count=np.zeros(rows, dtype=np.int64),
         )
 
 
@@ -125,22 +147,48 @@ class ControlParams(NamedTuple):
     back_choice: bool  # back_move == "choice"
     fallback: int  # FALLBACK_BACK, FALLBACK_YIELD or FALLBACK_RETREAT_YIELD
     retreat_window: int
+    rules: RuleMatcher  # the sonar shield's rules (empty for the others)
+    online: bool  # online refinement (a rule shield only)
+    memory_keys: np.ndarray  # int64 (robots, MEMORY_SLOTS): key + 1 of a remembered state, 0 free
+    memory_bits: np.ndarray  # int64 (robots, MEMORY_SLOTS): the moves that collided there
+    memory_count: np.ndarray  # int64 (robots,): states remembered
 
 
-def resolve_shield(shield: Any) -> tuple[int, np.ndarray]:
-    """(mode, (256, 5) forbidden table) of a shield argument: ``None`` (no shield), ``"oracle"``,
-    another string (a rule source: ``paper``, ``table3``, a rule JSON or a decision-table CSV,
-    :meth:`roughnav.sim.shield.Shield.from_source`), or anything
-    :func:`roughnav.sim.shield.forbidden_table` takes."""
+class ResolvedShield(NamedTuple):
+    """A shield argument as the controller applies it."""
+
+    mode: int  # SHIELD_NONE, SHIELD_TABLE, SHIELD_ORACLE or SHIELD_SONAR
+    forbidden: np.ndarray  # bool (256, 5): the table (all False for the other modes)
+    sonar: Any  # roughnav.sim.sonar_shield.SonarRules for a sonar shield, else None
+
+    def matcher(self, d_r: float) -> RuleMatcher | None:
+        return None if self.sonar is None else self.sonar.matcher(d_r)
+
+
+def resolve_shield(shield: Any) -> ResolvedShield:
+    """The mode and tables of a shield argument: ``None`` (no shield), ``"oracle"``, another
+    string (a rule source: ``paper``, ``table3``, a rule JSON or a decision-table CSV,
+    :meth:`roughnav.sim.shield.Shield.from_source`; a rule file over the individual sonars
+    makes a sonar shield), a :class:`roughnav.sim.shield.Shield` (a table or sonar shield), or
+    anything :func:`roughnav.sim.shield.forbidden_table` takes."""
     from roughnav.sim.shield import Shield, forbidden_table
 
+    none = np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_)
     if shield is None:
-        return SHIELD_NONE, np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_)
+        return ResolvedShield(SHIELD_NONE, none, None)
     if isinstance(shield, str):
         if shield == "oracle":
-            return SHIELD_ORACLE, np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_)
-        return SHIELD_TABLE, Shield.from_source(shield).forbidden.copy()
-    return SHIELD_TABLE, forbidden_table(shield)
+            return ResolvedShield(SHIELD_ORACLE, none, None)
+        shield = Shield.from_source(shield)
+    if isinstance(shield, dict) and set(shield) == {"sonar_rules"}:  # a recorded env spec
+        from roughnav.roughsets import RuleSet
+        from roughnav.sim.sonar_shield import SonarRules
+
+        shield = Shield.from_sonar_rules(SonarRules.from_ruleset(
+            RuleSet.from_dict(shield["sonar_rules"], source="shield")))
+    if isinstance(shield, Shield) and shield.sonar is not None:
+        return ResolvedShield(SHIELD_SONAR, none, shield.sonar)
+    return ResolvedShield(SHIELD_TABLE, forbidden_table(shield), None)
 
 
 def _substitutes() -> np.ndarray:
@@ -164,8 +212,82 @@ SUBSTITUTES = _substitutes()
 # compiled
 # ------------------------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def shield_allowed(world, params, control, robot, allowed) -> int:
-    """allowed[0..4]: what the shield allows in the robot's current state; returns how many."""
+def sonar_values(params, sensing, levels, last_move, out):
+    """The shield state over the individual sonars (:data:`roughnav.sim.state.SHIELD_ATTRIBUTES`)
+    into ``out`` (11,): the nine sonar levels, the goal's table code, the last move."""
+    for i in range(9):
+        out[i] = K.sonar_level(sensing.sonar[i], params.d_r, levels)
+    out[9] = GOAL_CODE[sensing.levels[3]]
+    out[10] = last_move
+
+
+@nb.njit(cache=True, inline="always")
+def _sonar_rules(params, control, sensing, last_move):
+    """(key, forbidden bits) of the sonar shield in the current state: the rules that match, by
+    ANDing each attribute's bitmap of the rules its value does not contradict."""
+    m = control.rules
+    vals = scratch(1, N_SHIELD_ATTRIBUTES)[0]  # on the stack: a decision allocates nothing
+    sonar_values(params, sensing, m.levels, last_move, vals)
+    key = 0
+    for j in range(N_SHIELD_ATTRIBUTES):
+        key += int(vals[j]) * m.key_weights[j]
+    bits = 0
+    for w in range(m.masks.shape[2]):
+        word = m.masks[0, int(vals[0]), w]
+        for j in range(1, N_SHIELD_ATTRIBUTES):
+            word &= m.masks[j, int(vals[j]), w]
+        while word != 0:
+            low = word & (~word + np.uint64(1))  # the lowest set bit
+            bits |= m.actions[w * 64 + _bit_index(low)]
+            word ^= low
+    return key, bits
+
+
+@nb.njit(cache=True, inline="always")
+def _bit_index(low):
+    i = 0
+    while low > np.uint64(1):
+        low >>= np.uint64(1)
+        i += 1
+    return i
+
+
+@nb.njit(cache=True, inline="always")
+def _slot(control, row, key):
+    """The memory slot of ``key`` in robot ``row``'s table, or the free slot where it would go
+    (open addressing, linear probing, Fibonacci hashing)."""
+    keys = control.memory_keys[row]
+    mask = keys.shape[0] - 1
+    h = np.int64((np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(40)) & mask
+    while keys[h] != 0 and keys[h] != key + 1:
+        h = (h + 1) & mask
+    return h
+
+
+@nb.njit(cache=True, inline="always")
+def remembered(control, row, key):
+    """The moves that collided in shield state ``key`` of robot ``row`` (bits; 0 if none)."""
+    h = _slot(control, row, key)
+    return control.memory_bits[row, h] if control.memory_keys[row, h] != 0 else 0
+
+
+@nb.njit(cache=True, inline="always")
+def remember(control, row, key, move):
+    """Online refinement: forbid ``move`` in shield state ``key`` from now on."""
+    h = _slot(control, row, key)
+    if control.memory_keys[row, h] == 0:
+        if 4 * control.memory_count[row] >= 3 * control.memory_keys.shape[1]:
+            return  # full: learns nothing more
+        control.memory_keys[row, h] = key + 1
+        control.memory_count[row] += 1
+    control.memory_bits[row, h] |= 1 << move
+
+
+@nb.njit(cache=True, inline="always")
+def shield_allowed(world, params, control, robot, sensing, last_move, allowed) -> int:
+    """allowed[0..4]: what the shield allows in the robot's current state; returns how many.
+    Leaves the shield state's key and the forbidden actions (bits, before any fallback) in the
+    robot record."""
     r = robot[0]
     n = 0
     if control.shield == SHIELD_ORACLE:
@@ -173,36 +295,54 @@ def shield_allowed(world, params, control, robot, allowed) -> int:
         for a in range(N_ACTIONS):
             allowed[a] = K.is_free(world, params, r.x, r.y, r.theta, a, base)
             n += allowed[a]
+        r.key = 0
+        r.forbid = 0
         return n
+    key = 0
+    bits = 0
+    if control.shield == SHIELD_TABLE:
+        key = r.s
+        for a in range(N_ACTIONS):
+            if control.forbidden[r.s, a]:
+                bits |= 1 << a
+    elif control.shield == SHIELD_SONAR:
+        key, bits = _sonar_rules(params, control, sensing, last_move)
+    if control.online:
+        bits |= remembered(control, r.row, key)
+    r.key = key
+    r.forbid = bits
     for a in range(N_ACTIONS):
-        allowed[a] = control.shield != SHIELD_TABLE or not control.forbidden[r.s, a]
+        allowed[a] = (bits >> a) & 1 == 0
         n += allowed[a]
     return n
 
 
 @nb.njit(cache=True)
 def audit(world, params, control, robot):
-    """How the table shield's verdict in the robot's current state compares with the geometry
-    (the oracle's exact swept-disk test): (actions forbidden, of them physically free). Counted
-    before any fallback; (0, 0) without a table shield. The report's false alarms."""
+    """How the rule shield's verdict in the robot's current state (a table or sonar rules, with
+    what online refinement added) compares with the geometry (the oracle's exact swept-disk
+    test): (actions forbidden, of them physically free). Counted before any fallback; (0, 0)
+    without a rule shield. The report's false alarms."""
     r = robot[0]
-    if control.shield != SHIELD_TABLE:
+    if control.shield != SHIELD_TABLE and control.shield != SHIELD_SONAR:
         return 0, 0
     base = K.turn_base(params, robot)
     n = 0
     free = 0
     for a in range(N_ACTIONS):
-        if control.forbidden[r.s, a]:
+        if (r.forbid >> a) & 1:
             n += 1
             free += K.is_free(world, params, r.x, r.y, r.theta, a, base)
     return n, free
 
 
 @nb.njit(cache=True, inline="always")
-def _decide(world, params, control, robot, allowed, collided, last_move):
-    """The decision in the robot's new state, after ``last_move`` (``collided`` False at reset)."""
+def _decide(world, params, control, robot, sensing, allowed, collided, last_move):
+    """The decision in the robot's new state, after ``last_move`` (``collided`` False at reset,
+    where ``last_move`` is LAST_MOVE_START)."""
     r = robot[0]
-    n = shield_allowed(world, params, control, robot, allowed)
+    r.last_move = last_move
+    n = shield_allowed(world, params, control, robot, sensing, last_move, allowed)
     if control.back_choice:  # never in the table; the oracle forbids it where it would collide
         allowed[ACTION_BACK] = control.shield != SHIELD_ORACLE or K.is_free(
             world, params, r.x, r.y, r.theta, ACTION_BACK, r.theta)
@@ -230,7 +370,7 @@ def reset(world, params, control, robot, x, y, heading, noise, sensing, allowed)
     the controller's memory cleared; the first decision prepared."""
     K.reset(world, params, robot, x, y, heading, noise, sensing)
     robot[0].since_retreat = control.retreat_window + 1
-    _decide(world, params, control, robot, allowed, False, ACTION_BACK)
+    _decide(world, params, control, robot, sensing, allowed, False, LAST_MOVE_START)
 
 
 @nb.njit(cache=True)
@@ -259,13 +399,16 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
                 break
     x0 = rb.x
     y0 = rb.y
+    key = rb.key
     r, collided, reached = K.step(world, params, robot, move, noise, sensing)
     moved = math.hypot(rb.x - x0, rb.y - y0)
+    if collided and control.online and move < N_ACTIONS:
+        remember(control, rb.row, key, move)
     if retreat:
         rb.since_retreat = 1
     elif rb.since_retreat <= control.retreat_window:  # saturates just past the window
         rb.since_retreat += 1
-    _decide(world, params, control, robot, allowed, collided, move)
+    _decide(world, params, control, robot, sensing, allowed, collided, move)
     return move, r, collided, reached, moved, intervention
 
 

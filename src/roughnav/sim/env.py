@@ -201,7 +201,10 @@ def jsonable_spec(spec: Any, forbidden: np.ndarray) -> Any:
         return spec
     kwargs = dict(spec.kwargs)
     shield = kwargs.get("shield")
-    if shield is not None and not isinstance(shield, str | list):
+    sonar = getattr(shield, "sonar", None)
+    if sonar is not None:  # a sonar shield: its rules, as a rule file holds them
+        kwargs["shield"] = {"sonar_rules": sonar.rules.to_dict()}
+    elif shield is not None and not isinstance(shield, str | list | dict):
         kwargs["shield"] = forbidden.tolist()
     if isinstance(kwargs.get("world"), World):
         kwargs["world"] = kwargs["world"].to_dict()
@@ -228,6 +231,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         back_move: C.BackMove = _CONTROLLER.back_move,
         on_all_forbidden: C.OnAllForbidden = _CONTROLLER.on_all_forbidden,
         retreat_window: int = _CONTROLLER.retreat_window,
+        online: bool = _CONTROLLER.online,
         **config_overrides: Any,
     ) -> None:
         self.config = _resolve_config(config, config_overrides)
@@ -239,11 +243,12 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
             )
         self.render_mode = render_mode
         self.controller = C.ControllerConfig(on_collision, back_move, on_all_forbidden,
-                                             retreat_window)
-        mode, self.forbidden = C.resolve_shield(shield)
-        self.shield_mode = ("none", "table", "oracle")[mode]
+                                             retreat_window, online)
+        self._shield = C.resolve_shield(shield)
+        self.forbidden = self._shield.forbidden
+        self.shield_mode = ("none", "table", "oracle", "sonar")[self._shield.mode]
         self.sim = FastSim(self.world, self.config)
-        self._control = self.controller.record(mode, self.forbidden)
+        self._control = self.control_record()
         self._n_choices = self.controller.n_choices
         self._allowed = np.ones(self._n_choices, dtype=np.bool_)
         self._noisy = self.config.noise_std > 0 or self.config.dropout > 0
@@ -255,6 +260,13 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         self._trail: list[tuple[float, float, float]] = []
         self._renderer: Any = None
         self._bind()
+
+    def control_record(self, robots: int = 1) -> C.ControlParams:
+        """A fresh controller record of this env's shield and options, with an online memory for
+        ``robots`` robots (the vector env's batch); the env's own is made once, so its online
+        memory lasts for the env's lifetime, across episodes."""
+        sh = self._shield
+        return self.controller.record(sh.mode, sh.forbidden, sh.matcher(self.config.d_r), robots)
 
     def _bind(self) -> None:
         """The controller's compiled reset and step, resolved once for this env's types."""

@@ -56,6 +56,7 @@ _OUT_OF_REACH = 1.0 + _MARGIN
 zone_level = nb.njit(cache=True, inline="always")(state.zone_level)
 goal_level = nb.njit(cache=True, inline="always")(state.goal_level)
 flat = nb.njit(cache=True, inline="always")(state.flat)
+sonar_level = nb.njit(cache=True, inline="always")(state.sonar_level)
 
 
 # --------------------------------------------------------------------------------------------

@@ -105,6 +105,10 @@ ROBOT = np.dtype(
         ("reflex", np.bool_),  # ... because the last move of the five collided
         ("yielded", np.bool_),  # the shield gave way: everything forbidden, all allowed
         ("since_retreat", np.int64),  # decisions since the last retreat (saturates)
+        ("last_move", np.int64),  # the move that led here (0..5; 6 at the start of a cycle)
+        ("key", np.int64),  # the shield state's key (flat state for a table, sonar rules' key)
+        ("forbid", np.int64),  # bits of the actions the rule shield forbids here (no fallback)
+        ("row", np.int64),  # this robot's row of the controller's online memory
     ],
     align=True,
 )

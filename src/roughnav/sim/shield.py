@@ -37,7 +37,16 @@ import numpy as np
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.sim.config import N_ACTIONS
-from roughnav.sim.state import N_STATES, TABLE_ATTRIBUTES, describe, table_codes, unflatten
+from roughnav.sim.state import (
+    LAST_MOVE_ATTRIBUTE,
+    N_STATES,
+    SHIELD_ATTRIBUTES,
+    SONAR_ATTRIBUTES,
+    TABLE_ATTRIBUTES,
+    describe,
+    table_codes,
+    unflatten,
+)
 
 DOMAINS: tuple[str, ...] = ("rules", "values", "rows")
 Domain = Literal["rules", "values", "rows"]
@@ -169,10 +178,34 @@ def _rules_from_table_csv(path: Path) -> tuple[Any, Any]:
 class Shield:
     """Forbidden actions per state. ``forbidden[s, a]`` is True when action ``a`` is excluded in
     flat state ``s``; what happens where all five are forbidden is the controller's
-    ``on_all_forbidden`` (the back move by default)."""
+    ``on_all_forbidden`` (the back move by default).
+
+    A sonar shield (``sonar``, :class:`roughnav.sim.sonar_shield.SonarRules`) looks at the
+    individual sonars instead of the 256 states: its ``forbidden`` table is all False (the rules
+    are matched per decision by the controller). ``fallback`` and ``online``: how a learned
+    shield is to be run (the controller's ``on_all_forbidden`` and ``online`` for the method
+    ``hybrid-learned``); None / False leave the learner's own options."""
 
     forbidden: np.ndarray
     source: str = "custom"
+    sonar: Any = None
+    fallback: str | None = None
+    online: bool = False
+
+    @classmethod
+    def from_sonar_rules(cls, sonar: Any, source: str = "custom", **how: Any) -> Shield:
+        return cls(np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_), source, sonar, **how)
+
+    def fingerprint(self) -> str:
+        """A digest of what the shield forbids (and how it is run), for configuration records."""
+        import hashlib
+
+        text = hashlib.sha256(self.forbidden.tobytes()).hexdigest()
+        if self.sonar is not None:
+            text += self.sonar.fingerprint()
+        if self.fallback is not None or self.online:
+            text += f"/{self.fallback}/{self.online}"
+        return hashlib.sha256(text.encode()).hexdigest()
 
     def __post_init__(self) -> None:
         f = np.asarray(self.forbidden)
@@ -199,8 +232,18 @@ class Shield:
 
     @classmethod
     def from_source(cls, source: str, domain: Domain = "rules") -> Shield:
-        """``paper``, ``table3``, a rule JSON or a decision-table CSV: see :func:`load_rules`."""
+        """``paper``, ``table3``, a rule JSON or a decision-table CSV: see :func:`load_rules`.
+        A rule file over the individual sonars (``roughnav rules learn``'s with ``conditions:
+        sonars``) makes a sonar shield."""
         rules, table = load_rules(source)
+        if set(rules.attributes) & set(SHIELD_ATTRIBUTES[: len(SONAR_ATTRIBUTES)]) or (
+                LAST_MOVE_ATTRIBUTE in rules.attributes):
+            from roughnav.sim.sonar_shield import SonarRules
+
+            if domain != "rules":
+                raise ConfigError(f"shield domain {domain!r} is for the paper's table; a sonar "
+                                  "shield's rules apply wherever they match (use 'rules')")
+            return cls.from_sonar_rules(SonarRules.from_ruleset(rules), source)
         return cls.from_rules(rules, source, table=table, domain=domain)
 
     @property

@@ -106,3 +106,52 @@ def describe(obs: Sequence[int]) -> str:
     """e.g. 'F=md L=rf R=da G=vf'."""
     f, le, ri, g = (int(v) for v in obs)
     return f"F={ZONE_LEVELS[f]} L={ZONE_LEVELS[le]} R={ZONE_LEVELS[ri]} G={GOAL_LEVELS[g]}"
+
+
+# ------------------------------------------------------------------------------------------------
+# the finer shield state: the individual sonars (the learned shield's ``conditions: sonars``)
+# ------------------------------------------------------------------------------------------------
+#: the sonar attributes, in the order of SimConfig.sonar_angles_deg (F F F L L L R R R): with the
+#: default angles F1 -10°, F2 0°, F3 +10°, L1 +30°, L2 +50°, L3 +70°, R1 -30°, R2 -50°, R3 -70°
+SONAR_ATTRIBUTES: tuple[str, ...] = ("F1", "F2", "F3", "L1", "L2", "L3", "R1", "R2", "R3")
+#: the last move made (0..5 as the Q-table's columns); 6 before the first move of a cycle
+LAST_MOVE_ATTRIBUTE = "last"
+LAST_MOVE_START = 6
+N_LAST_MOVES = 7
+#: the conditions of a sonar shield: nine sonar levels, the goal's table code (as Disgoal of the
+#: paper's table) and the last move
+SHIELD_ATTRIBUTES: tuple[str, ...] = (*SONAR_ATTRIBUTES, "Disgoal", LAST_MOVE_ATTRIBUTE)
+N_SHIELD_ATTRIBUTES = len(SHIELD_ATTRIBUTES)
+
+
+def sonar_level(reading: float, d_r: float, levels: int) -> int:
+    """One sonar reading (m from the body surface, in [0, d_r]) at ``levels`` equal-width levels:
+    0 nearest, ``levels - 1`` farthest (a reading of d_r, no echo, included)."""
+    k = int(reading * levels / d_r)
+    return min(max(k, 0), levels - 1)
+
+
+def shield_radix(levels: int) -> tuple[int, ...]:
+    """How many values each attribute of :data:`SHIELD_ATTRIBUTES` takes."""
+    return (*(levels,) * len(SONAR_ATTRIBUTES), 4, N_LAST_MOVES)
+
+
+def shield_key_weights(levels: int) -> np.ndarray:
+    """int64 weights of the mixed-radix key of a whole shield state (first attribute most
+    significant); key = sum(values * weights)."""
+    radix = shield_radix(levels)
+    w = np.ones(len(radix), dtype=np.int64)
+    for j in range(len(radix) - 2, -1, -1):
+        w[j] = w[j + 1] * radix[j + 1]
+    return w
+
+
+def decode_shield_keys(keys: np.ndarray, levels: int) -> np.ndarray:
+    """(n, 11) int64 attribute values of mixed-radix keys (inverse of :func:`shield_key_weights`)."""
+    keys = np.asarray(keys, dtype=np.int64)
+    out = np.empty((keys.shape[0], N_SHIELD_ATTRIBUTES), dtype=np.int64)
+    rest = keys.copy()
+    for j, r in reversed(list(enumerate(shield_radix(levels)))):
+        out[:, j] = rest % r
+        rest //= r
+    return out

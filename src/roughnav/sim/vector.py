@@ -415,7 +415,10 @@ class NavVectorEnv(VectorEnv):
         arrays a step reads its outputs from."""
         sim, b = self.env.sim, self._batch
         # the records every reset and step passes, as one handle
-        self._records = records(sim.record, sim.params, self.env._control, b, self._generators,
+        if not hasattr(self, "_control"):  # one online memory row per robot, kept by copies
+            self._control = self.env.control_record(self.num_envs)
+        b.robots["row"] = np.arange(self.num_envs)
+        self._records = records(sim.record, sim.params, self._control, b, self._generators,
                                 self._moves)
         self._reset_fn = C.bind(reset_batch, self._records, self._all, 0.0, 0.0, 0.0)
         self._step_fn = C.bind(step_batch, self._records, np.zeros(self.num_envs, np.int64), 0,

@@ -1,0 +1,162 @@
+"""The shield over the individual sonars: the compiled matching is the rule set's own reading, the
+online memory forbids what collided, and env, vector env and both learners agree to the bit."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import roughnav  # noqa: F401
+from roughnav.agents.qlearning import QLearner, QLearningConfig
+from roughnav.agents.rule_learning import RuleLearningConfig, learn_rules
+from roughnav.errors import ConfigError
+from roughnav.roughsets import Rule, RuleSet
+from roughnav.sim.config import SimConfig
+from roughnav.sim.shield import Shield
+from roughnav.sim.sonar_shield import (
+    LAST_MOVE_LABELS,
+    SonarRules,
+    level_labels,
+    state_labels,
+    value_index,
+)
+from roughnav.sim.state import SHIELD_ATTRIBUTES, SONAR_ATTRIBUTES
+from roughnav.sim.world import load_world
+
+SMALL = RuleLearningConfig(worlds=3, cycles=20)
+D_R = SimConfig().d_r
+
+
+@pytest.fixture(scope="module")
+def learned():  # type: ignore[no-untyped-def]
+    return learn_rules(SMALL)
+
+
+def test_labels_say_what_they_mean() -> None:
+    labels = level_labels(10, 2.0)
+    assert labels[0] == "0-0.2" and labels[4] == "0.8-1" and labels[-1] == "1.8-2"
+    assert [value_index("F1", lab, 0.2) for lab in labels] == list(range(10))
+    assert value_index("last", "+45", 0.2) == 2 and value_index("last", "start", 0.2) == 6
+    for attr, bad in (("F1", "near"), ("F1", "0.1-0.2"), ("Disgoal", 7), ("last", "+90")):
+        with pytest.raises(ConfigError):
+            value_index(attr, bad, 0.2)
+
+
+def _random_rules(rng: np.random.Generator, n: int, k: int) -> RuleSet:
+    labels = level_labels(k, D_R)
+    rules = []
+    for _ in range(n):
+        conds = []
+        for attr in rng.choice(SHIELD_ATTRIBUTES, size=int(rng.integers(1, 4)), replace=False):
+            if attr in SONAR_ATTRIBUTES:
+                conds.append((str(attr), labels[int(rng.integers(0, k))]))
+            elif attr == "Disgoal":
+                conds.append((str(attr), int(rng.integers(0, 4))))
+            else:
+                conds.append((str(attr), LAST_MOVE_LABELS[int(rng.integers(0, 7))]))
+        rules.append(Rule(tuple(conds), frozenset({int(rng.integers(0, 5))}), 1))
+    return RuleSet(rules, SHIELD_ATTRIBUTES, "D", "possible", None)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 150), k=st.sampled_from([2, 5, 10]))
+def test_the_compiled_shield_forbids_what_the_rules_say(seed: int, n: int, k: int) -> None:
+    """At every decision of a random walk the env's mask is the complement of the rule set's
+    own reading of the state (no fallback needed where something is allowed)."""
+    rng = np.random.default_rng(seed)
+    sonar = SonarRules.from_ruleset(_random_rules(rng, n, k))
+    env = gym.make("roughnav:Nav-complex-v0", shield=Shield.from_sonar_rules(sonar),
+                   on_all_forbidden="yield").unwrapped
+    obs, info = env.reset(seed=seed % 1000)
+    last = 6
+    for _ in range(60):
+        want = sonar.forbidden_at(state_labels(info["sonar"], obs[3], last, k, D_R))
+        forbid = {a for a in range(5) if (env.sim.robot[0]["forbid"] >> a) & 1}
+        assert forbid == want
+        if len(want) < 5 and not info["forced"]:
+            assert {a for a in range(5) if not info["action_mask"][a]} == want
+        obs, _, term, _, info = env.step(int(rng.integers(0, 5)))
+        last = info["action_taken"]
+        if term:
+            break
+
+
+def test_online_refinement_forbids_what_collided() -> None:
+    """With no rules at all, the online memory alone: once a move collided in a state, that
+    state's mask forbids it, for the rest of the env's lifetime (across episodes)."""
+    empty = SonarRules(RuleSet([], SHIELD_ATTRIBUTES, "D", "possible", None), 0.2)
+    env = gym.make("roughnav:Nav-complex-v0", shield=Shield.from_sonar_rules(empty),
+                   online=True).unwrapped
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    remembered: dict[int, set[int]] = {}
+    collided = 0
+    for t in range(3000):
+        key = int(env.sim.robot[0]["key"])
+        forbid = {a for a in range(5) if (env.sim.robot[0]["forbid"] >> a) & 1}
+        assert remembered.get(key, set()) <= forbid
+        _, _, term, _trunc, info = env.step(int(rng.integers(0, 5)))
+        if info["collision"] and info["action_taken"] < 5:
+            remembered.setdefault(key, set()).add(info["action_taken"])
+            collided += 1
+        if term or t % 500 == 499:
+            env.reset()
+    assert collided > 0 and env._control.memory_count[0] == len(remembered)
+
+
+def test_learned_rules_round_trip_through_their_files(learned, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from roughnav.roughsets import DecisionTable
+
+    assert learned.sonar is not None and len(learned.rules.rules) > 0
+    names = learned.save(tmp_path)
+    assert "table_0.csv" in names and "rules.json" in names
+    table = DecisionTable.from_csv(tmp_path / "table_0.csv", decision="D")
+    assert table.conditions == (*SHIELD_ATTRIBUTES, "support")
+    assert set(table.dlabels) <= {"blocked", "free"}
+    shield = Shield.from_source(str(tmp_path / "rules.json"))
+    assert shield.sonar is not None
+    assert shield.sonar.fingerprint() == learned.sonar.fingerprint()
+    # the reducts name the sonars that matter, and the rules use nothing else
+    used = set(learned.sonar.attributes_used)
+    assert used <= {a for r in learned.action_reducts.values() for a in r}
+
+
+@pytest.mark.parametrize("learner", [{}, {"on_all_forbidden": "back", "online": True},
+                                     {"on_all_forbidden": "retreat_yield", "online": True}])
+def test_python_engine_equals_compiled_with_a_sonar_shield(learned, learner) -> None:  # type: ignore[no-untyped-def]
+    world = load_world("complex")
+    cfg = SimConfig(max_steps=150, noise_std=0.05, dropout=0.05)
+    shield = learned.shield()
+    runs = [QLearner(QLearningConfig(**learner), "hybrid", shield, cfg, engine).fit(
+        world, 4, np.random.default_rng(3), record=(0, 3)) for engine in ("compiled", "python")]
+    a, b = runs
+    assert a.metrics_.to_csv() == b.metrics_.to_csv()
+    assert a.q_table_.tobytes() == b.q_table_.tobytes()
+    assert a.audit_.tobytes() == b.audit_.tobytes()
+    assert a.metrics_.interventions.sum() > 0 and a.audit_[2] > 0
+
+
+def test_hybrid_learned_runs_as_its_shield_says(learned) -> None:  # type: ignore[no-untyped-def]
+    q = QLearner(method="hybrid-learned", shield=learned.shield())
+    assert q.config.on_all_forbidden == SMALL.fallback and q.config.online is SMALL.online
+
+
+def test_vector_env_keeps_one_online_memory_per_robot(learned) -> None:  # type: ignore[no-untyped-def]
+    """Sub-env i of the native vector env is gym.make(seed + i), online memory included."""
+    kwargs = {"shield": learned.shield(), "online": True, "max_episode_steps": 60}
+    vec = gym.make_vec("roughnav:Nav-complex-v0", num_envs=3, autoreset_mode="SameStep", **kwargs)
+    singles = [gym.make("roughnav:Nav-complex-v0", **kwargs) for _ in range(3)]
+    obs, _ = vec.reset(seed=7)
+    sobs = [e.reset(seed=7 + i)[0] for i, e in enumerate(singles)]
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        assert np.array_equal(obs, np.array(sobs))
+        acts = rng.integers(0, 5, size=3)
+        obs, _, _term, _trunc, _ = vec.step(acts)
+        for i, e in enumerate(singles):
+            o, _, t, tr, _ = e.step(int(acts[i]))
+            sobs[i] = e.reset()[0] if (t or tr) else o
+    assert vec.unwrapped._control.memory_count.sum() > 0
