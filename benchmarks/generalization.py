@@ -37,11 +37,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.agents.qlearning import QLearner
-from roughnav.agents.rule_learning import (
-    TRAINING_STREAM,
-    collect_experience,
-    reduce_experience,
-)
+from roughnav.agents.rule_learning import TRAINING_STREAM, learn_rules
 from roughnav.experiments.config import ExperimentConfig
 from roughnav.sim.planning import shortest_path
 from roughnav.sim.world import load_world, random_world
@@ -56,6 +52,9 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "learned": {},
     "zones": {"conditions": "zones"},
     "no-online": {"online": False},
+    "no-dead-ends": {"dead_ends": False},
+    "no-rounds": {"rounds": 0},
+    "mirror": {"mirror": True},
     "retreat_yield": {"fallback": "retreat_yield"},
     "yield": {"fallback": "yield"},
 }
@@ -124,23 +123,19 @@ def main() -> None:
                     "configuration's)")
     ap.add_argument("--epsilon", type=float, default=None)
     ap.add_argument("--threshold", type=float, default=None)
+    ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--markdown", default=None, help="write the per-world table here")
     args = ap.parse_args()
 
     cfg = ExperimentConfig()
     sim = cfg.sim_config()
     changes = {k: v for k, v in (("levels", args.levels), ("epsilon", args.epsilon),
-                                 ("threshold", args.threshold)) if v is not None}
+                                 ("threshold", args.threshold), ("rounds", args.rounds))
+               if v is not None}
     base = replace(cfg.learned_rules, **changes)
     t0 = time.perf_counter()
-    experience = {}
-    shields = {}
-    for name in args.variants:
-        lc = replace(base, **VARIANTS[name])
-        key = (lc.conditions, lc.levels)
-        if key not in experience:
-            experience[key] = collect_experience(lc, cfg.learner, sim)
-        shields[name] = reduce_experience(experience[key], lc, sim.d_r).shield()
+    shields = {name: learn_rules(replace(base, **VARIANTS[name]), cfg.learner, sim).shield()
+               for name in args.variants}
     t_rules = time.perf_counter() - t0
     worlds = worlds_of(args.worlds, sim, args.validation)
     t0 = time.perf_counter()
@@ -163,7 +158,7 @@ def main() -> None:
           f"runs in {t_runs:.0f} s on {args.workers} workers; "
           f"{'validation' if args.validation else 'evaluation'} worlds; shield "
           f"{base.conditions}, K = {base.levels}, ε = {base.epsilon}, threshold "
-          f"{base.threshold}")
+          f"{base.threshold}, rounds {base.rounds}, dead ends {base.dead_ends}, mirror {base.mirror}")
 
     head = ("| world | start | Q collisions | method | capture | steps all / Q | oracle's | "
             "steps last 20 / Q | success | oracle success | stalled | priced (k=5) / Q | "

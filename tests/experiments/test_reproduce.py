@@ -39,7 +39,8 @@ def test_writes_every_artefact(small_run: Path) -> None:
     runs = sorted(small_run.glob("runs/*/*/*/*.npz"))
     methods = len(SMALL.methods)
     assert len(runs) == len(plan(SMALL)) == 2 * methods * 3 + 2 * methods  # + the walks
-    for name in ("table.csv", "rules.json", "experience.npz", "learned.json"):
+    # the default learned shield is over the sonars: one table per action
+    for name in ("table_0.csv", "table_4.csv", "rules.json", "experience.npz", "learned.json"):
         assert (small_run / LEARNED_FOLDER / name).is_file(), name
     figs = {p.name for p in (small_run / "figures").iterdir()}
     for ws in ("simple_scratch", "complex_scratch", "complex_transfer"):

@@ -160,3 +160,65 @@ def test_vector_env_keeps_one_online_memory_per_robot(learned) -> None:  # type:
             o, _, t, tr, _ = e.step(int(acts[i]))
             sobs[i] = e.reset()[0] if (t or tr) else o
     assert vec.unwrapped._control.memory_count.sum() > 0
+
+
+def test_dead_ends_are_remembered_where_another_action_stays() -> None:
+    """With dead_ends, a move into a state where the shield forbids all five is forbidden in
+    the state it was made from, unless that would forbid all five there too."""
+    rules = RuleSet([Rule((("F2", "0-0.25"),), frozenset({a}), 1) for a in range(5)],
+                    SHIELD_ATTRIBUTES, "D", "possible", None)  # all five where F2 is near
+    sonar = SonarRules.from_ruleset(rules)
+    env = gym.make("roughnav:Nav-complex-v0", shield=Shield.from_sonar_rules(sonar),
+                   online=True, dead_ends=True).unwrapped
+    rng = np.random.default_rng(2)
+    env.reset(seed=0)
+    seen = 0
+    for _ in range(3000):
+        key, before = int(env.sim.robot[0]["key"]), int(env.sim.robot[0]["forbid"])
+        _, _, term, _, info = env.step(int(rng.integers(0, 5)))
+        m = info["action_taken"]
+        if (m < 5 and not info["collision"] and int(env.sim.robot[0]["forbid"]) == 31
+                and before | (1 << m) != 31):
+            seen += 1
+            bits = env._control.memory_bits[0]
+            slot = np.flatnonzero(env._control.memory_keys[0] == key + 1)
+            assert slot.size == 1 and (bits[slot[0]] >> m) & 1
+        if term:
+            env.reset()
+    assert seen > 0
+
+
+def test_the_mirror_image_of_a_mirror_image_is_the_experience() -> None:
+    from roughnav.agents.rule_learning import (
+        MIRROR_MOVES,
+        MIRROR_SONARS,
+        Experience,
+        mirror_symmetric,
+        mirrored,
+    )
+    from roughnav.sim.state import shield_key_weights
+
+    assert mirror_symmetric(SimConfig())
+    assert not mirror_symmetric(SimConfig(sonar_angles_deg=(0, 5, 10, 30, 50, 70, -30, -50, -70)))
+    angles = np.asarray(SimConfig().sonar_angles_deg)
+    assert np.allclose(angles[list(MIRROR_SONARS)], -angles)
+    rng = np.random.default_rng(0)
+    values = np.column_stack([rng.integers(0, 8, size=(50, 9)), rng.integers(0, 4, 50),
+                              rng.integers(0, 7, 50)])
+    e = Experience(np.zeros((256, 6), np.int64), np.zeros((256, 6), np.int64),
+                   values @ shield_key_weights(8), rng.integers(0, 6, 50).astype(np.int8),
+                   rng.random(50) < 0.3)
+    m = mirrored(e, 8)
+    assert m.log_keys.size == 100
+    twice = mirrored(Experience(e.visits, e.collisions, m.log_keys[50:], m.log_moves[50:],
+                                m.log_collided[50:]), 8)
+    assert np.array_equal(twice.log_keys[50:], e.log_keys)
+    assert np.array_equal(twice.log_moves[50:], e.log_moves)
+    assert [MIRROR_MOVES[MIRROR_MOVES[i]] for i in range(7)] == list(range(7))
+
+
+def test_rule_learning_config_checks_its_new_fields() -> None:
+    for bad in ({"conditions": "pixels"}, {"levels": 1}, {"epsilon": 1.0}, {"fallback": "x"},
+                {"online": 1}, {"dead_ends": "yes"}, {"rounds": -1}, {"mirror": None}):
+        with pytest.raises(ConfigError):
+            RuleLearningConfig.from_dict(bad)

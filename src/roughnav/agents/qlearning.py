@@ -116,6 +116,7 @@ class QLearningConfig:
     on_all_forbidden: C.OnAllForbidden = _CONTROLLER.on_all_forbidden
     retreat_window: int = _CONTROLLER.retreat_window
     online: bool = _CONTROLLER.online
+    dead_ends: bool = _CONTROLLER.dead_ends
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -144,7 +145,7 @@ class QLearningConfig:
     def controller(self) -> C.ControllerConfig:
         """The controller's options."""
         return C.ControllerConfig(self.on_collision, self.back_move, self.on_all_forbidden,
-                                  self.retreat_window, self.online)
+                                  self.retreat_window, self.online, self.dead_ends)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -517,7 +518,8 @@ class QLearner:
             self.config = replace(self.config,
                                   on_all_forbidden=getattr(shield, "fallback", None)
                                   or LEARNED_FALLBACK,
-                                  online=bool(getattr(shield, "online", False)))
+                                  online=bool(getattr(shield, "online", False)),
+                                  dead_ends=bool(getattr(shield, "dead_ends", False)))
         self.random_policy = random_policy or method == "random"
         self.method = method
         self.shield = shield

@@ -54,6 +54,7 @@ from roughnav.sim.config import N_ACTIONS
 from roughnav.sim.state import (
     N_STATES,
     SHIELD_ATTRIBUTES,
+    SONAR_ATTRIBUTES,
     TABLE_ATTRIBUTES,
     table_codes,
     unflatten,
@@ -100,6 +101,12 @@ class RuleLearningConfig:
         fallback: the controller's ``on_all_forbidden`` when the shield forbids all five.
         online: online refinement: a (shield state, move) pair that collided in a run is
             forbidden for the rest of it.
+        dead_ends: with ``online``, a move that led into a state where the shield forbids all
+            five is remembered too (the controller's ``dead_ends``).
+        rounds: practice rounds under the shield learned so far (``sonars``), each followed by
+            learning the rules anew from all the experience.
+        mirror: learn also from the left-right mirror image of every decision (``sonars``; the
+            robot must be symmetric, :func:`mirror_symmetric`).
 
     ``min_visits`` applies to ``zones``; a sonar state is rarely met twice, and its tables keep
     every state that was tried (``support`` counts the tries).
@@ -113,10 +120,13 @@ class RuleLearningConfig:
     min_visits: int = 10
     method: str = "gd"
     conditions: str = "sonars"
-    levels: int = 10
+    levels: int = 8
     epsilon: float = 0.01
     fallback: str = "back"
     online: bool = True
+    dead_ends: bool = True
+    rounds: int = 5
+    mirror: bool = False
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -151,8 +161,12 @@ class RuleLearningConfig:
 
         if self.fallback not in FALLBACKS:
             raise bad("fallback", "must be one of " + ", ".join(map(repr, FALLBACKS)))
-        if not isinstance(self.online, bool):
-            raise bad("online", "must be true or false")
+        for name in ("online", "dead_ends", "mirror"):
+            if not isinstance(getattr(self, name), bool):
+                raise bad(name, "must be true or false")
+        r = self.rounds
+        if isinstance(r, bool) or not isinstance(r, int | np.integer) or not 0 <= r <= 100:
+            raise bad("rounds", "must be an integer from 0 to 100")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -206,10 +220,12 @@ class Experience:
 
 
 def collect_experience(cfg: RuleLearningConfig, learner: Any = None, sim: Any = None,
-                       progress: Any = None) -> Experience:
-    """Plain Q-learning practises ``cfg.cycles`` cycles in every training world; its decisions
-    and collisions are counted. ``learner``: a QLearningConfig (the report's by default);
-    ``progress(worlds done)`` after each world."""
+                       progress: Any = None, shield: Any = None, practice: int = 0
+                       ) -> Experience:
+    """Plain Q-learning (or, with ``shield``, ``hybrid-learned`` under that shield: practice
+    round ``practice`` >= 1) practises ``cfg.cycles`` cycles in every training world; its
+    decisions and collisions are counted. ``learner``: a QLearningConfig (the report's by
+    default); ``progress()`` after each world."""
     from roughnav.agents.qlearning import QLearner, QLearningConfig
     from roughnav.sim.config import SimConfig
 
@@ -218,21 +234,61 @@ def collect_experience(cfg: RuleLearningConfig, learner: Any = None, sim: Any = 
     visits = np.zeros((N_STATES, N_ACTIONS + 1), dtype=np.int64)
     collisions = np.zeros_like(visits)
     levels = cfg.levels if cfg.conditions == "sonars" else 0
+    method = "qlearning" if shield is None else "hybrid-learned"
     logs = []
     for i, world in enumerate(training_worlds(cfg, sim.robot_radius, sim.goal_tolerance)):
-        fit = QLearner(learner, "qlearning", sim=sim).fit(
-            world, cfg.cycles, np.random.default_rng([TRAINING_STREAM, cfg.seed, i, 1]),
+        fit = QLearner(learner, method, shield, sim=sim).fit(  # type: ignore[arg-type]
+            world, cfg.cycles,
+            np.random.default_rng([TRAINING_STREAM, cfg.seed, i, 1 + practice]),
             log_levels=levels, log_capacity=LOG_CAPACITY)
         visits += fit.visit_table_
         collisions += fit.collision_table_
         logs.append(fit.decision_log_)
         if progress is not None:
-            progress(i + 1)
+            progress()
     if not levels:
         return Experience(visits, collisions)
     return Experience(visits, collisions, np.concatenate([g.keys for g in logs]),
                       np.concatenate([g.moves for g in logs]),
                       np.concatenate([g.collided for g in logs]))
+
+
+def joined(a: Experience, b: Experience) -> Experience:
+    """Both experiences: the counts summed, the decision logs one after the other."""
+    return Experience(a.visits + b.visits, a.collisions + b.collisions,
+                      np.concatenate([a.log_keys, b.log_keys]),
+                      np.concatenate([a.log_moves, b.log_moves]),
+                      np.concatenate([a.log_collided, b.log_collided]))
+
+
+#: the mirror image of each sonar (F1 -10° <-> F3 +10°, L <-> R) and of each move (+20° <->
+#: -20°, +45° <-> -45°; straight, back and the start are their own images)
+MIRROR_SONARS = (2, 1, 0, 6, 7, 8, 3, 4, 5)
+MIRROR_MOVES = (0, 3, 4, 1, 2, 5, 6)
+
+
+def mirror_symmetric(sim: Any) -> bool:
+    """Are the sonars laid out as their own mirror image (so that the world's left-right mirror
+    image of an experience is an experience of the same robot)?"""
+    a = np.asarray(sim.sonar_angles_deg)
+    return bool(np.allclose(a[list(MIRROR_SONARS)], -a))
+
+
+def mirrored(experience: Experience, levels: int) -> Experience:
+    """The decision log with its left-right mirror image appended: the robot is symmetric
+    (:func:`mirror_symmetric`), so what collided on one side collides on the other."""
+    from roughnav.sim.state import decode_shield_keys, shield_key_weights
+
+    v = decode_shield_keys(experience.log_keys, levels)
+    m = v.copy()
+    m[:, :9] = v[:, list(MIRROR_SONARS)]
+    m[:, 10] = np.asarray(MIRROR_MOVES)[v[:, 10]]
+    keys = m @ shield_key_weights(levels)
+    moves = np.asarray(MIRROR_MOVES, dtype=np.int8)[experience.log_moves]
+    return Experience(experience.visits, experience.collisions,
+                      np.concatenate([experience.log_keys, keys]),
+                      np.concatenate([experience.log_moves, moves]),
+                      np.concatenate([experience.log_collided, experience.log_collided]))
 
 
 # ------------------------------------------------------------------------------------------------
@@ -289,8 +345,9 @@ class LearnedRules:
     rules: Any  # RuleSet: the forbidding rules (a rule stating only "none" is dropped)
     forbidden: np.ndarray  # bool (256, 5): the shield the rules make (all False for sonars)
     sonar: Any = None  # SonarRules of ``conditions: sonars``
-    # sonars: per action, its table (label rows: the attributes, D, support) and its reduct
-    action_rows: dict[int, list[list[Any]]] = field(default_factory=dict)
+    # sonars: per action, its table (values (n, 11), blocked, tries) and its reduct
+    action_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
+        default_factory=dict)
     action_reducts: dict[int, list[str]] = field(default_factory=dict)
 
     @property
@@ -299,11 +356,23 @@ class LearnedRules:
         sonars, the attributes of any action's reduct."""
         return self.reducts[0]
 
+    def action_rows(self, action: int) -> list[list[Any]]:
+        """A sonar table's rows as ``table_A.csv`` holds them: the attributes' labels, D
+        (``blocked`` or ``free``) and support (the tries)."""
+        from roughnav.sim.sonar_shield import values_to_labels
+
+        values, blocked, tries = self.action_tables[action]
+        d_r = self.sonar.width * self.config.levels
+        return [[*row, BLOCKED if b else FREE, t] for row, b, t in zip(
+            values_to_labels(values, self.config.levels, d_r), blocked.tolist(),
+            tries.tolist(), strict=True)]
+
     def shield(self) -> Any:
         """The shield the rules make, with the learned fallback and online refinement."""
         from roughnav.sim.shield import Shield
 
-        how = {"fallback": self.config.fallback, "online": self.config.online}
+        how = {"fallback": self.config.fallback, "online": self.config.online,
+               "dead_ends": self.config.dead_ends}
         if self.sonar is not None:
             return Shield.from_sonar_rules(self.sonar, "learned", **how)
         return Shield(self.forbidden, "learned", **how)
@@ -334,10 +403,10 @@ class LearnedRules:
 
         per_action = {}
         for a in range(N_ACTIONS):
-            rows = self.action_rows[a]
+            _, blocked, _ = self.action_tables[a]
             per_action[move_label(a, "°")] = {
-                "states": len(rows),
-                "blocked_states": sum(r[-2] == BLOCKED for r in rows),
+                "states": int(blocked.size),
+                "blocked_states": int(blocked.sum()),
                 "reduct": self.action_reducts[a],
                 "rules": sum(a in r.decisions for r in self.rules.rules),
             }
@@ -366,7 +435,7 @@ class LearnedRules:
         else:
             cols = [*SHIELD_ATTRIBUTES, DECISION, SUPPORT]
             for a in range(N_ACTIONS):
-                lines = [",".join(cols)] + [",".join(map(str, r)) for r in self.action_rows[a]]
+                lines = [",".join(cols)] + [",".join(map(str, r)) for r in self.action_rows(a)]
                 atomic_write_text(folder / f"table_{a}.csv", "\n".join(lines) + "\n")
                 names.append(f"table_{a}.csv")
         self.rules.to_json(folder / "rules.json")
@@ -427,22 +496,25 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
     """``conditions: sonars`` (module docstring): per action a table, its greedy ε-reduct, the
     table projected on it and labelled again, and its minimal certain rules for ``blocked``."""
     from roughnav.roughsets import DecisionTable, Rule, RuleSet, greedy_reduct, induce_rules
-    from roughnav.sim.sonar_shield import SonarRules, level_labels, values_to_labels
+    from roughnav.sim.sonar_shield import LAST_MOVE_LABELS, SonarRules, level_labels
+    from roughnav.sim.state import shield_radix
 
     if experience.log_keys.size == 0:
         raise ConfigError("the experience holds no decision log (learn with conditions: "
                           "sonars)", where="learned_rules")
     k = cfg.levels
+    if cfg.mirror:
+        experience = mirrored(experience, k)
     names = list(SHIELD_ATTRIBUTES)
     kept: list[Any] = []
-    action_rows: dict[int, list[list[Any]]] = {}
+    tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     reducts: dict[int, list[str]] = {}
+    radix = np.asarray(shield_radix(k), dtype=np.int64)
+    labels = level_labels(k, d_r)
     for a in range(N_ACTIONS):
         values, tries, hits = action_table(experience, a, cfg.threshold, k)
         blocked = hits > cfg.threshold * tries
-        label_rows = values_to_labels(values, k, d_r)
-        action_rows[a] = [[*row, BLOCKED if b else FREE, int(t)]
-                          for row, b, t in zip(label_rows, blocked, tries, strict=True)]
+        tables[a] = (values, blocked, tries)
         if not blocked.any() or blocked.all():  # nothing to tell apart: no rule, no reduct
             reducts[a] = []
             if blocked.all() and values.shape[0]:
@@ -453,37 +525,51 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
         reducts[a] = reduct
         cols = [names.index(c) for c in reduct]
         # classes of the reduct merge states: their tries and collisions summed, labelled again
-        proj, inv = np.unique(values[:, cols], axis=0, return_inverse=True)
-        inv = inv.reshape(-1)
+        weights = np.cumprod(np.r_[radix[cols][1:][::-1], 1])[::-1]  # mixed radix over cols
+        _, first, inv = np.unique(values[:, cols] @ weights, return_index=True,
+                                  return_inverse=True)
+        proj, inv = values[first][:, cols], inv.reshape(-1)
         p_tries = np.bincount(inv, weights=tries)
         p_hits = np.bincount(inv, weights=hits)
         p_blocked = p_hits > cfg.threshold * p_tries
         ptable = DecisionTable.from_arrays(proj, p_blocked.astype(np.int64), reduct, DECISION)
-        induced = induce_rules(ptable, "certain", domain=None)
-        labels = level_labels(k, d_r)
-        for rule in induced.rules:
-            if 1 not in rule.decisions:
-                continue
-            conds = []
-            for attr, v in rule.conditions:
-                j = names.index(attr)
-                conds.append((attr, labels[v] if j < 9 else v if attr == "Disgoal"
-                              else values_to_labels(np.array([[0] * 10 + [v]]), k, d_r)[0][-1]))
-            kept.append(Rule(tuple(conds), frozenset({a}), rule.support))
+        induced = induce_rules(ptable, "certain", domain=None, decisions=[1])
+        for rule in induced.rules:  # the compiled values back to the files' labels
+            conds = tuple((attr, labels[v] if attr in SONAR_ATTRIBUTES else v
+                           if attr == "Disgoal" else LAST_MOVE_LABELS[v])
+                          for attr, v in rule.conditions)
+            kept.append(Rule(conds, frozenset({a}), rule.support))
     rules = RuleSet(kept, tuple(names), DECISION, "possible", None)
     sonar = SonarRules.from_ruleset(rules) if kept else SonarRules(rules, d_r / k)
     used = [c for c in names if any(c in r for r in reducts.values())]
     return LearnedRules(cfg, experience, [], [], [used], rules,
-                        np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_), sonar, action_rows,
+                        np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_), sonar, tables,
                         reducts)
 
 
 def learn_rules(cfg: RuleLearningConfig | None = None, learner: Any = None, sim: Any = None,
                 progress: Any = None) -> LearnedRules:
-    """Practise, tabulate, reduce, induce: the whole knowledge acquisition."""
+    """Practise, tabulate, reduce, induce: the whole knowledge acquisition. With ``conditions:
+    sonars`` and ``rounds`` > 0, the robot then practises again in the same training worlds
+    under the shield learned so far, ``rounds`` times, and the rules are learned anew from all
+    the experience: the shield learns the states its own robot meets, not only those plain
+    Q-learning met. ``progress()`` is called after each training world of each round."""
+    from roughnav.sim.config import SimConfig
+
     cfg = cfg or RuleLearningConfig()
-    return reduce_experience(collect_experience(cfg, learner, sim, progress), cfg,
-                             None if sim is None else sim.d_r)
+    sim = sim or SimConfig()
+    experience = collect_experience(cfg, learner, sim, progress)
+    learned = reduce_experience(experience, cfg, sim.d_r)
+    for r in range(1, cfg.rounds + 1 if cfg.conditions == "sonars" else 1):
+        more = collect_experience(cfg, learner, sim, progress, learned.shield(), r)
+        experience = joined(experience, more)
+        learned = reduce_experience(experience, cfg, sim.d_r)
+    return learned
+
+
+def practice_runs(cfg: RuleLearningConfig) -> int:
+    """How many training runs :func:`learn_rules` makes (its progress calls)."""
+    return cfg.worlds * (1 + (cfg.rounds if cfg.conditions == "sonars" else 0))
 
 
 def fingerprint(learned: LearnedRules) -> str:

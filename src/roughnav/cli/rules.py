@@ -45,12 +45,20 @@ def rules_cmd() -> None:
               show_default=True, help="What the shield does where it forbids all five actions.")
 @click.option("--online/--no-online", default=_DEFAULTS.online, show_default=True,
               help="Online refinement: a (state, move) that collided is forbidden from then on.")
+@click.option("--dead-ends/--no-dead-ends", default=_DEFAULTS.dead_ends, show_default=True,
+              help="With online refinement, also a move that led where all five are forbidden.")
+@click.option("--rounds", type=click.IntRange(0, 100), default=_DEFAULTS.rounds,
+              show_default=True, help="Practice rounds under the shield learned so far "
+              "(sonars), each followed by learning the rules anew.")
+@click.option("--mirror/--no-mirror", default=_DEFAULTS.mirror, show_default=True,
+              help="Learn also from the left-right mirror image of every decision (sonars).")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Output folder (created; reused only with the same configuration).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits: int,
               method: str, conditions: str, levels: int, epsilon: float, fallback: str,
-              online: bool, out: Path, quiet: bool) -> None:
+              online: bool, dead_ends: bool, rounds: int, mirror: bool, out: Path,
+              quiet: bool) -> None:
     """Let plain Q-learning practise in random training worlds, write its experience as
     decision tables, reduce them with rough sets and write the minimal rules (OUT/rules.json,
     usable by `roughnav train --rules FILE` and `roughnav reproduce --rules FILE`).
@@ -65,22 +73,23 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
       roughnav rules learn --worlds 30 --out results/rules
       roughnav reduce results/rules/table_0.csv -d D --count support --search greedy
     """
-    from roughnav.agents.rule_learning import describe, learn_rules
+    from roughnav.agents.rule_learning import describe, learn_rules, practice_runs
     from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
 
     cfg = RuleLearningConfig(worlds, seed, cycles, threshold=threshold, min_visits=min_visits,
                              method=method, conditions=conditions, levels=levels,
-                             epsilon=epsilon, fallback=fallback, online=online)
+                             epsilon=epsilon, fallback=fallback, online=online,
+                             dead_ends=dead_ends, rounds=rounds, mirror=mirror)
     record = cfg.to_dict()
     check_folder(out, "rules", record)
     bar = None
     if not quiet:
-        bar = click.progressbar(length=worlds, label="training worlds", file=sys.stderr,
-                                show_pos=True, show_eta=True)
+        bar = click.progressbar(length=practice_runs(cfg), label="training runs",
+                                file=sys.stderr, show_pos=True, show_eta=True)
 
-    def progress(done: int) -> None:
+    def progress() -> None:
         if bar is not None:
-            bar.update(done - bar.pos)
+            bar.update(1)
 
     try:
         learned = learn_rules(cfg, progress=progress)

@@ -54,6 +54,7 @@ def shield_info(shield: Shield | None) -> dict[str, Any] | None:
         return {"conditions": "sonars", "rules": len(shield.sonar.rules.rules),
                 "attributes": list(shield.sonar.attributes_used),
                 "fallback": shield.fallback, "online": shield.online,
+                "dead_ends": shield.dead_ends,
                 "sha256": shield.fingerprint()}
     info = {"restricted_states": shield.restricted_states,
             "blocked_states": shield.blocked_states,
@@ -96,12 +97,11 @@ def build_context(cfg: ExperimentConfig, progress: bool = False
 
 
 def _learn_rules(cfg: ExperimentConfig, sim: Any, progress: bool) -> Any:
-    from roughnav.agents.rule_learning import learn_rules
+    from roughnav.agents.rule_learning import learn_rules, practice_runs
 
-    bar = _Bar(cfg.learned_rules.worlds, 0, progress, "learning rules")
+    bar = _Bar(practice_runs(cfg.learned_rules), 0, progress, "learning rules")
     try:
-        return learn_rules(cfg.learned_rules, cfg.learner, sim,
-                           progress=lambda done: bar.update())
+        return learn_rules(cfg.learned_rules, cfg.learner, sim, progress=bar.update)
     finally:
         bar.close()
 

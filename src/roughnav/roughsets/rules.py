@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Collection, Hashable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
@@ -638,17 +638,15 @@ def induce_rules(
     max_patterns: int = MAX_PATTERNS,
     max_candidates: int = MAX_CANDIDATES,
     progress: Callable[[int, int], None] | None = None,
+    decisions: Collection[Label] | None = None,
 ) -> RuleSet:
     """Minimal rules of ``kind`` from ``table``, searched on ``attributes`` (a reduct; default:
     all condition attributes). ``cover``: "minimal" (greedy set cover) or "all" (every minimal
     rule). ``domain``: "table" (rules apply only to value combinations the table shows on the
-    rule attributes) or None (open world).
-
-    The search is quadratic in the distinct condition rows and, on random-like rows, a fact can
-    have thousands of minimal rules: above ``max_patterns`` distinct rows, or past
-    ``max_candidates`` candidate rules, it stops with a :class:`SearchLimitError` (at once when
-    a sample of the facts shows the limit would clearly be passed).
-    ``progress(done, total)`` is called as facts are searched.
+    rule attributes) or None (open world). ``decisions``: only the rules of these decision
+    values (certain and possible rules; as R's per-class induction): a minimal cover of their
+    facts alone (ties between equally good rules may fall otherwise than in the cover of all
+    facts), found in a fraction of the time when the other classes hold most facts.
     """
     if kind not in KINDS:
         raise ConfigError(f"unknown rule kind {kind!r} (choose from: {', '.join(KINDS)})")
@@ -688,6 +686,12 @@ def induce_rules(
         fact_a = np.full(n_pat, -1)
     fact_p = fact_p.astype(np.int64)
     fact_a = fact_a.astype(np.int64)
+    if decisions is not None:
+        if kind == "generalized":
+            raise ConfigError("decisions= selects certain or possible rules, not generalized")
+        wanted = [table.dlabels.index(v) for v in decisions if v in table.dlabels]
+        keep = np.isin(fact_a, wanted)
+        fact_p, fact_a = fact_p[keep], fact_a[keep]
     fact_c = pat_g[fact_p] if kind == "generalized" else fact_a
     n_facts = fact_p.shape[0]
 

@@ -55,6 +55,7 @@ FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD = 0, 1, 2
 #: (shield state, move) pairs that collided; a fuller memory learns nothing more (never seen in
 #: a 300-cycle run, which collides far less than that under a shield)
 MEMORY_SLOTS = 4096
+_ALL_FORBIDDEN = (1 << N_ACTIONS) - 1
 #: the largest retreat window accepted (a larger one is a typo; it would mean "always yield after
 #: the first retreat")
 MAX_RETREAT_WINDOW = 1_000_000
@@ -83,6 +84,9 @@ class ControllerConfig:
             is forbidden from then on, for the rest of the run (the robot's, or the env's,
             lifetime; the shield state is the flat state for a table, the rules' attributes
             for a sonar shield).
+        dead_ends: with ``online``, a move that led into a state where the shield forbids all
+            five actions is remembered like a collision: the shield learns to keep out of the
+            dead ends it met (where only the back move remains).
     """
 
     on_collision: OnCollision = "back"
@@ -90,6 +94,7 @@ class ControllerConfig:
     on_all_forbidden: OnAllForbidden = "back"
     retreat_window: int = 2
     online: bool = False
+    dead_ends: bool = False
 
     def __post_init__(self) -> None:
         choices = {"on_collision": ("continue", "back"), "back_move": ("forced", "choice"),
@@ -103,8 +108,10 @@ class ControllerConfig:
                 or not 0 <= w <= MAX_RETREAT_WINDOW:
             raise ConfigError(f"must be an integer from 0 to {MAX_RETREAT_WINDOW:_} (got {w!r})",
                               where="retreat_window")
-        if not isinstance(self.online, bool | np.bool_):
-            raise ConfigError(f"must be true or false (got {self.online!r})", where="online")
+        for name in ("online", "dead_ends"):
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ConfigError(f"must be true or false (got {getattr(self, name)!r})",
+                                  where=name)
 
     @property
     def n_choices(self) -> int:
@@ -132,6 +139,7 @@ class ControllerConfig:
             retreat_window=int(self.retreat_window),
             rules=matcher if matcher is not None else empty_matcher(),
             online=online,
+            dead_ends=online and bool(self.dead_ends),
             memory_keys=np.zeros((rows, slots), dtype=np.int64),
             memory_bits=np.zeros((rows, slots), dtype=np.int64),
             memory_count=np.zeros(rows, dtype=np.int64),
@@ -149,6 +157,7 @@ class ControlParams(NamedTuple):
     retreat_window: int
     rules: RuleMatcher  # the sonar shield's rules (empty for the others)
     online: bool  # online refinement (a rule shield only)
+    dead_ends: bool  # ... also of the moves that led into an all-forbidden state
     memory_keys: np.ndarray  # int64 (robots, MEMORY_SLOTS): key + 1 of a remembered state, 0 free
     memory_bits: np.ndarray  # int64 (robots, MEMORY_SLOTS): the moves that collided there
     memory_count: np.ndarray  # int64 (robots,): states remembered
@@ -400,6 +409,7 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     x0 = rb.x
     y0 = rb.y
     key = rb.key
+    forbid = rb.forbid
     r, collided, reached = K.step(world, params, robot, move, noise, sensing)
     moved = math.hypot(rb.x - x0, rb.y - y0)
     if collided and control.online and move < N_ACTIONS:
@@ -409,6 +419,11 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     elif rb.since_retreat <= control.retreat_window:  # saturates just past the window
         rb.since_retreat += 1
     _decide(world, params, control, robot, sensing, allowed, collided, move)
+    # a dead end is remembered only where another action stays allowed: the memory never makes
+    # a state a dead end itself (that would spread back along the path and stall the robot)
+    if control.dead_ends and move < N_ACTIONS and not collided and rb.forbid == _ALL_FORBIDDEN \
+            and forbid | (1 << move) != _ALL_FORBIDDEN:
+        remember(control, rb.row, key, move)
     return move, r, collided, reached, moved, intervention
 
 

@@ -232,6 +232,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         on_all_forbidden: C.OnAllForbidden = _CONTROLLER.on_all_forbidden,
         retreat_window: int = _CONTROLLER.retreat_window,
         online: bool = _CONTROLLER.online,
+        dead_ends: bool = _CONTROLLER.dead_ends,
         **config_overrides: Any,
     ) -> None:
         self.config = _resolve_config(config, config_overrides)
@@ -243,7 +244,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
             )
         self.render_mode = render_mode
         self.controller = C.ControllerConfig(on_collision, back_move, on_all_forbidden,
-                                             retreat_window, online)
+                                             retreat_window, online, dead_ends)
         self._shield = C.resolve_shield(shield)
         self.forbidden = self._shield.forbidden
         self.shield_mode = ("none", "table", "oracle", "sonar")[self._shield.mode]

@@ -182,8 +182,8 @@ class Shield:
 
     A sonar shield (``sonar``, :class:`roughnav.sim.sonar_shield.SonarRules`) looks at the
     individual sonars instead of the 256 states: its ``forbidden`` table is all False (the rules
-    are matched per decision by the controller). ``fallback`` and ``online``: how a learned
-    shield is to be run (the controller's ``on_all_forbidden`` and ``online`` for the method
+    are matched per decision by the controller). ``fallback``, ``online`` and ``dead_ends``:
+    how a learned shield is to be run (the controller's options for the method
     ``hybrid-learned``); None / False leave the learner's own options."""
 
     forbidden: np.ndarray
@@ -191,6 +191,7 @@ class Shield:
     sonar: Any = None
     fallback: str | None = None
     online: bool = False
+    dead_ends: bool = False
 
     @classmethod
     def from_sonar_rules(cls, sonar: Any, source: str = "custom", **how: Any) -> Shield:
@@ -204,7 +205,7 @@ class Shield:
         if self.sonar is not None:
             text += self.sonar.fingerprint()
         if self.fallback is not None or self.online:
-            text += f"/{self.fallback}/{self.online}"
+            text += f"/{self.fallback}/{self.online}/{self.dead_ends}"
         return hashlib.sha256(text.encode()).hexdigest()
 
     def __post_init__(self) -> None:

@@ -48,6 +48,8 @@ from roughnav.sim.state import (
 LAST_MOVE_LABELS: tuple[str, ...] = (*MOVE_LABELS, "start")
 assert len(LAST_MOVE_LABELS) == N_LAST_MOVES and LAST_MOVE_LABELS[LAST_MOVE_START] == "start"
 _GOAL_ATTR = SHIELD_ATTRIBUTES.index("Disgoal")
+#: relative tolerance of a level's ends (labels are written with six decimals)
+_TOLERANCE = 1e-4
 _LAST_ATTR = SHIELD_ATTRIBUTES.index(LAST_MOVE_ATTRIBUTE)
 
 
@@ -78,7 +80,8 @@ def value_index(attribute: str, label: Any, width: float) -> int:
     if attribute in SONAR_ATTRIBUTES:
         lo, hi = _parse_level(label, attribute)
         i = round(lo / width)
-        if abs(hi - lo - width) > 1e-6 * width or abs(i * width - lo) > 1e-6 * width:
+        tol = _TOLERANCE * width  # labels are written with six decimals
+        if abs(hi - lo - width) > tol or abs(i * width - lo) > tol:
             raise ConfigError(f"sonar attribute {attribute}: level {label!r} is not one of the "
                               f"rules' levels of {width:g} m", where="shield")
         return i
@@ -123,17 +126,17 @@ class SonarRules:
         if unknown:
             raise ConfigError(f"unknown attribute {unknown[0]!r} of a sonar shield (its "
                               f"attributes: {', '.join(SHIELD_ATTRIBUTES)})", where="shield")
-        widths = {round(hi - lo, 9) for r in rules.rules for a, v in r.conditions
-                  if a in SONAR_ATTRIBUTES for lo, hi in [_parse_level(v, a)]}
-        if len(widths) > 1:
-            raise ConfigError(f"sonar levels of different widths ({sorted(widths)})",
-                              where="shield")
+        widths = sorted({hi - lo for r in rules.rules for a, v in r.conditions
+                         if a in SONAR_ATTRIBUTES for lo, hi in [_parse_level(v, a)]})
+        if widths and widths[-1] - widths[0] > _TOLERANCE * widths[0]:
+            raise ConfigError(f"sonar levels of different widths ({widths[0]:g} to "
+                              f"{widths[-1]:g} m)", where="shield")
         for r in rules.rules:
             bad = [d for d in r.decisions
                    if isinstance(d, bool) or not isinstance(d, int) or not 0 <= d < N_ACTIONS]
             if bad:
                 raise ConfigError(f"a rule forbids {bad[0]!r}; actions are 0..4", where="shield")
-        return cls(rules, widths.pop() if widths else 0.0)
+        return cls(rules, float(np.median(widths)) if widths else 0.0)
 
     def levels_for(self, d_r: float) -> int:
         """K for a robot whose sonar range is ``d_r`` (ConfigError if the rules' levels do not
@@ -141,7 +144,7 @@ class SonarRules:
         if self.width == 0.0:  # no rule names a sonar
             return 1
         k = round(d_r / self.width)
-        if k < 1 or abs(k * self.width - d_r) > 1e-6 * d_r:
+        if k < 1 or abs(k * self.width - d_r) > _TOLERANCE * d_r:
             raise ConfigError(f"the rules' sonar levels of {self.width:g} m do not divide this "
                               f"robot's sonar range d_r = {d_r:g} m", where="shield")
         return k
@@ -172,7 +175,8 @@ class SonarRules:
         masks = np.packbits(allows.reshape(-1, 8), axis=1, bitorder="little")
         masks = np.ascontiguousarray(masks.reshape(N_SHIELD_ATTRIBUTES, v_max, words * 8)
                                      ).view("<u8").astype(np.uint64)
-        # the online memory's key: the mixed-radix number of the attributes the rules use
+        # the online memory's key: the mixed-radix number of the attributes the rules use (a key
+        # of the sonars alone was measured too: it over-generalises, and the robot stalls)
         weights = np.zeros(N_SHIELD_ATTRIBUTES, dtype=np.int64)
         w = 1
         for j in range(N_SHIELD_ATTRIBUTES - 1, -1, -1):
@@ -214,11 +218,9 @@ def state_labels(sonar: Sequence[float], goal_level: int, last_move: int, levels
 def values_to_labels(values: np.ndarray, levels: int, d_r: float) -> list[list[Any]]:
     """Rows of compiled attribute values (n, 11) as label rows (the inverse of
     :func:`value_index`)."""
-    names = level_labels(levels, d_r)
-    rows = []
-    for v in np.asarray(values):
-        row: list[Any] = [names[int(x)] for x in v[: len(SONAR_ATTRIBUTES)]]
-        row.append(int(v[_GOAL_ATTR]))
-        row.append(LAST_MOVE_LABELS[int(v[_LAST_ATTR])])
-        rows.append(row)
-    return rows
+    v = np.asarray(values)
+    names = np.asarray(level_labels(levels, d_r), dtype=object)
+    cols = [names[v[:, j]] for j in range(len(SONAR_ATTRIBUTES))]
+    cols.append(v[:, _GOAL_ATTR].astype(object))  # Python ints, as the files hold them
+    cols.append(np.asarray(LAST_MOVE_LABELS, dtype=object)[v[:, _LAST_ATTR]])
+    return [list(row) for row in zip(*(c.tolist() for c in cols), strict=True)]
