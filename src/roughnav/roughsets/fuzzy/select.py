@@ -3,7 +3,8 @@
 
 **QuickReduct** (Jensen & Shen 2002): start from no attribute; add, one at a time, the attribute
 whose addition gives the best measure; stop when the measure reaches that of all attributes
-(within ``epsilon``), when no attribute improves it, or at ``max_attributes``. The relation must
+(within ``epsilon``) or at ``max_attributes``; when no attribute improves the measure the best
+is added all the same (two attributes may discern what neither does alone). The relation must
 be aggregated by a t-norm (then R_{B∪{a}} = T(R_B, R_a) and the measures are monotone in B).
 The measures (R's ``type.method``), for crisp decisions, with POS(x) the membership of x in the
 lower approximation of its own class:
@@ -33,7 +34,10 @@ kept only by the measures that need them (vqrs; the others when I(a, 1) ≠ 1). 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import itertools
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -142,7 +146,7 @@ class _Pairs:
     def row_max(self, v: Array) -> Array:
         out = np.zeros(self.n, dtype=np.float64)
         if v.size:
-            out[self.nonempty] = np.maximum.reduceat(v, self.starts)
+            out[self.nonempty] = np.maximum(np.maximum.reduceat(v, self.starts), 0)
         return out
 
     def row_sum(self, v: Array) -> Array:
@@ -179,9 +183,15 @@ class _Measure:
         return P.row_min(vals, 1.0)
 
     def value(self, P: _Pairs, r: Array) -> float:
+        """The measure on the pairs' relation r; r may hold values below 0 that stand for 0
+        (the Łukasiewicz fast path leaves the clipping to here, where it is needed)."""
         n = self.n
         if n == 0:
             return 0.0
+        if not (self.negation and not self.keep_same and self.name in (
+                "fuzzy.dependency", "min.positive.reg", "fuzzy.boundary.reg",
+                "fuzzy.discernibility")):
+            r = np.maximum(r, 0)
         if self.name in ("fuzzy.dependency", "min.positive.reg"):
             pos = self.pos(P, r)
             return float(pos.mean(dtype=np.float64) if self.name == "fuzzy.dependency"
@@ -190,7 +200,7 @@ class _Measure:
             pos = self.pos(P, r)
             up = 0.0
             if r.size:
-                seg_max = np.maximum.reduceat(r, P.seg_starts)
+                seg_max = np.maximum(np.maximum.reduceat(r, P.seg_starts), 0)
                 up = float(seg_max[P.seg_other].sum())
             return (float((1 - pos).sum()) + up) / (n * self.k)
         if self.name == "vqrs":
@@ -200,7 +210,7 @@ class _Measure:
         if self.name == "fuzzy.discernibility":
             if self.other_pairs == 0:
                 return 1.0
-            return float(self.other_pairs - r[~P.same].sum())
+            return float(self.other_pairs - np.maximum(r[~P.same], 0).sum(dtype=np.float64))
         return float(self._owa(P, r).mean())
 
     def _owa(self, P: _Pairs, r: Array) -> Array:
@@ -227,11 +237,14 @@ class _Measure:
         return a < b - 1e-12 if self.minimise else a > b + 1e-12
 
     def reached(self, value: float, full: float, epsilon: float) -> bool:
+        # the state is float32 and sums in another order than the pass over all attributes:
+        # a relative tolerance of 1e-6
+        tol = 1e-6 * max(1.0, abs(full))
         if self.name == "fuzzy.discernibility":
-            return value >= full * (1 - epsilon) - 1e-9 * max(1.0, abs(full))
+            return value >= full * (1 - epsilon) - tol
         if self.minimise:
-            return value <= full + epsilon + 1e-9
-        return value >= full - epsilon - 1e-9
+            return value <= full + epsilon + tol
+        return value >= full - epsilon - tol
 
 
 def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
@@ -240,16 +253,23 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
                 t_implicator: str = "lukasiewicz", q_most: Any = (0.2, 1.0),
                 m_owa: int | None = None, w_owa: Any = None, epsilon: float = 0.0,
                 max_attributes: int | None = None, nominal: Any = "auto",
-                names: Sequence[str] | None = None,
+                names: Sequence[str] | None = None, n_jobs: int | None = None,
                 progress: Progress | None = None) -> QuickReduct:
     """Fuzzy-rough QuickReduct (R's ``FS.quickreduct.FRST`` with ``type.QR = "fuzzy.QR"``):
     see the module docstring. ``epsilon``: stop once the measure is within ``epsilon`` of that of
-    all attributes (for ``fuzzy.discernibility`` a share of it)."""
+    all attributes (for ``fuzzy.discernibility`` a share of it). ``n_jobs``: threads measuring
+    the candidates (default None: 1; -1: one per core)."""
     check_name("measure (type.method)", measure, list(MEASURES))
     if not isinstance(epsilon, int | float) or not 0 <= epsilon < 1:
         raise ConfigError(f"epsilon must lie in [0, 1), not {epsilon!r}")
     if max_attributes is not None and (not isinstance(max_attributes, int) or max_attributes < 1):
         raise ConfigError(f"max_attributes must be an integer ≥ 1, not {max_attributes!r}")
+    if n_jobs is None:
+        n_jobs = 1
+    elif n_jobs == -1:
+        n_jobs = os.cpu_count() or 1
+    elif isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs < 1:
+        raise ConfigError(f"n_jobs must be an integer ≥ 1, -1 or None, not {n_jobs!r}")
     lu = LUParams(t_implicator=t_implicator, q_most=tuple(q_most), m_owa=m_owa,
                   w_owa=w_owa).check()
     rel, _, Z = fit_relation(X, type_relation, type_aggregation, nominal)
@@ -283,8 +303,7 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
             d = c[P.px]
             d -= c[P.py]
             np.abs(d, out=d)
-            np.subtract(P.r, d, out=d)
-            return np.maximum(d, 0, out=d)
+            return np.subtract(P.r, d, out=d)  # below 0 stands for 0: see _Measure.value
         c = cols[j]
         return tn(P.r, rel.attribute(j, c[P.px], c[P.py]).astype(np.float32)).astype(np.float32)
 
@@ -304,24 +323,37 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
     trace: list[dict[str, Any]] = []
     limit = m if max_attributes is None else min(m, max_attributes)
     reached = meas.reached(current, full, epsilon)
+    pool = ThreadPoolExecutor(n_jobs) if n_jobs > 1 else None
     while not reached and len(chosen) < limit:
-        best_j, best_v, best_r = -1, current, None
+        # the best attribute, even one that does not improve the measure (a pair of attributes
+        # may discern what neither does alone); ties to the first. The candidates are measured
+        # in n_jobs threads (numpy releases the GIL); only the winner's relation is kept.
         rest = [j for j in range(m) if j not in chosen]
-        for t, j in enumerate(rest):
-            r = step_r(P, j)
-            v = meas.value(P, r)
-            if meas.better(v, best_v):
-                best_j, best_v, best_r = j, v, r
+        counter = itertools.count(1)
+
+        def measure_of(j: int, P: _Pairs = P, total: int = len(rest), step: int = len(chosen) + 1,
+                       counter: Iterator[int] = counter) -> float:
+            v = meas.value(P, step_r(P, j))
             if progress is not None:
-                progress(t + 1, len(rest), f"attributes (step {len(chosen) + 1})")
-        if best_j < 0 or best_r is None:
-            break  # no attribute improves the measure
+                progress(next(counter), total, f"attributes (step {step})")
+            return v
+
+        vals = list(pool.map(measure_of, rest)) if pool is not None else [measure_of(j) for j in rest]
+        best_j, best_v = -1, np.nan
+        for j, v in zip(rest, vals, strict=True):
+            if best_j < 0 or meas.better(v, best_v):
+                best_j, best_v = j, v
+        if best_j < 0:
+            break
+        best_r = step_r(P, best_j)
         chosen.append(best_j)
         values.append(best_v)
         trace.append({"attribute": names[best_j], "measure": best_v, "pairs": int(P.r.size)})
         current = best_v
         P.keep(best_r)
-        reached = meas.reached(current, full, epsilon)
+        reached = meas.reached(current, full, epsilon) or len(chosen) == m
+    if pool is not None:
+        pool.shutdown()
     return QuickReduct(chosen, [names[j] for j in chosen], values, full, measure, reached, trace)
 
 
