@@ -14,6 +14,7 @@ from typing import Any
 import click
 import numpy as np
 
+from roughnav.cli._cells import Cells as _Data
 from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
 from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
@@ -27,6 +28,8 @@ from roughnav.roughsets.classifier import (
 )
 from roughnav.roughsets.classify import INDUCERS
 from roughnav.roughsets.discretize import METHODS
+from roughnav.roughsets.fuzzy.classify import METHODS as FUZZY_METHODS
+from roughnav.roughsets.fuzzy.classify import FittedNN
 from roughnav.roughsets.predict import VOTING
 from roughnav.roughsets.rules import Rule
 from roughnav.roughsets.table import select_columns
@@ -34,41 +37,6 @@ from roughnav.roughsets.table import select_columns
 DEFAULTS = ClassifierParams()
 #: Rules listed in the text summary (the most supported first).
 TEXT_RULES = 10
-
-
-class _Data:
-    """The condition cells of a table file as the classifier's values: a column of numbers as
-    float64 (NaN where missing), any other column as its labels (None where missing)."""
-
-    def __init__(self, src: tio.Source, columns: list[str], na: set[str],
-                 numeric: set[str] | None = None) -> None:
-        self.where = f"{src.name}: "
-        if not src.arrays or len(src.arrays[0]) == 0:
-            raise InputError(f"{self.where}the table is empty (no rows)")
-        index = {c: i for i, c in enumerate(src.columns)}
-        for c in columns:
-            if c not in index:
-                raise InputError(f"{self.where}column {c!r} not found (columns: "
-                                 f"{', '.join(src.columns)})")
-        cols: list[np.ndarray] = []
-        self.numeric: set[str] = set()
-        for c in columns:
-            arr = src.arrays[index[c]]
-            nums = None
-            if numeric is None or c in numeric:
-                nums = tio.numbers(arr, c, na=na, where=self.where, place=src.place)
-                if nums is None and numeric is not None:
-                    raise InputError(f"{self.where}column {c!r} holds labels that are not "
-                                     "numbers, but it holds numbers in the training table (if "
-                                     "such a label means 'missing', name it with --na)")
-            if nums is not None:
-                self.numeric.add(c)
-                cols.append(nums.values)
-            else:
-                col = tio.encode(arr, c, na=na, where=self.where, place=src.place)
-                cols.append(np.asarray([*col.labels, None], dtype=object)[col.codes])
-        # numbers only: a float array; with labels an object array (as pandas would give)
-        self.x = np.column_stack(cols)
 
 
 def describe_rule(model: FittedClassifier, rule: Rule, classes: tuple[Any, ...],
@@ -128,6 +96,14 @@ def _pct(x: float) -> str:
               show_default=True, help="How a matching rule votes.")
 @click.option("--seed", type=int, default=DEFAULTS.random_state, show_default=True,
               help="Seed of the cross-validation folds and of the subtables (the only randomness).")
+@click.option("--method", type=click.Choice(["rules", *FUZZY_METHODS]), default="rules",
+              show_default=True,
+              help="rules: the rough-set rule classifier (the options above); or a fuzzy-rough "
+              "classifier on the raw values, no cuts (numbers scaled by their training range, "
+              "labels compared by equality): " + "; ".join(
+                  f"{k}: {v}" for k, v in FUZZY_METHODS.items()) + ".")
+@click.option("--k", "k", type=click.IntRange(min=1), default=None,
+              help="Neighbours of the fuzzy-rough classifiers [default: 20].")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path),
               help="Write the predictions of --test here (CSV: row, predicted class; written "
               "to a temporary name, then renamed).")
@@ -136,7 +112,8 @@ def _pct(x: float) -> str:
 def classify_cmd(train: Path, test: Path | None, decision: str | None, conditions: str | None,
                  na: tuple[str, ...], comment: str | None, inducer: str, candidates: str,
                  cv: int, cv_repeats: int, discretizer: str, max_labels: int, voting: str,
-                 seed: int, out: Path | None, proba: bool, quiet: bool) -> None:
+                 seed: int, method: str, k: int | None, out: Path | None, proba: bool,
+                 quiet: bool) -> None:
     """Fit the rough-set rule classifier on TRAIN and predict --test.
 
     \b
@@ -149,10 +126,24 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
     Examples:
       roughnav classify train.csv -d class --test test.csv --out predictions.csv
       roughnav classify mushroom.csv -d edibility --inducer lem2
+      roughnav classify digits.csv -d target --test new.csv --method frnn
     """
     if (out is not None or proba) and test is None:
         raise ConfigError("--out and --proba need --test: the rows to predict")
     na_set = {"", *na}
+    if method != "rules":
+        ctx = click.get_current_context()
+        for name in ("inducer", "candidates", "cv", "cv_repeats", "discretizer", "max_labels",
+                     "voting", "seed"):
+            if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE:
+                raise ConfigError(f"--{name.replace('_', '-')} is an option of the rule "
+                                  f"classifier: drop it with --method {method}")
+        _fuzzy(train, test, decision, conditions, na_set, comment, method,
+               20 if k is None else k, out, proba, quiet)
+        return
+    if k is not None:
+        raise ConfigError("--k is the neighbours of a fuzzy-rough classifier: add --method frnn "
+                          "(or posnn, frnn-o)")
     params = ClassifierParams(
         inducer=inducer, candidates=tuple(_names_list(candidates, "--candidates") or ()), cv=cv,
         cv_repeats=cv_repeats, voting=voting, discretizer=discretizer, max_labels=max_labels,
@@ -182,6 +173,66 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
             tdata = _Data(tsrc, conds, na_set, numeric=data.numeric)
             bar.next("predicting")
             p = model.predict_proba(tdata.x)
+            pred = np.argmax(p, axis=1)
+            truth = truth_labels(tsrc, dname, na_set)
+            lines.append(f"Test {test}: {pred.size:,} rows" + (
+                accuracy_text(classes, pred, truth, dname) if truth is not None else ""))
+            if out is not None:
+                with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
+                    write_predictions(fh, dname, classes, pred, p if proba else None)
+    click.echo("\n".join(lines))
+    if out is not None:
+        click.echo(f"predictions written to {out}")
+
+
+def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str | None,
+           na_set: set[str], comment: str | None, method: str, k: int, out: Path | None,
+           proba: bool, quiet: bool) -> None:
+    """``--method frnn|posnn|frnn-o``: :class:`~roughnav.roughsets.fuzzy.classify.FittedNN`,
+    the scores of the fuzzy-rough estimators at their defaults (with ``k``)."""
+    with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
+        bar.next("reading the training table")
+        src = tio.read_source(train, comment=comment)
+        conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
+                                      f"{src.name}: ")
+        data = _Data(src, conds, na_set)
+        dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na_set,
+                          where=data.where, place=src.place)
+        known = np.asarray(dcol.codes) >= 0
+        if not known.any():
+            raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
+        classes = dcol.labels
+        nominal = np.asarray([c not in data.numeric for c in conds])
+        bar.next("fitting")
+        try:
+            model = FittedNN(method, data.x[known], np.asarray(dcol.codes)[known], len(classes),
+                             k=k, nominal=nominal)
+        except InputError as err:
+            raise InputError(f"{data.where}{err}") from None
+        n, m = int(known.sum()), len(conds)
+        bar.next("summing up")
+        lines = [click.style(
+            f"{method} on {train}: {n:,} objects, {m} attribute{'' if m == 1 else 's'} "
+            f"({int(nominal.sum())} label, {m - int(nominal.sum())} numeric, scaled by their "
+            f"range), {len(classes)} class{'' if len(classes) == 1 else 'es'} of {dname!r}",
+            bold=True), f"  {FUZZY_METHODS[method]}; k = {k}"]
+        if (~known).any():
+            lines.append(f"  {int((~known).sum()):,} objects without a decision left out")
+        if test is not None:
+            bar.next("reading the test table")
+            tsrc = tio.read_source(test, comment=comment)
+            tdata = _Data(tsrc, conds, na_set, numeric=data.numeric)
+            bar.next("predicting")
+            rows = tdata.x.shape[0]
+            step = 2_000
+            parts = []
+            for a in range(0, rows, step):
+                try:
+                    parts.append(model.predict_proba(tdata.x[a:a + step]))
+                except InputError as err:
+                    raise InputError(f"{tdata.where}{err}") from None
+                bar.sub(min(rows, a + step), rows, "rows")
+            p = np.concatenate(parts) if parts else np.zeros((0, len(classes)))
             pred = np.argmax(p, axis=1)
             truth = truth_labels(tsrc, dname, na_set)
             lines.append(f"Test {test}: {pred.size:,} rows" + (

@@ -15,7 +15,8 @@ import click
 import numpy as np
 
 from roughnav.cli import start_up
-from roughnav.errors import ConfigError
+from roughnav.cli._cells import Cells
+from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import (
     QUALITIES,
     DecisionTable,
@@ -28,13 +29,16 @@ from roughnav.roughsets import (
     positive_region,
     search_reducts,
 )
+from roughnav.roughsets import io as tio
 from roughnav.roughsets.discernibility import METHODS, entries_kept
 from roughnav.roughsets.discretize import METHODS as CUT_METHODS
 from roughnav.roughsets.discretize import Discretizer
+from roughnav.roughsets.fuzzy.select import MEASURES as FUZZY_MEASURES
+from roughnav.roughsets.fuzzy.select import quickreduct as fuzzy_quickreduct
 from roughnav.roughsets.io import LABEL_MODES
 from roughnav.roughsets.missing import MISSING_LABEL, R_NAMES, STRATEGIES, check_strategy
 from roughnav.roughsets.rules import KINDS, _label_key, write_json_list
-from roughnav.roughsets.table import Loaded, load_table
+from roughnav.roughsets.table import Loaded, load_table, select_columns
 
 #: Above this many objects rules are induced only when --rules names a kind.
 RULES_MAX_OBJECTS = 100_000
@@ -355,6 +359,66 @@ def _names_list(text: str | None, option: str) -> list[str] | None:
     return names
 
 
+def ctx_source_is_commandline(name: str) -> bool:
+    ctx = click.get_current_context()
+    return ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
+
+
+def _fuzzy_reduce(table: Path, decision: str | None, conditions: str | None, na: set[str],
+                  comment: str | None, measure: str, epsilon: float, as_json: bool,
+                  quiet: bool) -> None:
+    """``--fuzzy quickreduct``: :func:`roughnav.roughsets.fuzzy.quickreduct` on the cells."""
+    with _Progress(3, enabled=not quiet) as bar:
+        bar.next("reading")
+        src = tio.read_source(table, comment=comment)
+        conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
+                                      f"{src.name}: ")
+        data = Cells(src, conds, na)
+        dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na, where=data.where,
+                          place=src.place)
+        known = np.asarray(dcol.codes) >= 0
+        if not known.any():
+            raise InputError(f"{data.where}every object's decision is missing: nothing to reduce")
+        nominal = np.asarray([c not in data.numeric for c in conds])
+        bar.next("QuickReduct")
+        t0 = time.perf_counter()
+        try:
+            res = fuzzy_quickreduct(data.x[known], np.asarray(dcol.codes)[known], measure,
+                                    epsilon=epsilon, nominal=nominal, names=conds,
+                                    progress=lambda d, t, w: bar.sub(d, t, w))
+        except InputError as err:
+            raise InputError(f"{data.where}{err}") from None
+        seconds = time.perf_counter() - t0
+        bar.next("writing")
+    n = int(known.sum())
+    if as_json:
+        click.echo(json.dumps({
+            "table": str(table), "objects": n, "conditions": conds, "decision": dname,
+            "nominal": [c for c, f in zip(conds, nominal, strict=True) if f],
+            "fuzzy": "quickreduct", "measure": measure, "epsilon": epsilon,
+            "reduct": res.names, "measures": res.measures, "measure_all": res.full,
+            "reached": res.reached, "seconds": round(seconds, 3),
+        }, indent=2))
+        return
+    echo = click.echo
+    echo(click.style(f"Decision table: {table}", bold=True))
+    echo(f"  {n:,} objects; conditions {', '.join(conds)} ({int(nominal.sum())} label, "
+         f"{len(conds) - int(nominal.sum())} numeric); decision {dname}")
+    echo("")
+    echo(click.style(f"Fuzzy-rough QuickReduct — measure {measure}: {FUZZY_MEASURES[measure]}",
+                     bold=True))
+    echo("  relation: tolerance eq.1 per numeric attribute (1 − |x − y| / range), equality per "
+         "label, Łukasiewicz t-norm; implicator Łukasiewicz")
+    echo(f"  measure of all {len(conds)} attributes: {res.full:.6g}")
+    rows = [[k, a, f"{v:.6g}"] for k, (a, v) in enumerate(zip(res.names, res.measures,
+                                                              strict=True), start=1)]
+    echo(_fmt_table(["step", "attribute added", measure], rows))
+    state = "reached" if res.reached else "not reached"
+    echo(f"  fuzzy reduct ({len(res.names)} of {len(conds)}): {_names(res.names)}; the measure of "
+         f"all attributes {state}" + (f" (within ε = {epsilon:g})" if epsilon else "")
+         + f"; {seconds:.2f} s")
+
+
 def table_options(labels: bool = True) -> Any:
     """The options that say how to read a table (shared by reduce and discretize; ``labels``:
     with --labels, which a command that reads numbers has no use for)."""
@@ -493,6 +557,19 @@ def discretize_options(f: Any) -> Any:
     type=click.Path(dir_okay=False, path_type=Path),
     help="Also save the rules as a JSON rule file (usable by `roughnav train --rules FILE`).",
 )
+@click.option(
+    "--fuzzy", type=click.Choice(["quickreduct"]), default=None,
+    help="Fuzzy-rough attribute reduction on the raw values, no cuts (R's FS.quickreduct.FRST): "
+    "numeric columns compared by 1 − |x − y| / range, label columns by equality, combined by "
+    "the Łukasiewicz t-norm; prints the attributes chosen and the measure after each. With "
+    "--epsilon: stop within that of the measure of all attributes.",
+)
+@click.option(
+    "--measure", type=click.Choice(list(FUZZY_MEASURES)), default="fuzzy.dependency",
+    show_default=True,
+    help="--fuzzy: the measure QuickReduct maximises (R's type.method): "
+    + "; ".join(f"{k}: {v}" for k, v in FUZZY_MEASURES.items()) + ".",
+)
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def reduce_cmd(
     table: Path | None,
@@ -519,6 +596,8 @@ def reduce_cmd(
     cover: str,
     as_json: bool,
     out: Path | None,
+    fuzzy: str | None,
+    measure: str,
     quiet: bool,
 ) -> None:
     """Reduce a decision table: consistency, core, reducts, reduced table and minimal rules.
@@ -540,7 +619,24 @@ def reduce_cmd(
       roughnav reduce votes.csv -d party --na '?' --missing concept_most_common
       roughnav reduce wide.csv -d class --time-limit 10
       roughnav reduce table.csv -d D --count support
+      roughnav reduce wine.csv -d class --fuzzy quickreduct
     """
+    if fuzzy is not None:
+        ctx = click.get_current_context()
+        for name in ("paper", "labels", "count", "missing", "discretize", "bins", "max_cuts",
+                     "nominal", "cuts", "method", "search", "time_limit", "max_reducts",
+                     "quality", "kind", "cover", "out"):
+            if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE:
+                opt = {"kind": "rules"}.get(name, name).replace("_", "-")
+                raise ConfigError(f"--{opt} does not go with --fuzzy (the fuzzy-rough reduction "
+                                  "reads numbers and labels as they are)")
+        if table is None:
+            raise ConfigError("--fuzzy needs a TABLE file")
+        _fuzzy_reduce(table, decision, conditions, {"", *na}, comment, measure, epsilon,
+                      as_json, quiet)
+        return
+    if ctx_source_is_commandline("measure"):
+        raise ConfigError("--measure is the measure of --fuzzy quickreduct: add --fuzzy")
     if paper == (table is not None):
         raise ConfigError("give either a TABLE file or --paper")
     if out is not None and kind == "none":

@@ -42,7 +42,13 @@ import numpy as np
 
 from roughnav.errors import ConfigError
 from roughnav.roughsets.fuzzy.approximations import check_pair, owa_weights, quantifier
-from roughnav.roughsets.fuzzy.relations import BLOCK, IMPLICATORS, FuzzyRelation, check_name
+from roughnav.roughsets.fuzzy.relations import (
+    BLOCK,
+    IMPLICATORS,
+    Encoded,
+    FuzzyRelation,
+    check_name,
+)
 
 Array = np.ndarray
 ALGORITHMS = ("auto", "brute", "kd_tree", "ball_tree")
@@ -320,3 +326,46 @@ def frnno_scores(rel: FuzzyRelation, Z: Array, mu: Array, Q: Array, k: int | Non
         wgt = 1 / (1 + K * p)
         out[a:a + rows] = np.einsum("rk,rkc->rc", wgt, mus) / kk
     return out
+
+
+#: the classifiers of :class:`FittedNN` (and of ``roughnav classify --method``)
+METHODS = {
+    "frnn": "fuzzy-rough nearest neighbours, OWA (linear weights) over the k most similar "
+            "members and non-members of each class",
+    "posnn": "positive-region nearest neighbours",
+    "frnn-o": "fuzzy-rough ownership nearest neighbours",
+}
+
+
+class FittedNN:
+    """One of :data:`METHODS` fitted on mixed cells with the estimators' defaults, without
+    scikit-learn (what ``roughnav classify --method`` runs; ``FRNNClassifier()``,
+    ``POSNNClassifier()``, ``FRNNOClassifier()`` give the same scores)."""
+
+    def __init__(self, method: str, X: Any, codes: Array, n_classes: int, k: int = 20,
+                 nominal: Any = "auto") -> None:
+        check_name("method", method, list(METHODS))
+        check_k(k)
+        self.method, self.k = method, k
+        self.encoder, Z = Encoded.fit(X, nominal)
+        self.relation = FuzzyRelation(("tolerance", "eq.1"), "mean").fit(Z, self.encoder.nominal)
+        if method == "frnn-o":
+            self.Z = Z
+            self.mu = keller_memberships(self.relation, Z, codes, n_classes, 10, "gradual")
+            return
+        self.nb = Neighbours(self.relation, Z, codes, n_classes)
+        if method == "posnn":
+            self.pos = training_positive_region(self.nb)
+
+    def scores(self, X: Any) -> Array:
+        Z = self.encoder.transform(X)
+        if self.method == "frnn":
+            return frnn_scores(self.nb, Z, k=self.k)
+        if self.method == "posnn":
+            return posnn_scores(self.nb, self.pos, Z, self.k)
+        return frnno_scores(self.relation, self.Z, self.mu, Z, self.k)
+
+    def predict_proba(self, X: Any) -> Array:
+        s = np.maximum(self.scores(X), 0)
+        total = s.sum(axis=1, keepdims=True)
+        return np.where(total > 0, s / np.where(total > 0, total, 1), 1 / max(1, s.shape[1]))

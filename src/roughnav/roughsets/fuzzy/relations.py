@@ -25,7 +25,7 @@ negative value). ``type_aggregation`` is ``("t.tnorm", name)`` with a t-norm of 
 of the attribute similarities (R's ``"custom"`` aggregation with the mean of its documentation;
 Lenz et al.'s FRNN: ``1 − `` the mean range-scaled L1 distance).
 
-Everything here needs numpy and scipy only.
+Everything here needs numpy only (scipy's cdist for the distance-based relation).
 """
 
 from __future__ import annotations
@@ -35,7 +35,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.spatial.distance import cdist
 
 from roughnav.errors import ConfigError, InputError
 
@@ -338,6 +337,10 @@ class FuzzyRelation:
     def from_scaled(self, sa: Array, sb: Array, na: Array, nb: Array, n_cols: int) -> Array:
         """The distance-based relation from scaled numeric columns and nominal codes: clipped
         to the training range, no attribute's similarity goes below 0."""
+        # scipy.spatial loads scipy.linalg (0.2 s): only when a distance is computed, so that
+        # `roughnav reduce` keeps its start-up (tests/test_startup.py)
+        from scipy.spatial.distance import cdist
+
         d = cdist(sa, sb, "cityblock") if sa.shape[1] else np.zeros((sa.shape[0], sb.shape[0]))
         for j in range(na.shape[1]):
             d += na[:, j, None] != nb[None, :, j]
