@@ -92,9 +92,12 @@ class QuickReduct:
 
 
 class _Pairs:
-    """The object pairs with R_B > 0, sorted by (x, class of y)."""
+    """The object pairs with R_B > 0, sorted by (x, class of y). ``symmetric``: each unordered
+    pair once (x < y), for the measures that only need each row's maximum (R is symmetric):
+    half the work."""
 
-    def __init__(self, n: int, codes: Array, keep_same: bool) -> None:
+    def __init__(self, n: int, codes: Array, keep_same: bool, symmetric: bool = False) -> None:
+        self.symmetric = symmetric
         k = int(codes.max()) + 1 if codes.size else 1
         rows = []
         cols = []
@@ -103,7 +106,7 @@ class _Pairs:
             x = np.arange(start, min(n, start + max(1, BLOCK // max(n, 1))))
             xx = np.repeat(x, n)
             yy = np.tile(order, x.size)
-            keep = xx != yy
+            keep = xx < yy if symmetric else xx != yy
             if not keep_same:
                 keep &= codes[xx] != codes[yy]
             rows.append(xx[keep].astype(np.int32))
@@ -122,6 +125,12 @@ class _Pairs:
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         self.starts = starts[self.nonempty]
         self.counts = counts
+        if self.symmetric:  # the same pairs seen from y
+            self.perm = np.argsort(self.py, kind="stable")
+            cy = np.bincount(self.py, minlength=self.n)
+            self.nonempty_y = np.flatnonzero(cy)
+            self.starts_y = np.concatenate([[0], np.cumsum(cy)[:-1]])[self.nonempty_y]
+            return
         # segments of (x, class of y): pairs are sorted by x, then by y's class
         key = self.px.astype(np.int64) * self.k + self.codes[self.py]
         if key.size:
@@ -147,6 +156,9 @@ class _Pairs:
         out = np.zeros(self.n, dtype=np.float64)
         if v.size:
             out[self.nonempty] = np.maximum(np.maximum.reduceat(v, self.starts), 0)
+            if self.symmetric:
+                side = np.maximum.reduceat(v[self.perm], self.starts_y)
+                out[self.nonempty_y] = np.maximum(out[self.nonempty_y], side)
         return out
 
     def row_sum(self, v: Array) -> Array:
@@ -168,6 +180,8 @@ class _Measure:
         # classes of R, one pass
         self.negation = bool(np.allclose(self.imp(probe, np.zeros_like(probe)), 1 - probe))
         self.keep_same = name == "vqrs" or not self.ones_at_1
+        self.symmetric = (self.negation and not self.keep_same
+                          and name in ("fuzzy.dependency", "min.positive.reg"))
         m = lu.m_owa if lu.m_owa is not None else max(1, round(0.5 * (n_cols + 1)))
         self.w_owa = owa_weights("exponential" if lu.w_owa is None else lu.w_owa, m)
         self.other_pairs = float(n * n - np.sum(np.bincount(codes) ** 2)) if n else 0.0
@@ -284,6 +298,7 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
     names = [f"x{j}" for j in range(m)] if names is None else [str(s) for s in names]
     meas = _Measure(measure, codes, lu, m)
     pairs = n * (n - 1) if meas.keep_same else int(meas.other_pairs)
+    pairs //= 2 if meas.symmetric else 1
     if pairs > MAX_PAIRS:
         raise SearchLimitError(f"QuickReduct on {n:,} objects would hold {pairs:,} object pairs "
                                f"(over {MAX_PAIRS:,}): select instances first (FRIS, FRPS) or "
@@ -308,7 +323,7 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
         return tn(P.r, rel.attribute(j, c[P.px], c[P.py]).astype(np.float32)).astype(np.float32)
 
     # the measure of all attributes: every attribute applied in turn, dead pairs dropped
-    full_state = _Pairs(n, codes, meas.keep_same)
+    full_state = _Pairs(n, codes, meas.keep_same, meas.symmetric)
     for j in range(m):
         full_state.keep(step_r(full_state, j))
         if progress is not None:
@@ -316,19 +331,24 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
     full = meas.value(full_state, full_state.r)
     del full_state
 
-    P = _Pairs(n, codes, meas.keep_same)
+    P = _Pairs(n, codes, meas.keep_same, meas.symmetric)
     chosen: list[int] = []
     values: list[float] = []
     current = meas.value(P, P.r)
     trace: list[dict[str, Any]] = []
     limit = m if max_attributes is None else min(m, max_attributes)
     reached = meas.reached(current, full, epsilon)
+    constant = [bool(np.all(Z[:, j] == Z[0, j])) if n else True for j in range(m)]
     pool = ThreadPoolExecutor(n_jobs) if n_jobs > 1 else None
     while not reached and len(chosen) < limit:
         # the best attribute, even one that does not improve the measure (a pair of attributes
         # may discern what neither does alone); ties to the first. The candidates are measured
         # in n_jobs threads (numpy releases the GIL); only the winner's relation is kept.
-        rest = [j for j in range(m) if j not in chosen]
+        # a constant attribute (R_a = 1 everywhere) changes nothing: never a candidate
+        rest = [j for j in range(m) if j not in chosen and not constant[j]]
+        if not rest:  # every attribute that matters is in: the relation is that of all
+            reached = True
+            break
         counter = itertools.count(1)
 
         def measure_of(j: int, P: _Pairs = P, total: int = len(rest), step: int = len(chosen) + 1,
