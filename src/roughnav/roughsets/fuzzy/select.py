@@ -190,6 +190,24 @@ class _Measure:
     def minimise(self) -> bool:
         return self.name == "fuzzy.boundary.reg"
 
+    def first(self, rel: FuzzyRelation, col: Array, j: int) -> float:
+        """The measure of attribute j alone (dependency measures with I(a, 0) = 1 − a): POS(x)
+        = 1 − R_j(x, the nearest value among the other classes), R_j falling with |x − y|."""
+        pos = np.ones(self.n)
+        for c in range(self.k):
+            own = self.codes == c
+            others = np.sort(col[~own])
+            if others.size == 0 or not own.any():
+                continue
+            xs = col[own]
+            i = np.searchsorted(others, xs)
+            left = others[np.clip(i - 1, 0, others.size - 1)]
+            right = others[np.clip(i, 0, others.size - 1)]
+            near = np.where(np.abs(xs - left) <= np.abs(xs - right), left, right)
+            pos[own] = 1 - rel.attribute(j, xs, near).astype(np.float32)
+        return float(pos.mean(dtype=np.float64) if self.name == "fuzzy.dependency"
+                     else pos.min())
+
     def pos(self, P: _Pairs, r: Array) -> Array:
         if self.negation and not self.keep_same:
             return 1 - P.row_max(r)
@@ -358,7 +376,14 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
                 progress(next(counter), total, f"attributes (step {step})")
             return v
 
-        vals = list(pool.map(measure_of, rest)) if pool is not None else [measure_of(j) for j in rest]
+        if not chosen and meas.symmetric:
+            # the first step on one attribute alone: each object's most similar object of
+            # another class holds the nearest value of another class (sorting, no pairs)
+            vals = [meas.first(rel, cols[j], j) for j in rest]
+        elif pool is not None:
+            vals = list(pool.map(measure_of, rest))
+        else:
+            vals = [measure_of(j) for j in rest]
         best_j, best_v = -1, np.nan
         for j, v in zip(rest, vals, strict=True):
             if best_j < 0 or meas.better(v, best_v):
