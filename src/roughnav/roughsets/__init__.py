@@ -3,8 +3,12 @@
 Vocabulary after R's RoughSets: basic concepts (:mod:`.concepts`), feature selection
 (:mod:`.reducts`), rule induction (:mod:`.rules`), discretisation (:mod:`.discretize`, R's D.*),
 missing values (:mod:`.missing`, R's MV.*), prediction (:mod:`.predict`) and the rule classifier
-(:mod:`.classifier`; its scikit-learn estimators in :mod:`.sklearn`).
+(:mod:`.classifier`; its scikit-learn estimators in :mod:`.sklearn`). The fuzzy-rough family
+(R's FRST functions: continuous data without cuts) is :mod:`.fuzzy`, loaded on first use of
+``roughsets.fuzzy``: nothing of the crisp engine imports it.
 """
+
+from typing import Any
 
 from roughnav.roughsets.concepts import (
     boundary,
@@ -42,6 +46,16 @@ from roughnav.roughsets.reducts import (
 )
 from roughnav.roughsets.rules import KINDS, Rule, RuleCheck, RuleSet, check_rules, induce_rules
 from roughnav.roughsets.table import DecisionTable
+
+
+def __getattr__(name: str) -> Any:
+    # the fuzzy family is a subpackage of its own, loaded when first named
+    if name == "fuzzy":
+        import importlib
+
+        return importlib.import_module("roughnav.roughsets.fuzzy")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "DEFAULT_METHOD",
