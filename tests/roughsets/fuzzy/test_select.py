@@ -110,5 +110,12 @@ def test_frps_drops_noise():
     X = np.concatenate([rng.normal(0, 1, (40, 2)), rng.normal(4, 1, (40, 2))])
     y = np.repeat([0, 1], 40)
     y[[3, 50]] = 1 - y[[3, 50]]  # two mislabelled objects
+    old = fselect.FRPS_MAX_OBJECTS
+    fselect.FRPS_MAX_OBJECTS = 10
+    try:
+        with pytest.raises(SearchLimitError, match="FRIS"):
+            frps(X, y)
+    finally:
+        fselect.FRPS_MAX_OBJECTS = old
     keep = frps(X, y)
     assert not keep[3] and not keep[50] and keep[y == 0].sum() >= 20 and keep[y == 1].sum() >= 20

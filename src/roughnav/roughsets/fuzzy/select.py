@@ -75,6 +75,8 @@ MEASURES = {
 }
 #: pairs the QuickReduct state may hold (about 20 bytes each)
 MAX_PAIRS = 60_000_000
+#: FRPS holds every object's neighbours in order: n² integers
+FRPS_MAX_OBJECTS = 15_000
 
 
 @dataclass
@@ -453,6 +455,9 @@ def frps(X: Any, y: Any, *, type_relation: Any = ("tolerance", "eq.1"),
         raise InputError(f"X has {n} rows and y {codes.size}")
     if n < 2:
         return np.ones(n, bool)
+    if n > FRPS_MAX_OBJECTS:
+        raise SearchLimitError(f"FRPS on {n:,} objects would hold {n:,}² neighbour indices (over "
+                               f"{FRPS_MAX_OBJECTS:,} objects): use FRIS or a sample")
     quality = np.empty(n)
     order = np.empty((n, n - 1), dtype=np.int32)
     for sl, R in rel.blocks(Z, Z):
