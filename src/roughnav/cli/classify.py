@@ -121,7 +121,9 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
     cells are all numbers with more than --max-labels values (or a fraction) is discretised by
     cuts fitted on TRAIN; every other column is a label column. The classifier is
     RoughSetClassifier's with the same defaults: auto chooses the rule learner by cross-validation
-    on TRAIN, its rules vote, and each --test row gets the class with the most votes.
+    on TRAIN, its rules vote, and each --test row gets the class with the most votes. With
+    --method frnn (posnn, frnn-o) a fuzzy-rough nearest-neighbour classifier on the raw values
+    decides instead (FRNNClassifier's defaults; no cuts).
     \b
     Examples:
       roughnav classify train.csv -d class --test test.csv --out predictions.csv

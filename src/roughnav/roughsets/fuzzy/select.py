@@ -326,7 +326,7 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
     tn = TNORMS[rel.spec.tnorm]
     cols = [np.ascontiguousarray(Z[:, j]) for j in range(m)]
     # eq.1 under the Łukasiewicz t-norm: T(R_B, R_a) = max(0, R_B − |x − y| / range), on the
-    # range-scaled column (values clipped to the range, so |x − y| / range ≤ 1): two passes
+    # range-scaled column (values clipped to the range, so |x − y| / range ≤ 1): three passes
     lukasiewicz_eq1 = (rel.spec.relation == "tolerance" and rel.spec.similarity == "eq.1"
                        and rel.spec.tnorm == "lukasiewicz" and rel.spec.aggregation == "t.tnorm")
     scaled = [((np.clip(c, rel.low[j], rel.high[j]) - rel.low[j]) / rel.range[j]).astype(np.float32)
@@ -360,47 +360,49 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
     reached = meas.reached(current, full, epsilon)
     constant = [bool(np.all(Z[:, j] == Z[0, j])) if n else True for j in range(m)]
     pool = ThreadPoolExecutor(n_jobs) if n_jobs > 1 else None
-    while not reached and len(chosen) < limit:
-        # the best attribute, even one that does not improve the measure (a pair of attributes
-        # may discern what neither does alone); ties to the first. The candidates are measured
-        # in n_jobs threads (numpy releases the GIL); only the winner's relation is kept.
-        # a constant attribute (R_a = 1 everywhere) changes nothing: never a candidate
-        rest = [j for j in range(m) if j not in chosen and not constant[j]]
-        if not rest:  # every attribute that matters is in: the relation is that of all
-            reached = True
-            break
-        counter = itertools.count(1)
+    try:
+        while not reached and len(chosen) < limit:
+            # the best attribute, even one that does not improve the measure (a pair of attributes
+            # may discern what neither does alone); ties to the first. The candidates are measured
+            # in n_jobs threads (numpy releases the GIL); only the winner's relation is kept.
+            # a constant attribute (R_a = 1 everywhere) changes nothing: never a candidate
+            rest = [j for j in range(m) if j not in chosen and not constant[j]]
+            if not rest:  # every attribute that matters is in: the relation is that of all
+                reached = True
+                break
+            counter = itertools.count(1)
 
-        def measure_of(j: int, P: _Pairs = P, total: int = len(rest), step: int = len(chosen) + 1,
-                       counter: Iterator[int] = counter) -> float:
-            v = meas.value(P, step_r(P, j))
-            if progress is not None:
-                progress(next(counter), total, f"attributes (step {step})")
-            return v
+            def measure_of(j: int, P: _Pairs = P, total: int = len(rest), step: int = len(chosen) + 1,
+                           counter: Iterator[int] = counter) -> float:
+                v = meas.value(P, step_r(P, j))
+                if progress is not None:
+                    progress(next(counter), total, f"attributes (step {step})")
+                return v
 
-        if not chosen and meas.symmetric:
-            # the first step on one attribute alone: each object's most similar object of
-            # another class holds the nearest value of another class (sorting, no pairs)
-            vals = [meas.first(rel, cols[j], j) for j in rest]
-        elif pool is not None:
-            vals = list(pool.map(measure_of, rest))
-        else:
-            vals = [measure_of(j) for j in rest]
-        best_j, best_v = -1, np.nan
-        for j, v in zip(rest, vals, strict=True):
-            if best_j < 0 or meas.better(v, best_v):
-                best_j, best_v = j, v
-        if best_j < 0:
-            break
-        best_r = step_r(P, best_j)
-        chosen.append(best_j)
-        values.append(best_v)
-        trace.append({"attribute": names[best_j], "measure": best_v, "pairs": int(P.r.size)})
-        current = best_v
-        P.keep(best_r)
-        reached = meas.reached(current, full, epsilon) or len(chosen) == m
-    if pool is not None:
-        pool.shutdown()
+            if not chosen and meas.symmetric:
+                # the first step on one attribute alone: each object's most similar object of
+                # another class holds the nearest value of another class (sorting, no pairs)
+                vals = [meas.first(rel, cols[j], j) for j in rest]
+            elif pool is not None:
+                vals = list(pool.map(measure_of, rest))
+            else:
+                vals = [measure_of(j) for j in rest]
+            best_j, best_v = -1, np.nan
+            for j, v in zip(rest, vals, strict=True):
+                if best_j < 0 or meas.better(v, best_v):
+                    best_j, best_v = j, v
+            if best_j < 0:
+                break
+            best_r = step_r(P, best_j)
+            chosen.append(best_j)
+            values.append(best_v)
+            trace.append({"attribute": names[best_j], "measure": best_v, "pairs": int(P.r.size)})
+            current = best_v
+            P.keep(best_r)
+            reached = meas.reached(current, full, epsilon) or len(chosen) == m
+    finally:
+        if pool is not None:
+            pool.shutdown()
     return QuickReduct(chosen, [names[j] for j in chosen], values, full, measure, reached, trace)
 
 
