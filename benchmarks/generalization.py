@@ -52,7 +52,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "learned": {},
     "zones": {"conditions": "zones"},
     "no-online": {"online": False},
-    "no-dead-ends": {"dead_ends": False},
+    "dead-ends": {"dead_ends": True},
     "no-rounds": {"rounds": 0},
     "mirror": {"mirror": True},
     "retreat_yield": {"fallback": "retreat_yield"},

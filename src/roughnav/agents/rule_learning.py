@@ -124,7 +124,7 @@ class RuleLearningConfig:
     epsilon: float = 0.01
     fallback: str = "back"
     online: bool = True
-    dead_ends: bool = True
+    dead_ends: bool = False
     rounds: int = 5
     mirror: bool = False
 
@@ -220,12 +220,13 @@ class Experience:
 
 
 def collect_experience(cfg: RuleLearningConfig, learner: Any = None, sim: Any = None,
-                       progress: Any = None, shield: Any = None, practice: int = 0
-                       ) -> Experience:
+                       progress: Any = None, shield: Any = None, practice: int = 0,
+                       worlds: list[Any] | None = None) -> Experience:
     """Plain Q-learning (or, with ``shield``, ``hybrid-learned`` under that shield: practice
     round ``practice`` >= 1) practises ``cfg.cycles`` cycles in every training world; its
     decisions and collisions are counted. ``learner``: a QLearningConfig (the report's by
-    default); ``progress()`` after each world."""
+    default); ``progress()`` after each world; ``worlds``: the training worlds, if made
+    already."""
     from roughnav.agents.qlearning import QLearner, QLearningConfig
     from roughnav.sim.config import SimConfig
 
@@ -236,7 +237,9 @@ def collect_experience(cfg: RuleLearningConfig, learner: Any = None, sim: Any = 
     levels = cfg.levels if cfg.conditions == "sonars" else 0
     method = "qlearning" if shield is None else "hybrid-learned"
     logs = []
-    for i, world in enumerate(training_worlds(cfg, sim.robot_radius, sim.goal_tolerance)):
+    if worlds is None:
+        worlds = training_worlds(cfg, sim.robot_radius, sim.goal_tolerance)
+    for i, world in enumerate(worlds):
         fit = QLearner(learner, method, shield, sim=sim).fit(  # type: ignore[arg-type]
             world, cfg.cycles,
             np.random.default_rng([TRAINING_STREAM, cfg.seed, i, 1 + practice]),
@@ -558,10 +561,11 @@ def learn_rules(cfg: RuleLearningConfig | None = None, learner: Any = None, sim:
 
     cfg = cfg or RuleLearningConfig()
     sim = sim or SimConfig()
-    experience = collect_experience(cfg, learner, sim, progress)
+    worlds = training_worlds(cfg, sim.robot_radius, sim.goal_tolerance)
+    experience = collect_experience(cfg, learner, sim, progress, worlds=worlds)
     learned = reduce_experience(experience, cfg, sim.d_r)
     for r in range(1, cfg.rounds + 1 if cfg.conditions == "sonars" else 1):
-        more = collect_experience(cfg, learner, sim, progress, learned.shield(), r)
+        more = collect_experience(cfg, learner, sim, progress, learned.shield(), r, worlds)
         experience = joined(experience, more)
         learned = reduce_experience(experience, cfg, sim.d_r)
     return learned

@@ -50,8 +50,8 @@ CLAIMS: dict[str, tuple[str, str, str]] = {
 #: rules learned from experience (retreat_yield), each against plain Q-learning in the complex
 #: world from each start
 FAITHFUL_GOALS = {"collision_ratio": 0.2, "success": 0.95}
-LEARNED_GOALS = {"collision_ratio": 0.2, "success": 0.99, "steps_ratio": 0.85,
-                 "steps_p": 0.01, "last_ratio": 1.03}
+LEARNED_GOALS = {"collision_ratio": 0.2, "success": 0.99, "oracle_margin": 0.10,
+                 "last_ratio": 1.03}
 GOAL_STARTS: tuple[str, ...] = ("scratch", "transfer")
 
 #: extra decisions charged per collision in "the price of a collision"
@@ -235,8 +235,9 @@ def learned_goals(conditions: Mapping[str, Any], measures: Mapping[str, Any],
                   method: str) -> dict[str, Any]:
     """The goals of the hybrid with learned rules, against plain Q-learning in the complex world
     (each start): collisions <= 0.2 x with disjoint intervals; steps per cycle over all cycles
-    <= 0.85 x with a one-sided p < 0.01 (it learns faster); steps per cycle over the last cycles
-    <= 1.03 x; success >= 99% in every condition."""
+    no more above Q-learning's than the oracle's are, plus 0.10 (a shield that never collides
+    costs steps too; issue 19); steps per cycle over the last cycles <= 1.03 x; success >= 99%
+    in every condition. Whether it learns faster than Q-learning is the paper's claim (b)."""
     g = LEARNED_GOALS
     out: dict[str, Any] = {}
     for start in GOAL_STARTS:
@@ -245,15 +246,14 @@ def learned_goals(conditions: Mapping[str, Any], measures: Mapping[str, Any],
         if h is None or q is None:
             continue
         out[f"complex/{start}/collisions"] = _collision_goal(h, q, g["collision_ratio"], method)
-        faster = mann_whitney_u(measures[f"complex/{start}/{method}"]["steps_mean"],
-                                measures[f"complex/{start}/qlearning"]["steps_mean"],
-                                alternative="less")
         ratio = h["steps_mean"] / q["steps_mean"]
+        o = conditions.get(f"complex/{start}/oracle")
+        oracle = None if o is None else o["steps_mean"] / q["steps_mean"]
         out[f"complex/{start}/steps_all"] = {
-            "holds": bool(ratio <= g["steps_ratio"] and faster.p_value < g["steps_p"]),
-            "ratio": _r(ratio), "p_value": _p(faster.p_value),
-            "goal": f"{method} steps/cycle over all cycles <= {g['steps_ratio']} x qlearning, "
-                    f"one-sided p < {g['steps_p']}",
+            "holds": None if oracle is None else bool(ratio <= oracle + g["oracle_margin"]),
+            "ratio": _r(ratio), "oracle_ratio": None if oracle is None else _r(oracle),
+            "goal": f"{method} steps/cycle over all cycles / qlearning's <= the oracle's + "
+                    f"{g['oracle_margin']}",
         }
         last_ratio = h["steps_last20_mean"] / q["steps_last20_mean"]
         out[f"complex/{start}/steps_last"] = {

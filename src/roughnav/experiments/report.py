@@ -115,9 +115,11 @@ def _goals(w: Any, summary: dict[str, Any], method: str, last: int) -> None:
             w(f"- complex/{start}: collisions / Q-learning's = {ratio} (goal ≤ "
               f"{spec['collision_ratio']} with disjoint intervals): {_yes(v['holds'])}.")
         elif key.endswith("/steps_all"):
+            oracle = ("the oracle was not run" if v["oracle_ratio"] is None
+                      else f"the oracle's {v['oracle_ratio']:.3f} + {spec['oracle_margin']}")
+            verdict = "not measured" if v["holds"] is None else _yes(v["holds"])
             w(f"- complex/{start}: steps per cycle over all cycles / Q-learning's = "
-              f"{v['ratio']:.3f}, one-sided p = {v['p_value']:.3g} (goal ≤ "
-              f"{spec['steps_ratio']}, p < {spec['steps_p']}): {_yes(v['holds'])}.")
+              f"{v['ratio']:.3f} (goal ≤ {oracle}): {verdict}.")
         elif key.endswith("/steps_last"):
             w(f"- complex/{start}: steps per cycle over the last {last} cycles / Q-learning's = "
               f"{v['ratio']:.3f} (goal ≤ {spec['last_ratio']}): {_yes(v['holds'])}.")

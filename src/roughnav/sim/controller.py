@@ -253,6 +253,14 @@ def _sonar_rules(params, control, sensing, last_move):
 
 
 @nb.njit(cache=True, inline="always")
+def _allowed_count(bits):
+    n = 0
+    for a in range(N_ACTIONS):
+        n += (bits >> a) & 1 == 0
+    return n
+
+
+@nb.njit(cache=True, inline="always")
 def _bit_index(low):
     i = 0
     while low > np.uint64(1):
@@ -419,10 +427,11 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     elif rb.since_retreat <= control.retreat_window:  # saturates just past the window
         rb.since_retreat += 1
     _decide(world, params, control, robot, sensing, allowed, collided, move)
-    # a dead end is remembered only where another action stays allowed: the memory never makes
-    # a state a dead end itself (that would spread back along the path and stall the robot)
+    # a dead end is remembered only where two actions stay allowed: the memory never makes a
+    # state a dead end itself (that would spread back along the path and stall the robot), nor
+    # leaves the robot one move, which may be one the rules miss
     if control.dead_ends and move < N_ACTIONS and not collided and rb.forbid == _ALL_FORBIDDEN \
-            and forbid | (1 << move) != _ALL_FORBIDDEN:
+            and _allowed_count(forbid | (1 << move)) >= 2:
         remember(control, rb.row, key, move)
     return move, r, collided, reached, moved, intervention
 
