@@ -2,9 +2,12 @@
 
 (a) one 150-cycle hybrid run in the simple world (the whole run is one compiled call on the
     simulator's fast path): <= 0.5 s;
-(b) the default ``roughnav reproduce`` (20 seeds, 3 methods, 150 + 300 + 300 cycles) with 2
-    workers, as a user runs it (a fresh process, workers started, figures and report written):
-    <= 60 s.
+(b) the default ``roughnav reproduce`` (20 seeds, 4 methods, 150 + 300 + 300 cycles, the rules
+    of hybrid-learned learned first) with 2 workers, as a user runs it (a fresh process, workers
+    started, figures and report written): <= 60 s;
+(c) the same from a fresh clone, numba's compilation included (issue 19): <= 90 s. The
+    package's sources are copied to a temporary folder, so that numba's on-disk cache next to
+    them is empty, and the command runs from there.
 
 The JIT is compiled (or loaded from numba's disk cache) first and that time is shown apart.
 
@@ -29,6 +32,7 @@ from roughnav.sim.world import load_world
 
 GOAL_RUN = 0.5
 GOAL_REPRODUCE = 60.0
+GOAL_FRESH = 90.0
 
 
 def bench_run(repeat: int) -> tuple[float, float, int]:
@@ -49,11 +53,23 @@ def bench_run(repeat: int) -> tuple[float, float, int]:
     return compile_s, float(np.median(times)), steps
 
 
-def bench_reproduce(workers: int) -> float:
+def bench_reproduce(workers: int, fresh: bool = False) -> float:
+    import shutil
+    from pathlib import Path
+
+    import roughnav
+
     with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ)
+        if fresh:  # the sources without their numba cache, first on the path
+            src = Path(roughnav.__file__).resolve().parent
+            shutil.copytree(src, Path(tmp) / "src" / "roughnav",
+                            ignore=shutil.ignore_patterns("__pycache__"))
+            env["PYTHONPATH"] = os.path.join(tmp, "src")
         t0 = time.perf_counter()
-        subprocess.run(["roughnav", "reproduce", "--out", os.path.join(tmp, "r"), "--workers",
-                        str(workers), "--quiet"], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([sys.executable, "-m", "roughnav", "reproduce", "--out",
+                        os.path.join(tmp, "r"), "--workers", str(workers), "--quiet"],
+                       check=True, stdout=subprocess.DEVNULL, env=env)
         return time.perf_counter() - t0
 
 
@@ -78,6 +94,12 @@ def main() -> int:
         ok &= passed
         print(f"(b) roughnav reproduce (defaults, 20 seeds) with {args.workers} workers: "
               f"{rep_s:.1f} s; goal <= {GOAL_REPRODUCE:.0f} s on 2 cores: "
+              f"{'PASS' if passed else 'FAIL'}")
+        fresh_s = bench_reproduce(args.workers, fresh=True)
+        passed = fresh_s <= GOAL_FRESH
+        ok &= passed
+        print(f"(c) the same from a fresh copy of the sources (numba compiles everything): "
+              f"{fresh_s:.1f} s; goal <= {GOAL_FRESH:.0f} s on 2 cores: "
               f"{'PASS' if passed else 'FAIL'}")
     return 0 if ok else 1
 

@@ -55,6 +55,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "dead-ends": {"dead_ends": True},
     "no-rounds": {"rounds": 0},
     "mirror": {"mirror": True},
+    "back": {"fallback": "back"},
     "retreat_yield": {"fallback": "retreat_yield"},
     "yield": {"fallback": "yield"},
 }

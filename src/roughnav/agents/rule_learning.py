@@ -122,7 +122,7 @@ class RuleLearningConfig:
     conditions: str = "sonars"
     levels: int = 8
     epsilon: float = 0.01
-    fallback: str = "back"
+    fallback: str = "patient"
     online: bool = True
     dead_ends: bool = False
     rounds: int = 5

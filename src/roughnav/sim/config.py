@@ -44,7 +44,7 @@ def move_label(move: int, unit: str = "") -> str:
 
 
 #: what the controller does where the shield forbids all five actions (roughnav.sim.controller)
-FALLBACKS: tuple[str, ...] = ("back", "yield", "retreat_yield")
+FALLBACKS: tuple[str, ...] = ("back", "yield", "retreat_yield", "patient")
 
 #: the moves' names, as the columns of a saved Q-table
 MOVE_LABELS: tuple[str, ...] = tuple(move_label(m) for m in range(N_MOVES))

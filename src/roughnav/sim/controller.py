@@ -10,6 +10,8 @@ owns:
    ``"back"`` -- the forced back move (the faithful default); ``"yield"`` -- the shield gives
    way and the policy chooses among all its actions; ``"retreat_yield"`` -- one back move, and
    if the robot is again in an all-forbidden state within ``retreat_window`` decisions, yield;
+   ``"patient"`` -- the back move, but the :data:`PATIENCE`-th back-off of a cycle yields
+   once (and the count starts again): a stall breaker;
 3. **the collision reflex** (``on_collision="back"``): after a move of one of the five actions
    that hit something, the next move is the back move (whatever is chosen);
 4. **the give-way**: everything forbidden and the back move itself just hit something -- the
@@ -50,19 +52,25 @@ from roughnav.sim.sonar_shield import RuleMatcher, empty_matcher
 from roughnav.sim.state import GOAL_CODE, LAST_MOVE_START, N_SHIELD_ATTRIBUTES, N_STATES
 
 SHIELD_NONE, SHIELD_TABLE, SHIELD_ORACLE, SHIELD_SONAR = 0, 1, 2, 3
-FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD = 0, 1, 2
+FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD, FALLBACK_PATIENT = 0, 1, 2, 3
+#: for the ``patient`` fallback: back-offs in a cycle before the shield yields once (a stall
+#: breaker: a cycle that keeps backing off is stuck where the rules may block wrongly)
+PATIENCE = 200
+
 #: slots of a robot's online memory (a power of two): it holds at most 3/4 of them, 3,072
 #: (shield state, move) pairs that collided; a fuller memory learns nothing more (never seen in
 #: a 300-cycle run, which collides far less than that under a shield)
 MEMORY_SLOTS = 4096
 _ALL_FORBIDDEN = (1 << N_ACTIONS) - 1
+#: the online memory's bits: the moves that collided, then (from this bit) the moves found free
+_FREE_SHIFT = 8
 #: the largest retreat window accepted (a larger one is a typo; it would mean "always yield after
 #: the first retreat")
 MAX_RETREAT_WINDOW = 1_000_000
 
 OnCollision = Literal["continue", "back"]
 BackMove = Literal["forced", "choice"]
-OnAllForbidden = Literal["back", "yield", "retreat_yield"]
+OnAllForbidden = Literal["back", "yield", "retreat_yield", "patient"]
 
 
 @dataclass(frozen=True)
@@ -77,7 +85,7 @@ class ControllerConfig:
         back_move: ``"forced"``: the back move is made only by the controller (reflex,
             fallback); ``"choice"``: it is also a sixth action the policy may choose.
         on_all_forbidden: what happens when the shield forbids all five actions: ``"back"``,
-            ``"yield"`` or ``"retreat_yield"`` (module docstring).
+            ``"yield"``, ``"retreat_yield"`` or ``"patient"`` (module docstring).
         retreat_window: for ``"retreat_yield"``: an all-forbidden state met within this many
             decisions after a retreat makes the shield yield.
         online: online refinement of a rule shield: a (shield state, move) pair that collided
@@ -85,8 +93,9 @@ class ControllerConfig:
             lifetime; the shield state is the flat state for a table, the rules' attributes
             for a sonar shield).
         dead_ends: with ``online``, a move that led into a state where the shield forbids all
-            five actions is remembered like a collision: the shield learns to keep out of the
-            dead ends it met (where only the back move remains).
+            five actions is remembered like a collision, where two actions stay allowed: the
+            shield learns to keep out of the dead ends it met (where only the back move
+            remains).
     """
 
     on_collision: OnCollision = "back"
@@ -153,7 +162,7 @@ class ControlParams(NamedTuple):
     forbidden: np.ndarray  # bool (256, 5): the table shield, True = forbidden
     reflex: bool  # on_collision == "back"
     back_choice: bool  # back_move == "choice"
-    fallback: int  # FALLBACK_BACK, FALLBACK_YIELD or FALLBACK_RETREAT_YIELD
+    fallback: int  # FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD or FALLBACK_PATIENT
     retreat_window: int
     rules: RuleMatcher  # the sonar shield's rules (empty for the others)
     online: bool  # online refinement (a rule shield only)
@@ -289,15 +298,26 @@ def remembered(control, row, key):
 
 
 @nb.njit(cache=True, inline="always")
-def remember(control, row, key, move):
-    """Online refinement: forbid ``move`` in shield state ``key`` from now on."""
+def _patience_over(r):
+    """Count one more back-off of this cycle; True (and the count cleared) at the PATIENCE-th."""
+    r.backoffs += 1
+    if r.backoffs >= PATIENCE:
+        r.backoffs = 0
+        return True
+    return False
+
+
+@nb.njit(cache=True, inline="always")
+def remember(control, row, key, bit):
+    """Online refinement: set ``bit`` of shield state ``key``'s memory: a move (0..4) that
+    collided there, or _FREE_SHIFT + a move made there without a collision while forbidden."""
     h = _slot(control, row, key)
     if control.memory_keys[row, h] == 0:
         if 4 * control.memory_count[row] >= 3 * control.memory_keys.shape[1]:
             return  # full: learns nothing more
         control.memory_keys[row, h] = key + 1
         control.memory_count[row] += 1
-    control.memory_bits[row, h] |= 1 << move
+    control.memory_bits[row, h] |= 1 << bit
 
 
 @nb.njit(cache=True, inline="always")
@@ -324,8 +344,9 @@ def shield_allowed(world, params, control, robot, sensing, last_move, allowed) -
                 bits |= 1 << a
     elif control.shield == SHIELD_SONAR:
         key, bits = _sonar_rules(params, control, sensing, last_move)
-    if control.online:
-        bits |= remembered(control, r.row, key)
+    if control.online:  # moves found free override the rules; moves that collided, everything
+        mem = remembered(control, r.row, key)
+        bits = (bits & ~(mem >> _FREE_SHIFT)) | (mem & _ALL_FORBIDDEN)
     r.key = key
     r.forbid = bits
     for a in range(N_ACTIONS):
@@ -371,6 +392,7 @@ def _decide(world, params, control, robot, sensing, allowed, collided, last_move
         or control.fallback == FALLBACK_YIELD
         or (control.fallback == FALLBACK_RETREAT_YIELD
             and r.since_retreat <= control.retreat_window)
+        or (control.fallback == FALLBACK_PATIENT and _patience_over(r))
     ):
         allowed[:] = True
         n = N_ACTIONS
@@ -387,6 +409,7 @@ def reset(world, params, control, robot, x, y, heading, noise, sensing, allowed)
     the controller's memory cleared; the first decision prepared."""
     K.reset(world, params, robot, x, y, heading, noise, sensing)
     robot[0].since_retreat = control.retreat_window + 1
+    robot[0].backoffs = 0
     _decide(world, params, control, robot, sensing, allowed, False, LAST_MOVE_START)
 
 
@@ -420,8 +443,11 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     forbid = rb.forbid
     r, collided, reached = K.step(world, params, robot, move, noise, sensing)
     moved = math.hypot(rb.x - x0, rb.y - y0)
-    if collided and control.online and move < N_ACTIONS:
-        remember(control, rb.row, key, move)
+    if control.online and move < N_ACTIONS:
+        if collided:
+            remember(control, rb.row, key, move)
+        elif (forbid >> move) & 1:  # made where the shield forbade it (it yielded): free
+            remember(control, rb.row, key, _FREE_SHIFT + move)
     if retreat:
         rb.since_retreat = 1
     elif rb.since_retreat <= control.retreat_window:  # saturates just past the window

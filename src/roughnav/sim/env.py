@@ -37,7 +37,11 @@ compiled code the Q-learner runs, so the env's robot is the report's robot:
 * **all five forbidden by the shield** (``on_all_forbidden``): ``"back"`` (default) makes the
   back move; ``"yield"`` lets the agent choose among all its actions; ``"retreat_yield"`` makes
   one back move, and yields if the robot is again in such a state within ``retreat_window``
-  decisions;
+  decisions; ``"patient"`` makes the back move but yields at every 200th back-off of an
+  episode (a stall breaker);
+* **online refinement** (``online=True``, with a rule shield): a (shield state, move) that
+  collided is forbidden from then on, for the env's lifetime (``dead_ends=True``: also a move
+  that led into a state where all five are forbidden);
 * **give-way**: everything forbidden and the back move itself just collided: the shield allows
   everything for that decision;
 * ``info["forced"]`` (and ``info["action_mask"]``) announce the next decision in advance, and
@@ -97,16 +101,19 @@ is the back move); ``forced`` (bool, the next step makes the back move whatever 
 (``seed=N`` picks the random world). kwargs: ``world`` (World, built-in name, YAML path or a
 world mapping), ``config`` (SimConfig or dict), any SimConfig field but ``max_steps`` (e.g.
 ``action_frame="heading"``, ``noise_std=0.02``, ``reward_mode="task"``), ``shield``,
-``on_collision``, ``back_move``, ``on_all_forbidden``, ``retreat_window`` (the controller's, see
+``on_collision``, ``back_move``, ``on_all_forbidden``, ``retreat_window``, ``online``,
+``dead_ends`` (the controller's, see
 :class:`roughnav.sim.controller.ControllerConfig`; defaults ``"back"``, ``"forced"``,
-``"back"``, 2) and ``render_mode`` (``"rgb_array"`` or ``"human"``). ``shield`` is ``None``
+``"back"``, 2, False, False) and ``render_mode`` (``"rgb_array"`` or ``"human"``). ``shield`` is ``None``
 (default), ``"oracle"`` (forbid exactly the moves that would touch something), a rule source
 (``"paper"``, ``"table3"``, a rule JSON or a decision-table CSV), a
 :class:`roughnav.sim.shield.Shield`, an object with ``forbidden(codes) -> set`` taking the
 decision-table codes of :func:`roughnav.sim.state.table_codes` (a ``roughnav.roughsets.RuleSet``),
-a callable ``shield(obs) -> iterable of forbidden actions``, or a (256, 5) bool array-like, True
-= forbidden. A table shield is evaluated once for all 256 states when the env is made;
-``env.spec`` records it as that table, so ``env.spec.to_json()`` and ``gym.make(env.spec)`` work.
+a callable ``shield(obs) -> iterable of forbidden actions``, a (256, 5) bool array-like, True
+= forbidden, or a sonar shield (rules over the nine individual sonars: a ``Shield`` with
+``sonar``, or a rule file over them, :mod:`roughnav.sim.sonar_shield`). A table shield is
+evaluated once for all 256 states when the env is made; ``env.spec`` records it as that table
+(a sonar shield as its rules), so ``env.spec.to_json()`` and ``gym.make(env.spec)`` work.
 
 ### Masks under Gymnasium 1.x
 

@@ -109,6 +109,7 @@ ROBOT = np.dtype(
         ("key", np.int64),  # the shield state's key (flat state for a table, sonar rules' key)
         ("forbid", np.int64),  # bits of the actions the rule shield forbids here (no fallback)
         ("row", np.int64),  # this robot's row of the controller's online memory
+        ("backoffs", np.int64),  # back-offs this cycle, for the ``patient`` fallback
     ],
     align=True,
 )
