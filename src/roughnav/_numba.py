@@ -18,6 +18,8 @@ from types import ModuleType
 
 import numba
 
+from roughnav import cachedirs
+
 __all__ = ["numba"]
 
 
@@ -29,6 +31,13 @@ class _WithoutLinalg(importlib.abc.MetaPathFinder):
                                       name=fullname)
         return None
 
+
+if cachedirs.CACHE_OFF:
+    # no folder can take numba's cache: compile roughnav's cache=True kernels without one
+    # (numba would refuse them: "cannot cache function ...: no locator available")
+    from numba.core.dispatcher import Dispatcher
+
+    Dispatcher.enable_caching = lambda self: None  # type: ignore[method-assign]
 
 if "numba.np.arraymath" not in sys.modules and "scipy.linalg" not in sys.modules:
     _finder = _WithoutLinalg()

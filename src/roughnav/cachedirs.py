@@ -8,7 +8,9 @@ makes a new temporary folder at every start and says so on stderr. :func:`config
 in the temporary directory instead (created 0700; an existing one is used only if it is a real
 folder of this user that no one else can write to), or else at a fresh temporary folder removed
 at exit. Settings the user made (``NUMBA_CACHE_DIR``, ``MPLCONFIGDIR``) are left alone, and
-nothing changes where the usual places are writable.
+nothing changes where the usual places are writable. Where nothing at all is writable (install,
+home and every temporary folder read-only, as ``docker run --read-only``), roughnav's kernels are
+compiled without a cache (:data:`CACHE_OFF`; slower starts) instead of failing.
 """
 
 from __future__ import annotations
@@ -24,6 +26,9 @@ from pathlib import Path
 
 # the subpackages whose modules hold numba kernels compiled with cache=True
 _KERNEL_PACKAGES = ("roughsets", "sim", "agents")
+
+#: no folder can hold numba's cache: roughnav._numba then compiles the kernels uncached
+CACHE_OFF = False
 
 
 def _writable(folder: Path) -> bool:
@@ -70,15 +75,21 @@ def configure() -> None:
     have nowhere to write. Worker processes inherit the settings."""
     if sys.platform == "win32" or not hasattr(os, "getuid"):
         return
+    global CACHE_OFF
     here = Path(__file__).resolve().parent
     if "NUMBA_CACHE_DIR" not in os.environ and not all(
             _writable(here / sub / "__pycache__") for sub in _KERNEL_PACKAGES) \
             and not _writable(_home_cache("cache")):
-        folder = str(_private_folder("numba"))
+        try:
+            folder = str(_private_folder("numba"))
+        except OSError:  # no temporary folder is writable either ("No usable temporary ...")
+            CACHE_OFF = True
+            return
         os.environ["NUMBA_CACHE_DIR"] = folder
         config = sys.modules.get("numba.core.config")
         if config is not None:  # numba was imported first: its setting is read already
             config.CACHE_DIR = folder  # type: ignore[attr-defined]
     if "MPLCONFIGDIR" not in os.environ and "matplotlib" not in sys.modules \
             and not _writable(_home_cache("config")):
-        os.environ["MPLCONFIGDIR"] = str(_private_folder("matplotlib"))
+        with contextlib.suppress(OSError):  # nowhere at all: matplotlib manages without
+            os.environ["MPLCONFIGDIR"] = str(_private_folder("matplotlib"))

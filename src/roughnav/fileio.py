@@ -7,6 +7,11 @@ target, and the folder flushed too: a reader never sees a half-written file, and
 nor a power loss leaves an empty one. An output the operating system refuses (a full disk, a
 file-size limit, a read-only folder) is an :class:`~roughnav.errors.OutputError` naming the target.
 
+An output named ``-`` is standard output; a device or a pipe (``/dev/null``, ``/dev/full``, a
+FIFO, ``/dev/stdout``) is written through, never replaced by a file; a symbolic link is refused
+(replacing it would cut the user's link, writing through it would write where the link points
+without the user naming it): name its target instead.
+
 Input files are read with a size limit (at most limit + 1 bytes are read, whatever the file's
 size claims: ``/dev/zero`` is refused at once), and YAML with the safe loader only.
 """
@@ -14,10 +19,13 @@ size claims: ``/dev/zero`` is refused at once), and YAML with the safe loader on
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 import re
+import shutil
 import stat
+import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -110,10 +118,153 @@ def _abandon(err: BaseException, tmp: str, target: Path) -> None:
         raise _refused(err, target) from None
 
 
+#: the output name that means standard output
+STDOUT = "-"
+_FD_LINK = re.compile(r"^/(proc/(self|thread-self|\d+)|dev)/fd/\d+$")
+
+
+def is_stdout(path: str | os.PathLike[str] | None) -> bool:
+    """Does this output name mean standard output (``-``)?"""
+    return path is not None and os.fspath(path) == STDOUT
+
+
+def _through_fd_link(path: str) -> bool:
+    """Does ``path`` lead, link by link, through a ``/proc/self/fd/N`` or ``/dev/fd/N`` link
+    (``/dev/stdout`` is one): an open file of this process, which the user means to write to?"""
+    here = path
+    for _ in range(40):  # the kernel's own limit on links in a row
+        if _FD_LINK.match(os.path.normpath(here)):
+            return True
+        try:
+            nxt = os.readlink(here)
+        except OSError:
+            return False
+        here = os.path.join(os.path.dirname(here), nxt)
+    return False
+
+
+def output_kind(path: str | os.PathLike[str]) -> str:
+    """How an output is written: ``"stdout"`` (``-``), ``"device"`` (a device, a pipe or a
+    socket, or a link to an open file of this process such as ``/dev/stdout``: written through),
+    or ``"file"`` (a regular file or a new name: a temporary renamed over it). An empty name or a
+    symbolic link to anything else is an OutputError (see the module docstring)."""
+    name = os.fspath(path)
+    if name == "":
+        raise OutputError("the output file name is empty")
+    if name == STDOUT:
+        return "stdout"
+    try:
+        st = os.lstat(name)
+    except OSError:
+        return "file"  # a new file (or a refusal that the write itself reports)
+    if stat.S_ISLNK(st.st_mode):
+        if _through_fd_link(name):
+            return "device"
+        try:
+            real = os.stat(name)
+        except OSError:
+            real = None
+        if real is not None and not stat.S_ISREG(real.st_mode) and not stat.S_ISDIR(real.st_mode):
+            return "device"  # a link to a device: written through, the link left as it is
+        raise OutputError(f"is a symbolic link (to {os.readlink(name)}); roughnav does not "
+                          "replace links: give the file it points to as the output",
+                          where=name)
+    if stat.S_ISREG(st.st_mode) or stat.S_ISDIR(st.st_mode):
+        return "file"  # (a folder: the rename reports it)
+    return "device"
+
+
+_stdout_stream: IO[str] | None = None  # standard output while report_to_stderr() is in force
+
+
+@contextlib.contextmanager
+def report_to_stderr() -> Iterator[None]:
+    """For a command whose one output file is standard output (``--out -``): what it prints
+    otherwise (its report) goes to standard error, the output alone to standard output."""
+    global _stdout_stream
+    saved = _stdout_stream
+    _stdout_stream = sys.stdout
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        _stdout_stream = saved
+
+
+class _Unclosed(io.TextIOWrapper):
+    """Standard output for a writer that closes what it is given: flushed, never closed."""
+
+    def close(self) -> None:
+        with contextlib.suppress(ValueError):
+            self.flush()
+        self.detach()
+
+
+def _stdout_refused(err: OSError | ValueError | None) -> OutputError:
+    reason = (err.strerror if isinstance(err, OSError) and err.strerror else "it is closed")
+    if isinstance(err, BrokenPipeError):  # the reader is gone: Python's flush at exit must
+        with contextlib.suppress(OSError):  # not report it again ("Exception ignored ...")
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno() if sys.stdout is not None else 1)
+            os.close(devnull)
+    return OutputError(f"cannot write to standard output: {reason}",
+                       errno=getattr(err, "errno", None))
+
+
+@contextlib.contextmanager
+def _stdout_open(mode: str, **kwargs: Any) -> Iterator[IO[Any]]:
+    """Standard output as a file of ``mode``; a closed standard output or a broken pipe is one
+    OutputError."""
+    out = _stdout_stream or sys.stdout
+    if out is None:  # Python starts with no sys.stdout when descriptor 1 is closed
+        raise _stdout_refused(None)
+    try:
+        out.flush()
+        buffer = out.buffer  # type: ignore[union-attr]
+        fh: IO[Any] = buffer if "b" in mode else _Unclosed(
+            buffer, encoding=kwargs.get("encoding") or "utf-8", newline=kwargs.get("newline"),
+            write_through=True)
+        yield fh
+        fh.flush()
+        if "b" not in mode:
+            fh.close()
+        buffer.flush()
+    except (OSError, ValueError) as err:
+        raise _stdout_refused(err) from None
+
+
+@contextlib.contextmanager
+def _device_open(target: Path, mode: str, **kwargs: Any) -> Iterator[IO[Any]]:
+    """Write straight into a device or pipe (nothing to rename; no fsync, which devices refuse)."""
+    try:
+        # append: a link to this process's own open file (/dev/stdout) is not truncated
+        fh = open(target, mode.replace("w", "a") if "w" in mode else mode, **kwargs)  # noqa: SIM115
+    except OSError as err:
+        raise _refused(err, target) from None
+    try:
+        with fh:
+            yield fh
+            fh.flush()
+    except OSError as err:
+        if isinstance(err, OutputError):
+            raise
+        raise _refused(err, target) from None
+
+
 @contextlib.contextmanager
 def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
-    """Open a temporary sibling of ``path`` for writing; rename it over ``path`` on success."""
+    """Open a temporary sibling of ``path`` for writing; rename it over ``path`` on success.
+    ``-`` is standard output, and a device is written through (see the module docstring)."""
+    kind = output_kind(path)
+    if kind == "stdout":
+        with _stdout_open(mode, **kwargs) as fh:
+            yield fh
+        return
     target = Path(path)
+    if kind == "device":
+        with _device_open(target, mode, **kwargs) as fh:
+            yield fh
+        return
     try:
         fd, tmp = _new_temporary(target, ".tmp")
     except OSError as err:
@@ -133,6 +284,11 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
         fh.write(text)
 
 
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes | memoryview) -> None:
+    with atomic_open(path, "wb") as fh:
+        fh.write(data)
+
+
 def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
     atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
@@ -142,7 +298,17 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path for libraries that write by file name (matplotlib, numpy). A stop
     signal waits until the file is complete (:func:`roughnav.signals.held`): those libraries,
     interrupted half-way, leave objects that fail later, out of anyone's ``except``."""
+    kind = output_kind(path)
     target = Path(path)
+    if kind != "file":  # written in the temporary folder, then copied out
+        with tempfile.TemporaryDirectory(prefix=TEMP_PREFIX) as folder:
+            tmp = Path(folder) / f"out{target.suffix if kind == 'device' else ''}"
+            with signals.held():
+                yield tmp
+            with open(tmp, "rb") as src, (
+                    _stdout_open("wb") if kind == "stdout" else _device_open(target, "wb")) as dst:
+                shutil.copyfileobj(src, dst)
+        return
     with signals.held():
         try:
             fd, tmp = _new_temporary(target, target.suffix)

@@ -14,11 +14,13 @@ status 130, 143 and 129.
 from __future__ import annotations
 
 import contextlib
+import functools
 import gc
 import importlib
 import sys
-from collections.abc import Iterator
-from typing import NoReturn
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any, NoReturn, TypeVar
 
 import click
 
@@ -45,6 +47,41 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "discretize": ("discretize_cmd", "Fit cuts on the numeric condition columns of TABLE and "
                    "print them per attribute."),
 }
+
+
+class OutPath(click.Path):
+    """An output's ``--out``: a file (``-``: standard output, where the command writes one file)
+    or a folder; an empty name is refused here (click would turn it into ``.``, the current
+    folder)."""
+
+    def __init__(self, *, folder: bool = False, dash: bool = True, path: bool = True) -> None:
+        super().__init__(dir_okay=folder, file_okay=not folder, allow_dash=dash and not folder,
+                         path_type=Path if path else None)
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> Any:
+        if isinstance(value, str) and value.strip() == "":
+            self.fail("the name is empty", param, ctx)
+        return super().convert(value, param, ctx)
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def report_beside_stdout(command: F) -> F:
+    """A command's function whose ``out`` may be ``-``: then its report goes to standard error,
+    leaving standard output to the one file it writes."""
+
+    @functools.wraps(command)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        from roughnav.fileio import is_stdout, report_to_stderr
+
+        if not is_stdout(kwargs.get("out")):
+            return command(*args, **kwargs)
+        with report_to_stderr():
+            return command(*args, **kwargs)
+
+    return run  # type: ignore[return-value]
 
 
 _STARTED: set[str] = set()

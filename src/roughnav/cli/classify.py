@@ -14,10 +14,11 @@ from typing import Any
 import click
 import numpy as np
 
+from roughnav.cli import OutPath
 from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
 from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
-from roughnav.fileio import atomic_open
+from roughnav.fileio import atomic_open, is_stdout
 from roughnav.roughsets import io as tio
 from roughnav.roughsets.classifier import (
     CANDIDATES,
@@ -128,9 +129,10 @@ def _pct(x: float) -> str:
               show_default=True, help="How a matching rule votes.")
 @click.option("--seed", type=int, default=DEFAULTS.random_state, show_default=True,
               help="Seed of the cross-validation folds and of the subtables (the only randomness).")
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--out", type=OutPath(),
               help="Write the predictions of --test here (CSV: row, predicted class; written "
-              "to a temporary name, then renamed).")
+              "to a temporary name, then renamed; -: standard output, the summary then to "
+              "standard error).")
 @click.option("--proba", is_flag=True, help="Add one probability column per class to --out.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def classify_cmd(train: Path, test: Path | None, decision: str | None, conditions: str | None,
@@ -189,8 +191,9 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
             if out is not None:
                 with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
                     write_predictions(fh, dname, classes, pred, p if proba else None)
-    click.echo("\n".join(lines))
-    if out is not None:
+    to_stdout = is_stdout(out)
+    click.echo("\n".join(lines), err=to_stdout)
+    if out is not None and not to_stdout:
         click.echo(f"predictions written to {out}")
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from roughnav.cli import OutPath, report_beside_stdout
 from roughnav.cli.reduce import (
     DISCRETIZE_METHODS,
     _fmt_table,
@@ -16,6 +17,8 @@ from roughnav.cli.reduce import (
     discretize_options,
     table_options,
 )
+from roughnav.errors import ConfigError
+from roughnav.fileio import is_stdout
 from roughnav.roughsets.discretize import Discretizer
 from roughnav.roughsets.table import fit_cuts
 
@@ -33,9 +36,11 @@ TEXT_CUTS = 6
     "quantiles.",
 )
 @discretize_options
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path),
-              help="Save the cuts here (JSON; reapply them with `roughnav reduce --cuts FILE`).")
+@click.option("--out", type=OutPath(),
+              help="Save the cuts here (JSON; reapply them with `roughnav reduce --cuts FILE`; "
+              "-: to standard output, the summary then to standard error).")
 @click.option("--json", "as_json", is_flag=True, help="Print the cuts file's JSON instead of text.")
+@report_beside_stdout
 def discretize_cmd(
     table: Path,
     decision: str | None,
@@ -62,6 +67,9 @@ def discretize_cmd(
       roughnav reduce iris.csv -d species --cuts cuts.json
       roughnav discretize heart.csv -d num --method quantiles --bins 3 --nominal sex,cp
     """
+    if is_stdout(out) and as_json:
+        raise ConfigError("--out - and --json would both print the cuts to standard output: "
+                          "give one of them")
     # missing cells are left out of fitting and coded -1 (counted below)
     d = Discretizer(DISCRETIZE_METHODS[method], bins=bins, max_cuts=max_cuts, missing="keep")
     fitted = fit_cuts(
@@ -95,5 +103,5 @@ def discretize_cmd(
     if fitted.labels:
         echo("  left as labels: " + ", ".join(f"{a} ({k} labels)" for a, k in fitted.labels.items()))
     if out is not None:
-        echo(f"\ncuts written to {out}")
+        echo(f"\ncuts written to {'standard output' if is_stdout(out) else out}")
 

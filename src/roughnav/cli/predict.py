@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any
@@ -11,9 +10,10 @@ from typing import IO, Any
 import click
 import numpy as np
 
+from roughnav.cli import OutPath
 from roughnav.cli.reduce import _Progress
 from roughnav.errors import InputError
-from roughnav.fileio import atomic_open
+from roughnav.fileio import atomic_open, is_stdout
 from roughnav.roughsets import io as tio
 from roughnav.roughsets.predict import DEFAULT_VOTING, VOTING, decide, normalize_label, votes
 from roughnav.roughsets.rules import RuleSet
@@ -59,9 +59,9 @@ def accuracy_text(classes: Sequence[Any], pred: np.ndarray, truth: list[Any],
 @click.command("predict")
 @click.argument("rules_file", metavar="RULES.json", type=click.Path(dir_okay=False, path_type=Path))
 @click.argument("data", metavar="DATA", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--out", type=OutPath(),
               help="Write the predictions here (CSV; written to a temporary name, then renamed). "
-              "Default: standard output.")
+              "Default, and -: standard output.")
 @click.option("--voting", type=click.Choice(list(VOTING)), default=DEFAULT_VOTING, show_default=True,
               help="How a matching rule votes: " + "; ".join(f"{k}: {v}" for k, v in VOTING.items()))
 @click.option("--default", "default", metavar="LABEL",
@@ -98,6 +98,8 @@ def predict_cmd(rules_file: Path, data: Path, out: Path | None, voting: str, def
       roughnav predict rules.json test.csv --out predictions.csv
       roughnav predict rules.json test.parquet --voting support --proba
     """
+    if is_stdout(out):
+        out = None  # standard output is the default: the summary goes to stderr
     na_set = {"", *na}
     with _Progress(4, enabled=not quiet) as bar:
         bar.next("reading rules")
@@ -116,11 +118,10 @@ def predict_cmd(rules_file: Path, data: Path, out: Path | None, voting: str, def
         truth = truth_labels(src, rules.decision, na_set)
         bar.next("writing")
         args = (rules.decision, rules.class_labels, pred, p if proba else None, how)
-        if out is not None:
-            with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
-                write_predictions(fh, *args)
-        else:
-            write_predictions(sys.stdout, *args)
+        # standard output through the same writer: a closed one is one line, not a traceback
+        with atomic_open(out if out is not None else "-", "w", encoding="utf-8",
+                         newline="") as fh:
+            write_predictions(fh, *args)
     n = len(how)
     counts = {k: how.count(k) for k in ("rules", "partial", "default")}
     line = (f"{n:,} rows: {counts['rules']:,} by matching rules, {counts['partial']:,} by partial "

@@ -14,8 +14,9 @@ from typing import IO, Any
 import click
 import numpy as np
 
-from roughnav.cli import start_up
+from roughnav.cli import OutPath, report_beside_stdout, start_up
 from roughnav.errors import ConfigError
+from roughnav.fileio import is_stdout
 from roughnav.roughsets import (
     QUALITIES,
     DecisionTable,
@@ -490,10 +491,12 @@ def discretize_options(f: Any) -> Any:
 @click.option(
     "--out",
     "out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    help="Also save the rules as a JSON rule file (usable by `roughnav train --rules FILE`).",
+    type=OutPath(),
+    help="Also save the rules as a JSON rule file (usable by `roughnav train --rules FILE`; -: "
+    "to standard output, the report then to standard error).",
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@report_beside_stdout
 def reduce_cmd(
     table: Path | None,
     paper: bool,
@@ -545,6 +548,9 @@ def reduce_cmd(
         raise ConfigError("give either a TABLE file or --paper")
     if out is not None and kind == "none":
         raise ConfigError("--out saves the rules: drop --rules none")
+    if is_stdout(out) and as_json:
+        raise ConfigError("--out - and --json would both print to standard output: give --out "
+                          "a file name")
     discretizer = _discretizer(discretize, cuts, bins, max_cuts, nominal)
     if search == "greedy" and (time_limit is not None or max_reducts is not None):
         raise ConfigError("--time-limit and --max-reducts bound the exact search: drop them with "
@@ -805,4 +811,4 @@ def reduce_cmd(
             ):
                 echo("  " + line)
     if out is not None:
-        echo(f"\nrules written to {out}")
+        echo(f"\nrules written to {'standard output' if is_stdout(out) else out}")

@@ -11,6 +11,7 @@ from typing import Any
 import click
 
 from roughnav.agents.methods import DEFAULT_METHODS, METHODS
+from roughnav.cli import OutPath
 from roughnav.errors import ConfigError, OutputError
 
 # a full disk, an exhausted quota, a file-size limit
@@ -33,7 +34,7 @@ def experiment_config(config_file: str | None, **options: Any) -> Any:
 @click.option("--seeds", type=click.IntRange(1, 10_000), default=None,
               help="Number of seeds (0 .. N-1); more seeds extend a finished folder.  "
                    "[default: 20]")
-@click.option("--out", type=click.Path(file_okay=False), default="results/reproduce",
+@click.option("--out", type=OutPath(folder=True, path=False), default="results/reproduce",
               show_default=True, help="Output folder; rerun the same command to resume.")
 @click.option("--workers", type=click.IntRange(1, 4096), default=None,
               help="Parallel workers (processes or Ray CPUs), at most one per run still to do."

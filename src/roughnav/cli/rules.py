@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from roughnav.agents.rule_learning import RuleLearningConfig
+from roughnav.cli import OutPath
 
 _DEFAULTS = RuleLearningConfig()
 
@@ -32,7 +33,7 @@ def rules_cmd() -> None:
               show_default=True, help="... if it was tried there at least this often.")
 @click.option("--method", type=click.Choice(["gd", "pos"]), default=_DEFAULTS.method,
               show_default=True, help="Discernibility matrix of the reduction.")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=OutPath(folder=True), required=True,
               help="Output folder (created; reused only with the same configuration).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits: int,

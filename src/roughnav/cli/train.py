@@ -8,6 +8,7 @@ import sys
 import click
 
 from roughnav.agents.methods import METHODS
+from roughnav.cli import OutPath
 from roughnav.cli.reproduce import experiment_config
 
 
@@ -28,7 +29,7 @@ from roughnav.cli.reproduce import experiment_config
               help="Start from this Q-table (q_table.npz of an earlier run).")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
               help="YAML overrides: learner: {...}, sim: {...}, rules, shield_domain.")
-@click.option("--out", type=click.Path(file_okay=False), required=True,
+@click.option("--out", type=OutPath(folder=True, path=False), required=True,
               help="Output folder (created; reused only with the same configuration).")
 @click.option("--engine", type=click.Choice(["compiled", "python"]), default="compiled",
               show_default=True,

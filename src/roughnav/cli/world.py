@@ -6,7 +6,9 @@ from pathlib import Path
 
 import click
 
+from roughnav.cli import OutPath, report_beside_stdout
 from roughnav.errors import ConfigError
+from roughnav.fileio import is_stdout
 
 _IMAGE_SUFFIXES = (".png", ".svg", ".pdf")
 _CELL = 0.05  # m, is_solvable's grid
@@ -21,16 +23,18 @@ def world_cmd() -> None:
 @click.argument("world")
 @click.option(
     "--out",
-    type=click.Path(dir_okay=False),
+    type=OutPath(path=False),
     default=None,
-    help="Write a picture of the world here (.png, .svg or .pdf).",
+    help="Write a picture of the world here (.png, .svg or .pdf; -: a PNG to standard output, "
+    "the summary then to standard error).",
 )
+@report_beside_stdout
 def show_cmd(world: str, out: str | None) -> None:
     """Summarise WORLD (a built-in name: simple, complex; or a YAML file) and optionally draw it."""
     from roughnav.sim.config import SimConfig
     from roughnav.sim.world import grid, is_solvable, load_world
 
-    if out is not None and Path(out).suffix.lower() not in _IMAGE_SUFFIXES:
+    if out is not None and not is_stdout(out) and Path(out).suffix.lower() not in _IMAGE_SUFFIXES:
         raise ConfigError(f"must end in {', '.join(_IMAGE_SUFFIXES)} (got {out!r})", where="--out")
     cfg = SimConfig()
     w = load_world(world, robot_radius=cfg.robot_radius)
@@ -53,7 +57,7 @@ def show_cmd(world: str, out: str | None) -> None:
         from roughnav.sim.render import save_world_png
 
         save_world_png(w, out, robot_radius=cfg.robot_radius)
-        click.echo(f"wrote {out}")
+        click.echo(f"wrote {'a PNG to standard output' if is_stdout(out) else out}")
 
 
 @world_cmd.command("random")
@@ -73,9 +77,9 @@ def show_cmd(world: str, out: str | None) -> None:
 )
 @click.option(
     "--out",
-    type=click.Path(dir_okay=False),
+    type=OutPath(path=False),
     default=None,
-    help="Write the world as YAML here (default: print it).",
+    help="Write the world as YAML here (default, and -: print it).",
 )
 def random_cmd(seed: int, n_circles: int, out: str | None) -> None:
     """Make a random world that is solvable for the default robot radius."""
@@ -84,6 +88,8 @@ def random_cmd(seed: int, n_circles: int, out: str | None) -> None:
     from roughnav.sim.config import SimConfig
     from roughnav.sim.world import random_world, save_world
 
+    if is_stdout(out):
+        out = None
     if out is not None and Path(out).suffix.lower() not in (".yaml", ".yml"):
         raise ConfigError(f"must end in .yaml or .yml (got {out!r})", where="--out")
     cfg = SimConfig()

@@ -36,10 +36,14 @@ def downsample(curves: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.nda
 
 
 def _save(fig: Figure, path: Path) -> None:
-    from roughnav.fileio import atomic_path
+    """Drawn into memory with stop signals free to end it, then written atomically."""
+    import io
 
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, metadata=_META)
+    from roughnav.fileio import atomic_write_bytes
+
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=110, metadata=_META, format=path.suffix.lstrip(".") or "png")
+    atomic_write_bytes(path, buf.getbuffer())
 
 
 def trajectory_figure(world: Any, result: RunResult, title: str, robot_radius: float,

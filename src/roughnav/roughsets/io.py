@@ -121,7 +121,11 @@ def _read_parquet(name: str, raw: bytes) -> Source:
     if not raw:
         raise InputError(f"{name}: empty file (not a Parquet file)")
     try:
-        table = pq.read_table(pa.BufferReader(raw))
+        # the file reader in this thread, not read_table: read_table goes through Arrow's
+        # dataset scanner, whose background threads can still be alive when the interpreter
+        # exits, and Arrow then aborts the finished command ("terminate called without an
+        # active exception", exit 134, a few runs in a hundred); the bytes are in memory already
+        table = pq.ParquetFile(pa.BufferReader(raw)).read(use_threads=False)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise InputError(f"{name}: not a valid Parquet file ({_arrow_error(err)})") from None
     return _table_source(name, table)
@@ -493,6 +497,15 @@ def encode(
     if not (pa.types.is_boolean(t) or pa.types.is_integer(t) or pa.types.is_floating(t)):
         raise InputError(f"{where}column {name!r} has type {t}: attribute values must be text, "
                          "integers or integral numbers")
+    if pa.types.is_uint64(t):  # above 2^63 - 1 the cast to int64 would wrap (2^64 - 1 -> -1)
+        raw = _values(arr)
+        big = raw > np.uint64(2**63 - 1)
+        if _valid(arr) is not None:
+            big &= _valid(arr)  # type: ignore[operator]
+        if big.any():
+            i = int(np.argmax(big))
+            raise bad(i, f"value {int(raw[i])} is beyond the 64-bit signed integers labels are "
+                         "held in; give it as text")
     values, known, missing_text = _fixed_width(arr)
     if values.dtype.kind == "f":
         frac = known & ((values != np.floor(values)) | np.isinf(values))
@@ -500,6 +513,13 @@ def encode(
             i = int(np.argmax(frac))
             raise bad(i, f"continuous value {float(values[i])!r}: attribute values must be "
                          "discrete labels; discretise the column first")
+        # a whole float from 2^63 on has no int64 (the cast gives -2^63 for all of them, so
+        # 1e19 and 2e19 would be one label)
+        huge = known & (np.abs(values) >= 2.0**63)
+        if huge.any():
+            i = int(np.argmax(huge))
+            raise bad(i, f"value {float(values[i])!r} is beyond the 64-bit integers labels are "
+                         "held in; give it as text or discretise the column")
         values = np.where(known, values, 0).astype(np.int64)
     uniq, codes = _rank(values, known)
     missing = missing_text if not known.all() else None

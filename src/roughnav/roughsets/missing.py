@@ -214,7 +214,12 @@ class MissingValues:
             raise InputError(f"{m} attributes but {len(names)} names")
         y = None
         if decisions is not None:
-            y = np.asarray(decisions).astype(np.int64, copy=False).reshape(-1)
+            yd = np.asarray(decisions)
+            if not np.issubdtype(yd.dtype, np.integer) or (yd < -1).any():
+                # (a float code would be truncated silently, a code below −1 index backwards)
+                raise InputError("decisions must be integer codes 0, 1, … with −1 for a "
+                                 f"missing one (got {yd.dtype})")
+            y = yd.astype(np.int64, copy=False).reshape(-1)
             if y.shape[0] != n:
                 raise InputError(f"{n} objects but {y.shape[0]} decisions")
         elif strategy.startswith("concept"):

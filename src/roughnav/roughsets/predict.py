@@ -342,15 +342,24 @@ def _in_domain(rules: RuleSet, cols: list[tuple[np.ndarray, Sequence[Any]]], n: 
     tuples = []
     for t in rules.domain:
         tuples.append([index[j].setdefault(normalize_label(v), len(index[j])) for j, v in enumerate(t)])
+    # each row's and each domain tuple's combination as one int64 key, built column by column
+    # in mixed radix; whenever the next radix could overflow int64 (9 attributes of 255 values
+    # already do), the keys seen so far are renumbered densely (at most n + len(tuples) of them)
     keys = np.zeros(n, dtype=np.int64)
+    want = np.zeros(len(tuples), dtype=np.int64)
+    bound = 1  # every key so far is < bound
     ok = np.ones(n, dtype=bool)
     for j, (codes, labels) in enumerate(cols):
+        radix = len(index[j]) + 1
+        if bound > (2**62) // radix:
+            _, inv = np.unique(np.concatenate([keys, want]), return_inverse=True)
+            inv = inv.reshape(-1).astype(np.int64)
+            keys, want, bound = inv[:n], inv[n:], int(inv.max(initial=0)) + 1
         c = _lookup(codes, labels, index[j]).astype(np.int64)
         ok &= c >= 0
-        keys = keys * (len(index[j]) + 1) + (c + 1)
-    want = np.zeros(len(tuples), dtype=np.int64)
-    for j in range(len(cols)):
-        want = want * (len(index[j]) + 1) + (np.asarray([t[j] for t in tuples], dtype=np.int64) + 1)
+        keys = keys * radix + (c + 1)
+        want = want * radix + (np.asarray([t[j] for t in tuples], dtype=np.int64) + 1)
+        bound *= radix
     return ok & np.isin(keys, want)
 
 

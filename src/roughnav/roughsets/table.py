@@ -89,6 +89,13 @@ def _python_column(col: list[Any], column: str, where: str, na: set[str], labels
     return tio.Column(column, codes, tuple(present), missing)
 
 
+def _check_codes(col: np.ndarray, k: int, name: str) -> None:
+    if col.size and (int(col.min()) < 0 or int(col.max()) >= k):
+        bad = int(col[(col < 0) | (col >= k)][0])
+        raise InputError(f"DecisionTable: attribute {name!r} has code {bad}, outside its {k} "
+                         f"labels (codes 0..{k - 1})")
+
+
 def select_columns(
     columns: Sequence[str],
     decision: str | None,
@@ -159,6 +166,33 @@ class DecisionTable:
     labels: tuple[tuple[Label, ...], ...]
     dlabels: tuple[Label, ...]
     source: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        """Check what the compiled kernels rely on, whoever built the table: integer codes,
+        each within its attribute's labels (a code outside them indexes past a kernel's arrays:
+        a segfault), one decision per object. Codes are stored as read-only int64."""
+        codes, dcodes = np.asarray(self.codes), np.asarray(self.dcodes)
+        if codes.ndim != 2 or dcodes.ndim != 1 or codes.shape[0] != dcodes.shape[0]:
+            raise InputError("DecisionTable needs an (objects x conditions) code matrix and one "
+                             f"decision code per object (got shapes {codes.shape} and "
+                             f"{dcodes.shape})")
+        for what, arr in (("condition", codes), ("decision", dcodes)):
+            if not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.bool_)):
+                raise InputError(f"DecisionTable: {what} codes must be integers (got "
+                                 f"{arr.dtype}); encode labels with from_rows or from_arrays")
+        if len(self.conditions) != codes.shape[1] or len(self.labels) != codes.shape[1]:
+            raise InputError(f"DecisionTable: {codes.shape[1]} code columns, "
+                             f"{len(self.conditions)} condition names and {len(self.labels)} "
+                             "label tuples")
+        cards = [len(lab) for lab in self.labels]
+        for j, name in enumerate(self.conditions):
+            _check_codes(codes[:, j], cards[j], name)
+        _check_codes(dcodes, len(self.dlabels), self.decision)
+        for name, arr in (("codes", codes), ("dcodes", dcodes)):
+            if arr.dtype != np.int64 or not arr.flags.c_contiguous or arr.flags.writeable:
+                arr = np.ascontiguousarray(arr, dtype=np.int64)
+                arr.setflags(write=False)
+                object.__setattr__(self, name, arr)
 
     # ---------------------------------------------------------------- construction
     @classmethod

@@ -3,9 +3,11 @@ and the env's ``rgb_array`` / ``human`` frames. Uses matplotlib (imported here o
 
 from __future__ import annotations
 
+import io
 import math
 import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import matplotlib
@@ -16,7 +18,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon, Rectangle, Wedge
 
-from roughnav.fileio import atomic_path
+from roughnav.fileio import atomic_path, atomic_write_bytes
 from roughnav.sim.config import N_SONARS, SimConfig
 from roughnav.sim.world import World
 
@@ -81,9 +83,13 @@ def plot_trajectories(
 
 
 def save_figure(fig: Figure, out: str | os.PathLike[str], dpi: int = 120) -> None:
-    """Save a figure atomically (format from the file suffix)."""
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, dpi=dpi)
+    """Save a figure atomically (format from the file suffix; ``-``: PNG to standard output).
+    Drawn into memory first, with stop signals free to end it (drawing may take long), then
+    written in one go."""
+    fmt = Path(out).suffix.lower().lstrip(".") or "png"
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=dpi, format=fmt)
+    atomic_write_bytes(out, buf.getbuffer())
 
 
 def save_world_png(
