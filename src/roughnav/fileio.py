@@ -294,22 +294,23 @@ def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+def atomic_path(path: str | os.PathLike[str], *, hold: bool = True) -> Iterator[Path]:
     """Yield a temporary path for libraries that write by file name (matplotlib, numpy). A stop
     signal waits until the file is complete (:func:`roughnav.signals.held`): those libraries,
-    interrupted half-way, leave objects that fail later, out of anyone's ``except``."""
+    interrupted half-way, leave objects that fail later, out of anyone's ``except``. ``hold=False``
+    for a write that may take long (an animation): stopping it then is worth a warning."""
     kind = output_kind(path)
     target = Path(path)
     if kind != "file":  # written in the temporary folder, then copied out
         with tempfile.TemporaryDirectory(prefix=TEMP_PREFIX) as folder:
             tmp = Path(folder) / f"out{target.suffix if kind == 'device' else ''}"
-            with signals.held():
+            with signals.held() if hold else contextlib.nullcontext():
                 yield tmp
             with open(tmp, "rb") as src, (
                     _stdout_open("wb") if kind == "stdout" else _device_open(target, "wb")) as dst:
                 shutil.copyfileobj(src, dst)
         return
-    with signals.held():
+    with signals.held() if hold else contextlib.nullcontext():
         try:
             fd, tmp = _new_temporary(target, target.suffix)
             os.close(fd)
@@ -351,10 +352,11 @@ def make_folders(root: str | os.PathLike[str], relative: str | os.PathLike[str])
     return here
 
 
-def read_text(path: str | os.PathLike[str], limit: int, what: str) -> str:
-    """The UTF-8 text of a user's file of at most ``limit`` bytes (``what`` it should be, for
-    the messages). Reads at most limit + 1 bytes, so a device or a pipe that never ends is
-    refused too. InputError naming the file for anything else."""
+def read_bytes(path: str | os.PathLike[str], limit: int, what: str) -> bytes:
+    """The bytes of a user's file of at most ``limit`` bytes (``what`` it should be, for the
+    messages). Reads at most limit + 1 bytes, so a device or a pipe that never ends is refused
+    too (a read of unbounded size could neither be stopped nor fit in memory). InputError
+    naming the file for anything else."""
     where = str(path)
     try:
         with open(path, "rb") as fh:
@@ -369,6 +371,13 @@ def read_text(path: str | os.PathLike[str], limit: int, what: str) -> str:
     if len(data) > limit:
         size = f"{limit >> 20} MiB" if limit >= 1 << 20 else f"{limit} bytes"
         raise InputError(f"larger than {size}; not a {what}", where=where)
+    return data
+
+
+def read_text(path: str | os.PathLike[str], limit: int, what: str) -> str:
+    """The UTF-8 text of a user's file of at most ``limit`` bytes, as :func:`read_bytes`."""
+    where = str(path)
+    data = read_bytes(path, limit, what)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:

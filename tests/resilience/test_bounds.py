@@ -1,6 +1,6 @@
-"""Bounded resources (issue 12, points 5 and 6): no more workers than runs to do, a warning above
-the core count; input files read with a limit whatever they claim to be; worlds bounded in size
-and obstacles; output files with the permissions the umask gives."""
+"""Bounded resources (issue 12, points 5 and 6; issue 25, item 10): no more workers than runs to
+do nor than the cores, with a warning; input files read with a limit whatever they claim to be;
+worlds bounded in size and obstacles; output files with the permissions the umask gives."""
 
 from __future__ import annotations
 
@@ -30,9 +30,11 @@ def test_workers_are_capped_at_the_runs_to_do(tmp_path: Path, monkeypatch, capsy
                         "3", "--complex-cycles", "3", "--walk-cycles", "0", "--workers", "1000",
                         "--quiet", "--out", str(tmp_path / "out")], capsys)
     assert code == 0, err
-    assert started == [3]  # one seed, one method: simple, complex and transfer
+    # one seed, one method: simple, complex and transfer; and never more than the cores
+    # (issue 25: 1000 once started 240 processes at the defaults)
+    assert started == [min(3, cores)] if cores > 1 else started == []
     assert err == (f"roughnav: warning: --workers 1000 is more than the {cores} cores of this "
-                   "machine; the runs will share them\n")
+                   f"machine; {cores} local workers are started\n")
 
 
 @pytest.mark.parametrize("option", ["--config", "--world"])

@@ -71,7 +71,7 @@ def reproduce_cmd(seeds: int | None, out: str, workers: int | None, backend: str
     cores = os.cpu_count() or 1
     if workers is not None and workers > cores and address is None:
         click.echo(f"roughnav: warning: --workers {workers} is more than the {cores} cores of "
-                   "this machine; the runs will share them", err=True)
+                   f"this machine; {cores} local workers are started", err=True)
     try:
         summary = _reproduce(seeds, out, workers, backend, address, methods, rules, domain,
                              simple_cycles, complex_cycles, walk_cycles, config_file, quiet)

@@ -66,9 +66,10 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
 
     try:
         learned = learn_rules(cfg, progress=progress)
-    except KeyboardInterrupt:
-        click.echo("roughnav: interrupted; nothing was written", err=True)
-        sys.exit(130)
+    except KeyboardInterrupt as err:  # Ctrl-C, SIGTERM, SIGHUP: 130, 143, 129
+        from roughnav.cli import interrupted
+
+        interrupted(err, "nothing was written")
     finally:
         if bar is not None:
             bar.render_finish()

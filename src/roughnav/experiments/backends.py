@@ -321,17 +321,68 @@ def parse_address(address: str) -> tuple[str, int] | None:
 
 
 # an HTTP/2 client's first bytes (the connection preface and an empty SETTINGS frame): Ray's
-# servers speak gRPC, over HTTP/2, and answer with a SETTINGS frame of their own
+# servers speak gRPC, over HTTP/2, and answer with a SETTINGS frame of their own and an
+# acknowledgement of ours (a SETTINGS frame with the ACK flag), which the client acknowledges too
 _H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
 _H2_SETTINGS = 4
+_H2_ACK = 1
+_H2_SETTINGS_ACK = bytes([0, 0, 0, _H2_SETTINGS, _H2_ACK, 0, 0, 0, 0])
+_H2_MAX_FRAME = 1 << 14  # the default largest frame a peer may send before settings say more
+
+
+def _h2_handshake(sock: Any, deadline: float) -> bool:
+    """Send the client preface and read frames until the peer has sent its SETTINGS and
+    acknowledged ours: a completed HTTP/2 handshake. False when ``deadline`` (monotonic) passes
+    first, the peer closes, or it sends anything but HTTP/2 frames. A peer that sends one
+    SETTINGS frame and then stays silent once passed a check of the first frame alone, and
+    ray.init then waited for it for minutes."""
+    import time
+
+    def read(n: int) -> bytes | None:
+        data = b""
+        while len(data) < n:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            sock.settimeout(left)
+            chunk = sock.recv(n - len(data))
+            if not chunk:
+                return None
+            data += chunk
+        return data
+
+    try:
+        sock.sendall(_H2_PREFACE)
+        theirs = acked = False
+        while not (theirs and acked):
+            head = read(9)
+            if head is None:
+                return False
+            length, kind, flags = int.from_bytes(head[:3], "big"), head[3], head[4]
+            if length > _H2_MAX_FRAME or (not theirs and kind != _H2_SETTINGS):
+                return False  # the server's first frame must be its SETTINGS (RFC 9113 3.4)
+            if length and read(length) is None:
+                return False
+            if kind == _H2_SETTINGS:
+                if flags & _H2_ACK:
+                    acked = True
+                else:
+                    theirs = True
+                    sock.sendall(_H2_SETTINGS_ACK)
+    except OSError:  # a timeout, or the connection reset
+        return False
+    return True
 
 
 def check_reachable(address: str, host: str, port: int, timeout: float = 5.0) -> None:
-    """Fail fast, in one line, when nothing answers at ``host:port`` or what answers is not a
-    gRPC server (Ray itself retries for minutes either way). With TLS (``RAY_USE_TLS``) only the
-    connection is checked."""
+    """Fail fast, in one line, when nothing answers at ``host:port`` or what answers does not
+    complete an HTTP/2 handshake as a gRPC server does (Ray itself retries for minutes either
+    way): connecting and the handshake together take at most ``timeout`` seconds. With TLS
+    (``RAY_USE_TLS``) only the connection is checked."""
     import socket
+    import time
 
+    deadline = time.monotonic() + timeout
     try:
         sock = socket.create_connection((host, port), timeout=timeout)
     except OSError as err:
@@ -340,17 +391,7 @@ def check_reachable(address: str, host: str, port: int, timeout: float = 5.0) ->
     with sock:
         if os.environ.get("RAY_USE_TLS", "0").lower() not in ("0", "", "false"):
             return
-        header = b""
-        try:
-            sock.sendall(_H2_PREFACE)
-            while len(header) < 9:
-                chunk = sock.recv(9 - len(header))
-                if not chunk:
-                    break
-                header += chunk
-        except OSError:  # a timeout, or the connection reset
-            pass
-        if len(header) < 9 or header[3] != _H2_SETTINGS:
+        if not _h2_handshake(sock, deadline):
             raise ConfigError(f"{address!r} answers, but not as a Ray cluster (no gRPC handshake "
                               f"within {timeout:g} s); check the address and port")
 

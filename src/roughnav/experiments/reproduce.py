@@ -179,8 +179,14 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
               on_run: Callable[[RunResult], None] | None = None) -> dict[str, Any]:
     """Run (or finish, or extend with more seeds) the protocol into ``out`` and write
     summary.json, report.md and the figures. Returns the summary. ``workers`` is capped at the
-    number of runs still to do."""
+    number of runs still to do and, for local workers, at the machine's cores."""
     out = Path(out)
+    if address is not None:  # a wrong or dead address is refused before any work starts
+        from roughnav.experiments.backends import check_reachable, parse_address
+
+        hostport = parse_address(address)
+        if hostport is not None:
+            check_reachable(address, *hostport)
     ctx, record, learned = build_context(cfg, progress)
     fid = folder_id(record)
     tasks = plan(cfg)
@@ -200,7 +206,10 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
                 results[t.spec.key] = r
     todo = [t for t in tasks if t.spec.key not in results]
     if backend == "local" or address is None:  # a cluster's size is the cluster's
-        workers = min(workers or os.cpu_count() or 1, max(len(todo), 1))
+        # each worker is a process of some 130 MB computing flat out: more than the cores
+        # only share them (1000 once started 240 processes, 4.2 GB for 10 seeds)
+        cores = os.cpu_count() or 1
+        workers = min(workers or cores, cores, max(len(todo), 1))
     # connect before writing anything: an unreachable cluster leaves no folder behind
     runner = make_backend(backend, ctx, workers, address, quiet=not progress) if todo else None
     try:

@@ -10,7 +10,9 @@ configs): nothing is read from files on the worker, so a Ray cluster needs no sh
 from __future__ import annotations
 
 import errno
+import io
 import os
+import stat
 import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -181,13 +183,21 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
     steps per cycle). Never opened through a symbolic link."""
     where = str(path)
     try:
-        fh = open(os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0)), "rb")  # noqa: SIM115
+        # (non-blocking: opening a planted FIFO must not wait for a writer)
+        fh = open(os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0)  # noqa: SIM115
+                          | getattr(os, "O_NONBLOCK", 0)), "rb")
     except OSError as err:
         if err.errno == errno.ELOOP:
             raise InputError("is a symbolic link; roughnav does not follow links in its output "
                              "folder: delete it to run the run again", where=where) from None
         raise InputError(f"cannot be read ({err.strerror}); delete it to run it again",
                          where=where) from None
+    st = os.fstat(fh.fileno())
+    if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_Q_FILE_BYTES:
+        fh.close()  # a pipe or a device would be read forever
+        raise InputError("not a result file (not a regular file of at most "
+                         f"{MAX_Q_FILE_BYTES >> 20} MiB); delete it to run it again",
+                         where=where)
     try:
         with fh, np.load(fh, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
@@ -250,6 +260,10 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
 Q_KEY = "q_table"
 
 
+#: a Q-table file larger than this is refused unread (a run file with trajectories is < 10 MiB)
+MAX_Q_FILE_BYTES = 64 << 20
+
+
 def load_q_file(path: str | Path) -> np.ndarray:
     """A Q-table from ``roughnav train``'s q_table.npz or a reproduce run file (key
     ``q_table``). A (256, 5) table (five actions only) gets a zero back-move column.
@@ -261,14 +275,13 @@ def load_q_file(path: str | Path) -> np.ndarray:
     for anything else."""
     import zipfile
 
+    from roughnav.fileio import read_bytes
+
     where = str(path)
-    p = Path(path)
-    if p.is_dir():
-        raise InputError("is a folder, not a .npz file", where=where)
-    if not p.exists():
-        raise InputError("file not found", where=where)
+    # read whole and bounded: a zip reader given /dev/zero or a pipe reads forever
+    raw = read_bytes(path, MAX_Q_FILE_BYTES, ".npz file")
     try:
-        zf = zipfile.ZipFile(p)
+        zf = zipfile.ZipFile(io.BytesIO(raw))
     except Exception:  # BadZipFile, OSError, EOFError, ValueError, ...: all "not a zip"
         raise InputError("not an .npz file (a zip of .npy arrays, like the q_table.npz "
                          "of roughnav train)", where=where) from None

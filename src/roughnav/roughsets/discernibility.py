@@ -394,6 +394,11 @@ def minimal_hitting_sets_words(
     found: list[np.ndarray] = []
     n_found = 0
     budget = 1024
+
+    def sets() -> np.ndarray:  # joined once, at the end (joined at every slice, 10^5 sets of
+        # 10^5 attributes took longer than the search)
+        return np.concatenate(found) if found else np.zeros((0, wv), dtype=np.uint64)
+
     while True:
         t0 = time.monotonic()
         status = _kernels.mmcs_run(st, budget)
@@ -402,15 +407,14 @@ def minimal_hitting_sets_words(
             found.append(st.out[:k].copy())
             n_found += k
             st.nout[0] = 0
-        sets = np.concatenate(found) if found else np.zeros((0, wv), dtype=np.uint64)
         nodes = int(st.nodes[0])
         if status == _kernels.MMCS_DONE:
-            return HittingSets(sets, True, None, nodes)
+            return HittingSets(sets(), True, None, nodes)
         if max_sets is not None and n_found > max_sets:
-            return HittingSets(sets, False, "max_sets", nodes)
+            return HittingSets(sets(), False, "max_sets", nodes)
         now = time.monotonic()
         if deadline is not None and now > deadline:
-            return HittingSets(sets, False, "time_limit", nodes)
+            return HittingSets(sets(), False, "time_limit", nodes)
         if status == _kernels.MMCS_DEEPER:
             st = _deeper(st, min(limit, 2 * st.cand.shape[0]))
         elif status == _kernels.MMCS_BUDGET and now - t0 < 0.02:

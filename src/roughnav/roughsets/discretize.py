@@ -66,6 +66,7 @@ import itertools
 import json
 import math
 import os
+import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -84,6 +85,14 @@ METHODS: dict[str, str] = {
 FORMAT = "roughnav-cuts"
 MAX_JSON_BYTES = 64 * 2**20
 MISSING_LABEL = "NaN"
+
+
+def _finite(v: int | float) -> bool:
+    """A finite float64 (an integer of 401 digits is none: math.isfinite would overflow)."""
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
 
 
 # ---------------------------------------------------------------------- unsupervised cuts
@@ -452,8 +461,9 @@ class Discretizer:
             if not isinstance(values, list):
                 raise bad(f"{f}.cuts", "must be a list of numbers")
             for k, v in enumerate(values):
-                if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                    raise bad(f"{f}.cuts[{k}]", f"must be a finite number, got {v!r}")
+                if isinstance(v, bool) or not isinstance(v, int | float) or not _finite(v):
+                    text = repr(v) if len(repr(v)) <= 40 else f"{repr(v)[:20]}… ({len(repr(v))} digits)"
+                    raise bad(f"{f}.cuts[{k}]", f"must be a finite number, got {text}")
                 if k and not v > values[k - 1]:
                     raise bad(f"{f}.cuts[{k}]", f"must exceed the cut before ({values[k - 1]!r})")
             names.append(name)
@@ -479,6 +489,9 @@ class Discretizer:
             where = f"line {err.lineno}, column {err.colno}"
             raise InputError(f"{name}: invalid JSON at {where}: {err.msg}") from None
         except ValueError as err:
+            if "digits" in str(err):  # Python's limit on the digits of an integer (4300)
+                raise InputError(f"{name}: a number with more digits than any cut needs (over "
+                                 f"{sys.get_int_max_str_digits()})") from None
             raise InputError(f"{name}: {err}") from None
         except RecursionError:
             raise InputError(f"{name}: JSON nested too deeply") from None

@@ -184,7 +184,9 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         pos, line = end + 1, line + 1
     first = raw[pos:stop].decode("utf-8").rstrip("\r")
     try:
-        delimiter = csv.Sniffer().sniff(first, delimiters=",;\t").delimiter
+        # the header's start tells the delimiter (the sniffer's regular expressions over a
+        # whole 10^6-name line take seconds in C, where no stop signal is handled)
+        delimiter = csv.Sniffer().sniff(first[:4096], delimiters=",;\t").delimiter
     except csv.Error:
         delimiter = ","
     # the header's own lines only: more than one when a quoted name holds a line break
@@ -215,7 +217,11 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         return f"line {physical(_line_of_row(raw[data_start:], i, delimiter) + header_line)}"
 
     if not raw[data_start : data_start + 65536].strip() and not raw[data_start:].strip():
-        return Source(name, names, [_strings([]) for _ in names], place)
+        empty = _strings([])  # one empty column for all (immutable): 10^6 names took 20 s
+        return Source(name, names, [empty] * len(names), place)
+    if len(names) > WIDE_COLUMNS:
+        return Source(name, names, _wide_rows(name, raw[data_start:], names, delimiter, place),
+                      place)
     quoted = raw.find(b'"', data_start) >= 0
     # each column straight into a dictionary of its distinct texts (no string per cell)
     convert = pcsv.ConvertOptions(
@@ -261,6 +267,35 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
     return Source(name, names, [table.column(i) for i in range(len(names))], place)
 
 
+#: above this many columns a CSV is parsed row by row in Python's csv module instead of pyarrow's
+#: reader: pyarrow parses a block (at least one whole row) in C++ with a builder per column,
+#: 10 GB and minutes for one row of 10^6 columns, where a stop signal waits for the block's end
+WIDE_COLUMNS = 20_000
+
+
+def _wide_rows(name: str, data: bytes, names: Sequence[str], delimiter: str,
+               place: Callable[[int], str]) -> list[Any]:
+    """The text columns of a very wide CSV's data rows (blank lines skipped, as pyarrow does)."""
+    reader = csv.reader(io.StringIO(data.decode("utf-8"), newline=""), delimiter=delimiter)
+    rows = []
+    try:
+        for rec in reader:
+            if not rec or rec == [""]:
+                continue
+            if len(rec) != len(names):
+                raise InputError(f"{name}: {place(len(rows))} has {len(rec)} fields, the header "
+                                 f"has {len(names)}")
+            rows.append(rec)
+    except csv.Error as err:
+        raise InputError(f"{name}: malformed CSV ({err})") from None
+    if not rows:
+        return [_strings([])] * len(names)
+    n = len(rows)
+    # every cell column after column in one array, each column a slice of it (no copy)
+    cells = _strings([cell for col in zip(*rows, strict=True) for cell in col])
+    return [cells.slice(j * n, n) for j in range(len(names))]
+
+
 def _line_of_row(data: bytes, i: int, delimiter: str) -> int:
     """The physical line (1-based, in ``data``) where data row ``i`` (0-based) starts, counting
     the blank lines that the reader skips and the line breaks inside quoted cells."""
@@ -282,14 +317,22 @@ def _line_of_row(data: bytes, i: int, delimiter: str) -> int:
     return line
 
 
+_CONTROL_RE = re.compile(r"[\x00-\x1f\x7f]")
+
+
 def _check_names(names: Sequence[str], where: str) -> None:
     if not names:
         raise InputError(f"{where}the table has no columns")
+    # the usual case checked in C, once over all names (a header of 10^6 names took 14 s
+    # character by character, out of reach of a stop signal's timely handling)
+    if "" not in names and not _CONTROL_RE.search("".join(names)) and \
+            len(set(names)) == len(names):
+        return
     seen: set[str] = set()
     for i, c in enumerate(names):
         if c == "":
             raise InputError(f"{where}column {i + 1} has an empty name")
-        if any(ord(ch) < 32 or ord(ch) == 127 for ch in c):
+        if _CONTROL_RE.search(c):
             raise InputError(f"{where}column {i + 1} ({c!r}) has a control character in its name")
         if c in seen:
             raise InputError(f"{where}duplicate column {c!r}")

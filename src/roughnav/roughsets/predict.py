@@ -239,6 +239,11 @@ def _weights(rules: RuleSet, voting: str, classes: Sequence[Label]) -> tuple[
             elif voting == "strength":
                 pairs = [(x.decision, float(x.support * len(r.conditions))) for x in q]
             else:
+                if any(getattr(x, voting) is None for x in q):  # coverage needs class sizes
+                    raise InputError(
+                        f"voting by {voting} needs the training class sizes, which these rules "
+                        "do not carry (a rule file without 'classes'); measure them on their "
+                        "training table (measure_rules) or vote by support or confidence")
                 pairs = [(x.decision, float(getattr(x, voting))) for x in q]
         for v, weight in pairs:
             if v in number:
@@ -434,8 +439,8 @@ def decide(rules: RuleSet, v: Votes, default: Label | None = None) -> tuple[np.n
 
 def labels_array(labels: Sequence[Label]) -> np.ndarray:
     """Labels as a numpy array: int64 or str when they share a type, else object."""
-    if labels and all(isinstance(v, int) for v in labels):
-        return np.asarray(labels, dtype=np.int64)
+    if labels and all(isinstance(v, int) and -(2**63) <= v < 2**63 for v in labels):
+        return np.asarray(labels, dtype=np.int64)  # (a label of 10^30 stays a Python int)
     if labels and all(isinstance(v, str) for v in labels):
         return np.asarray(labels, dtype=str)
     return np.asarray(list(labels), dtype=object)

@@ -144,20 +144,28 @@ def _reduct_lists(table: DecisionTable, sets: np.ndarray) -> list[list[str]]:
     alphabetical — vectorised, since a search may return millions."""
     names = np.asarray(table.conditions, dtype=object)
     alpha = np.argsort(np.asarray(table.conditions, dtype=str), kind="stable")
+    rank_of = np.empty(len(alpha), dtype=np.int64)
+    rank_of[alpha] = np.arange(len(alpha))  # column -> its alphabetical rank
     m, k = len(names), sets.shape[0]
     rank_cols, row_ids = [], []
-    chunk = max(1, (1 << 24) // max(m, 1))  # bounded memory on very wide tables
+    words = np.ascontiguousarray(sets, dtype="<u8").reshape(k, -1)
+    # the set bits found word by word: only nonzero words are expanded (expanding every bit
+    # of 10^5 reducts of 10^5 attributes took 50 s, out of reach of the time limit)
+    chunk = max(1, (1 << 24) // max(words.shape[1], 1))  # bounded memory on very wide tables
     for s in range(0, k, chunk):
-        bits = np.unpackbits(
-            np.ascontiguousarray(sets[s : s + chunk], dtype="<u8").view(np.uint8),
-            axis=1,
-            bitorder="little",
-        )[:, :m][:, alpha]  # columns in alphabetical order
-        r, c = np.nonzero(bits)  # row-major: ranks ascend within a row
-        row_ids.append(r + s)
-        rank_cols.append(c)
+        r, w = np.nonzero(words[s : s + chunk])
+        bits = np.unpackbits(words[s : s + chunk][r, w].view(np.uint8).reshape(-1, 8), axis=1,
+                             bitorder="little")
+        rr, b = np.nonzero(bits)
+        cols = w[rr].astype(np.int64) * 64 + b
+        keep = cols < m
+        row_ids.append(r[rr][keep] + s)
+        rank_cols.append(rank_of[cols[keep]])
     ranks = np.concatenate(rank_cols) if rank_cols else np.zeros(0, dtype=np.int64)
-    sizes = np.bincount(np.concatenate(row_ids), minlength=k) if row_ids else np.zeros(0, int)
+    rows = np.concatenate(row_ids) if row_ids else np.zeros(0, dtype=np.int64)
+    order = np.lexsort((ranks, rows))  # by row, ranks ascending within a row
+    ranks, rows = ranks[order], rows[order]
+    sizes = np.bincount(rows, minlength=k) if row_ids else np.zeros(0, int)
     starts = np.cumsum(sizes) - sizes
     sorted_names = names[alpha]
     out: list[list[str]] = []

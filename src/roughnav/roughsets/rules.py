@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -286,6 +287,9 @@ class RuleSet:
             ) from None
         except RecursionError:
             raise InputError(f"{name}: JSON nested too deeply") from None
+        except ValueError:  # Python's limit on the digits of an integer (4300)
+            raise InputError(f"{name}: a number with more digits than any rule file needs "
+                             f"(over {sys.get_int_max_str_digits()})") from None
         return _parse_ruleset(data, name)
 
 
@@ -368,7 +372,7 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
             raise bad(f"{where}.then: a certain rule has exactly one decision")
         support = r.get("support", 0)
         if not _count(support):
-            raise bad(f"{where}.support must be a non-negative integer")
+            raise bad(f"{where}.support must be an integer from 0 to 2^53")
         conditions = tuple((a, cond[a]) for a in attrs if a in cond)
         counts = None
         if version == 2:
@@ -406,8 +410,12 @@ def _parse_ruleset(data: Any, name: str) -> RuleSet:
                    default if version == 2 else None, ordered)
 
 
+#: the largest count a rule file may give (counts are summed and weighted as int64 and float64)
+MAX_COUNT = 2**53
+
+
 def _count(v: Any) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+    return isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= MAX_COUNT
 
 
 def _parse_classes(

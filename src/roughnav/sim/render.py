@@ -177,7 +177,7 @@ def save_cycle_gif(
         return []
 
     anim = FuncAnimation(fig, frame, frames=len(idx), blit=False)
-    with atomic_path(out) as tmp:
+    with atomic_path(out, hold=False) as tmp:  # frame by frame: may take long
         anim.save(str(tmp), writer=PillowWriter(fps=fps))
 
 

@@ -44,6 +44,10 @@ MAX_WORLD_BYTES = 1 << 20
 MAX_OBSTACLES = 10_000
 #: the largest grid the solvability check builds; a larger arena gets coarser cells
 MAX_GRID_CELLS = 250_000
+#: the largest magnitude of any number of a world (m, or degrees for a heading): a circle of
+#: radius 1e12 next to a 10 m arena kept matplotlib's rasteriser busy for minutes, deep in C where
+#: no stop signal reaches it, and one at 1e300 overflowed the simulator's geometry
+MAX_COORDINATE = 1e6
 
 #: Robot radius assumed when a world is validated without a SimConfig (SimConfig's default).
 DEFAULT_ROBOT_RADIUS = 0.2
@@ -185,6 +189,9 @@ def _parse(data: Any, source: str, robot_radius: float) -> World:
                 f = None
             if f is None or not math.isfinite(f):
                 raise err(f"{name}.{k}", f"must be a finite number (got {_show(v)})")
+            if abs(f) > MAX_COORDINATE:
+                raise err(f"{name}.{k}", f"{f:g} is beyond the scale of a world (at most "
+                                         f"{MAX_COORDINATE:g} in magnitude)")
             out.append(f)
         return tuple(out)
 
