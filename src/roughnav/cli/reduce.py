@@ -389,7 +389,7 @@ def table_options(labels: bool = True) -> Any:
 def discretize_options(f: Any) -> Any:
     """--bins, --max-cuts and --nominal (shared by reduce --discretize and discretize)."""
     for opt in reversed([
-        click.option("--bins", type=click.IntRange(min=1), default=4, show_default=True,
+        click.option("--bins", type=click.IntRange(1, 1_000_000), default=4, show_default=True,
                      help="Intervals per attribute for equal_width and quantiles."),
         click.option("--max-cuts", type=click.IntRange(min=1), default=None,
                      help="md/md_global: at most this many cuts in all (default: until the "

@@ -73,7 +73,9 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
     finally:
         if bar is not None:
             bar.render_finish()
-    with folder_lock(out):
+    # the learning is done: wait for another run writing into the folder rather than discard
+    # it (the same configuration makes the same files; another one is refused, as at the start)
+    with folder_lock(out, wait=True):
         prepare_folder(out, "rules", record, [seed])
         names = learned.save(out)
     click.echo(describe(learned))

@@ -169,11 +169,12 @@ def _lock_file(p: Path) -> bool:
 
 
 @contextlib.contextmanager
-def folder_lock(out: Path) -> Iterator[None]:
+def folder_lock(out: Path, *, wait: bool = False) -> Iterator[None]:
     """Hold an exclusive lock on the output folder (``.roughnav.lock``, ``flock``) while writing
     into it: a second roughnav process on the same folder is refused instead of racing the
-    first. The kernel releases the lock when its holder dies, however it dies, so a killed run
-    never leaves the folder locked. Creates the folder."""
+    first (``wait``: it waits its turn instead, for a short write of work already done). The
+    kernel releases the lock when its holder dies, however it dies, so a killed run never leaves
+    the folder locked. Creates the folder."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
@@ -198,7 +199,8 @@ def folder_lock(out: Path) -> Iterator[None]:
         if not stat.S_ISREG(os.fstat(fd).st_mode):
             raise OutputError("is not a regular file; remove it", where=str(path))
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            # (a stop signal ends the wait: Python runs its handler between retries)
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
         except OSError as err:
             if err.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                 raise ConfigError(f"{out} is in use by another roughnav process; wait for it to "

@@ -85,6 +85,8 @@ METHODS: dict[str, str] = {
 FORMAT = "roughnav-cuts"
 MAX_JSON_BYTES = 64 * 2**20
 MISSING_LABEL = "NaN"
+#: the most intervals per attribute (1e9 once tried to allocate 7.5 GiB of cuts per attribute)
+MAX_BINS = 1_000_000
 
 
 def _finite(v: int | float) -> bool:
@@ -292,8 +294,8 @@ class Discretizer:
             raise ConfigError(
                 f"unknown discretisation method {self.method!r} (choose from: {', '.join(METHODS)})"
             )
-        if not _positive_int(self.bins):
-            raise ConfigError(f"bins must be a positive integer, got {self.bins!r}")
+        if not _positive_int(self.bins) or self.bins > MAX_BINS:
+            raise ConfigError(f"bins must be an integer from 1 to {MAX_BINS:,}, got {self.bins!r}")
         if self.max_cuts is not None and not _positive_int(self.max_cuts):
             raise ConfigError(f"max_cuts must be a positive integer or None, got {self.max_cuts!r}")
         if self.missing not in ("raise", "keep"):

@@ -162,6 +162,8 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         except UnicodeDecodeError as err:
             line = raw.count(b"\n", 0, err.start) + 1
             raise InputError(f"{name}: line {line}: not UTF-8 text (byte {err.start})") from None
+    if b"\r" in raw and b"\n" not in raw:  # old Mac line endings (CR alone): once "empty"
+        raw = raw.replace(b"\r", b"\n")
     lines_of: list[int] | None = None  # physical line of each kept line, when comments are cut
     if comment:
         mark = comment.encode("utf-8")

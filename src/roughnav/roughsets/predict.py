@@ -25,7 +25,9 @@ with an integral value is that integer; a string is stripped of surrounding spac
 string stays as it is. So ``{"a": "1"}`` matches a rule ``a=1`` whose value is the integer 1, and
 a row holding the integer 1 matches a rule whose value is the text ``"1"``; but ``"01"``,
 ``"+1"`` and ``"1.0"`` are other labels, as in the reader. ``None``, NaN and the empty string are
-missing values: they satisfy no condition.
+missing values: they satisfy no condition, except a condition on the missing-value label ``?``
+(:data:`~roughnav.roughsets.missing.MISSING_LABEL`) of rules induced with ``missing="keep"``,
+which is what a missing cell became in training.
 
 Rows may be a :class:`DecisionTable`, a pandas or polars DataFrame or pyarrow Table, a sequence
 of mappings (attribute -> value), or a 2-D array with ``columns=`` naming its columns. Columns the
@@ -44,6 +46,7 @@ import numpy as np
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import _rule_kernels as K
+from roughnav.roughsets.missing import MISSING_LABEL
 from roughnav.roughsets.quality import rule_quality
 from roughnav.roughsets.rules import RuleSet, _label_key
 from roughnav.roughsets.table import DecisionTable, Label
@@ -215,6 +218,8 @@ def _lookup(codes: np.ndarray, labels: Sequence[Any], index: Mapping[Any, int]) 
     lut = np.full(len(labels) + 1, -1, dtype=np.int32)  # the last entry serves code −1
     for k, lab in enumerate(labels):
         lut[k] = index.get(normalize_label(lab), -1)
+    # a missing cell is the label '?' that missing="keep" gave missing cells in training
+    lut[-1] = index.get(MISSING_LABEL, -1)
     return lut[np.asarray(codes, dtype=np.int64)]
 
 

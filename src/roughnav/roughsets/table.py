@@ -375,7 +375,10 @@ class DecisionTable:
 
     def to_csv(self, path: str | os.PathLike[str]) -> None:
         """Write the table as CSV (header row; labels as text) so that :meth:`from_csv` reads it
-        back unchanged; written to a temporary name and renamed."""
+        back unchanged — except a column that mixes integer and text labels: a CSV cell has no
+        type, so there the integers come back as their text (``0`` as ``"0"``) and the codes
+        follow the text order (write Parquet through pyarrow to keep the types). Written to a
+        temporary name and renamed."""
         from roughnav.fileio import atomic_open
 
         with atomic_open(path, "w", encoding="utf-8", newline="") as fh:
