@@ -78,6 +78,7 @@ def test_devices_as_out_are_written_through_never_replaced(table: Path, tmp_path
         "classify": ["classify", t, "-d", "d", "--test", t, "--inducer", "lem2"],
         "reduce": ["reduce", t, "-d", "d"],
         "discretize": ["discretize", t, "-d", "d", "--conditions", "a"],
+        "world": ["world", "show", "simple"],
     }
     # the commands run in one process (each as the command line runs it), inside the namespace
     script = textwrap.dedent(f"""
@@ -100,7 +101,7 @@ def test_devices_as_out_are_written_through_never_replaced(table: Path, tmp_path
     res = _in_private_dev("\n".join(lines), env=env)
     out = res.stdout.splitlines()
     report, kinds = out[:-4], out[-4:]
-    assert len(report) == 20, res.stdout + res.stderr
+    assert len(report) == 25, res.stdout + res.stderr
     for line in report:
         _, dev, code, *err = line.rstrip().split(" ", 3)
         if dev == "/dev/full":

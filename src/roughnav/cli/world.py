@@ -8,7 +8,7 @@ import click
 
 from roughnav.cli import OutPath, report_beside_stdout
 from roughnav.errors import ConfigError
-from roughnav.fileio import is_stdout
+from roughnav.fileio import is_stdout, output_kind
 
 _IMAGE_SUFFIXES = (".png", ".svg", ".pdf")
 _CELL = 0.05  # m, is_solvable's grid
@@ -34,7 +34,8 @@ def show_cmd(world: str, out: str | None) -> None:
     from roughnav.sim.config import SimConfig
     from roughnav.sim.world import grid, is_solvable, load_world
 
-    if out is not None and not is_stdout(out) and Path(out).suffix.lower() not in _IMAGE_SUFFIXES:
+    if out is not None and not is_stdout(out) and output_kind(out) != "device" \
+            and Path(out).suffix.lower() not in _IMAGE_SUFFIXES:  # (a device gets a PNG)
         raise ConfigError(f"must end in {', '.join(_IMAGE_SUFFIXES)} (got {out!r})", where="--out")
     cfg = SimConfig()
     w = load_world(world, robot_radius=cfg.robot_radius)
@@ -90,7 +91,7 @@ def random_cmd(seed: int, n_circles: int, out: str | None) -> None:
 
     if is_stdout(out):
         out = None
-    if out is not None and Path(out).suffix.lower() not in (".yaml", ".yml"):
+    if out is not None and output_kind(out) != "device" and Path(out).suffix.lower() not in (".yaml", ".yml"):
         raise ConfigError(f"must end in .yaml or .yml (got {out!r})", where="--out")
     cfg = SimConfig()
     w = random_world(

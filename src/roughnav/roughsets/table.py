@@ -184,9 +184,11 @@ class DecisionTable:
             raise InputError(f"DecisionTable: {codes.shape[1]} code columns, "
                              f"{len(self.conditions)} condition names and {len(self.labels)} "
                              "label tuples")
-        cards = [len(lab) for lab in self.labels]
-        for j, name in enumerate(self.conditions):
-            _check_codes(codes[:, j], cards[j], name)
+        if codes.size:  # one pass over the matrix; the column is found only when one is bad
+            cards = np.asarray([len(lab) for lab in self.labels], dtype=np.int64)
+            bad = (codes.min(axis=0) < 0) | (codes.max(axis=0) >= cards)
+            for j in np.flatnonzero(bad).tolist():
+                _check_codes(codes[:, j], int(cards[j]), self.conditions[j])
         _check_codes(dcodes, len(self.dlabels), self.decision)
         for name, arr in (("codes", codes), ("dcodes", dcodes)):
             if arr.dtype != np.int64 or not arr.flags.c_contiguous or arr.flags.writeable:
