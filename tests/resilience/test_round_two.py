@@ -598,7 +598,7 @@ def test_bins_are_bounded(table: Path, capsys) -> None:  # type: ignore[no-untyp
     from roughnav.errors import ConfigError
     from roughnav.roughsets import Discretizer
 
-    with pytest.raises(ConfigError, match="bins must be an integer from 1 to 1,000,000"):
+    with pytest.raises(ConfigError, match=r"bins must be a positive integer \(at most 1,000,000\)"):
         Discretizer("equal_width", bins=10**9).fit(np.zeros((2, 1)), np.zeros(2, dtype=int))
 
 

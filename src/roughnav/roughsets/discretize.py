@@ -295,7 +295,7 @@ class Discretizer:
                 f"unknown discretisation method {self.method!r} (choose from: {', '.join(METHODS)})"
             )
         if not _positive_int(self.bins) or self.bins > MAX_BINS:
-            raise ConfigError(f"bins must be an integer from 1 to {MAX_BINS:,}, got {self.bins!r}")
+            raise ConfigError(f"bins must be a positive integer (at most {MAX_BINS:,}), got {self.bins!r}")
         if self.max_cuts is not None and not _positive_int(self.max_cuts):
             raise ConfigError(f"max_cuts must be a positive integer or None, got {self.max_cuts!r}")
         if self.missing not in ("raise", "keep"):
