@@ -14,11 +14,12 @@ from typing import Any
 import click
 import numpy as np
 
+from roughnav.cli import OutPath
 from roughnav.cli._cells import Cells as _Data
 from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
 from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
-from roughnav.fileio import atomic_open
+from roughnav.fileio import atomic_open, is_stdout
 from roughnav.roughsets import io as tio
 from roughnav.roughsets.classifier import (
     CANDIDATES,
@@ -104,9 +105,10 @@ def _pct(x: float) -> str:
                   f"{k}: {v}" for k, v in FUZZY_METHODS.items()) + ".")
 @click.option("--k", "k", type=click.IntRange(min=1), default=None,
               help="Neighbours of the fuzzy-rough classifiers [default: 20].")
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--out", type=OutPath(),
               help="Write the predictions of --test here (CSV: row, predicted class; written "
-              "to a temporary name, then renamed).")
+              "to a temporary name, then renamed; -: standard output, the summary then to "
+              "standard error).")
 @click.option("--proba", is_flag=True, help="Add one probability column per class to --out.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def classify_cmd(train: Path, test: Path | None, decision: str | None, conditions: str | None,
@@ -182,8 +184,9 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
             if out is not None:
                 with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
                     write_predictions(fh, dname, classes, pred, p if proba else None)
-    click.echo("\n".join(lines))
-    if out is not None:
+    to_stdout = is_stdout(out)
+    click.echo("\n".join(lines), err=to_stdout)
+    if out is not None and not to_stdout:
         click.echo(f"predictions written to {out}")
 
 

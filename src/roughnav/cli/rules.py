@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from roughnav.agents.rule_learning import CONDITIONS, RuleLearningConfig
+from roughnav.cli import OutPath
 from roughnav.sim.config import FALLBACKS
 
 _DEFAULTS = RuleLearningConfig()
@@ -52,7 +53,7 @@ def rules_cmd() -> None:
               "(sonars), each followed by learning the rules anew.")
 @click.option("--mirror/--no-mirror", default=_DEFAULTS.mirror, show_default=True,
               help="Learn also from the left-right mirror image of every decision (sonars).")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=OutPath(folder=True), required=True,
               help="Output folder (created; reused only with the same configuration).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits: int,
@@ -93,13 +94,16 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
 
     try:
         learned = learn_rules(cfg, progress=progress)
-    except KeyboardInterrupt:
-        click.echo("roughnav: interrupted; nothing was written", err=True)
-        sys.exit(130)
+    except KeyboardInterrupt as err:  # Ctrl-C, SIGTERM, SIGHUP: 130, 143, 129
+        from roughnav.cli import interrupted
+
+        interrupted(err, "nothing was written")
     finally:
         if bar is not None:
             bar.render_finish()
-    with folder_lock(out):
+    # the learning is done: wait for another run writing into the folder rather than discard
+    # it (the same configuration makes the same files; another one is refused, as at the start)
+    with folder_lock(out, wait=True):
         prepare_folder(out, "rules", record, [seed])
         names = learned.save(out)
     click.echo(describe(learned))

@@ -121,7 +121,11 @@ def _read_parquet(name: str, raw: bytes) -> Source:
     if not raw:
         raise InputError(f"{name}: empty file (not a Parquet file)")
     try:
-        table = pq.read_table(pa.BufferReader(raw))
+        # the file reader in this thread, not read_table: read_table goes through Arrow's
+        # dataset scanner, whose background threads can still be alive when the interpreter
+        # exits, and Arrow then aborts the finished command ("terminate called without an
+        # active exception", exit 134, a few runs in a hundred); the bytes are in memory already
+        table = pq.ParquetFile(pa.BufferReader(raw)).read(use_threads=False)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise InputError(f"{name}: not a valid Parquet file ({_arrow_error(err)})") from None
     return _table_source(name, table)
@@ -158,6 +162,8 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         except UnicodeDecodeError as err:
             line = raw.count(b"\n", 0, err.start) + 1
             raise InputError(f"{name}: line {line}: not UTF-8 text (byte {err.start})") from None
+    if b"\r" in raw and b"\n" not in raw:  # old Mac line endings (CR alone): once "empty"
+        raw = raw.replace(b"\r", b"\n")
     lines_of: list[int] | None = None  # physical line of each kept line, when comments are cut
     if comment:
         mark = comment.encode("utf-8")
@@ -180,7 +186,9 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         pos, line = end + 1, line + 1
     first = raw[pos:stop].decode("utf-8").rstrip("\r")
     try:
-        delimiter = csv.Sniffer().sniff(first, delimiters=",;\t").delimiter
+        # the header's start tells the delimiter (the sniffer's regular expressions over a
+        # whole 10^6-name line take seconds in C, where no stop signal is handled)
+        delimiter = csv.Sniffer().sniff(first[:4096], delimiters=",;\t").delimiter
     except csv.Error:
         delimiter = ","
     # the header's own lines only: more than one when a quoted name holds a line break
@@ -211,7 +219,11 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         return f"line {physical(_line_of_row(raw[data_start:], i, delimiter) + header_line)}"
 
     if not raw[data_start : data_start + 65536].strip() and not raw[data_start:].strip():
-        return Source(name, names, [_strings([]) for _ in names], place)
+        empty = _strings([])  # one empty column for all (immutable): 10^6 names took 20 s
+        return Source(name, names, [empty] * len(names), place)
+    if len(names) > WIDE_COLUMNS:
+        return Source(name, names, _wide_rows(name, raw[data_start:], names, delimiter, place),
+                      place)
     quoted = raw.find(b'"', data_start) >= 0
     # each column straight into a dictionary of its distinct texts (no string per cell)
     convert = pcsv.ConvertOptions(
@@ -257,6 +269,35 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
     return Source(name, names, [table.column(i) for i in range(len(names))], place)
 
 
+#: above this many columns a CSV is parsed row by row in Python's csv module instead of pyarrow's
+#: reader: pyarrow parses a block (at least one whole row) in C++ with a builder per column,
+#: 10 GB and minutes for one row of 10^6 columns, where a stop signal waits for the block's end
+WIDE_COLUMNS = 20_000
+
+
+def _wide_rows(name: str, data: bytes, names: Sequence[str], delimiter: str,
+               place: Callable[[int], str]) -> list[Any]:
+    """The text columns of a very wide CSV's data rows (blank lines skipped, as pyarrow does)."""
+    reader = csv.reader(io.StringIO(data.decode("utf-8"), newline=""), delimiter=delimiter)
+    rows = []
+    try:
+        for rec in reader:
+            if not rec or rec == [""]:
+                continue
+            if len(rec) != len(names):
+                raise InputError(f"{name}: {place(len(rows))} has {len(rec)} fields, the header "
+                                 f"has {len(names)}")
+            rows.append(rec)
+    except csv.Error as err:
+        raise InputError(f"{name}: malformed CSV ({err})") from None
+    if not rows:
+        return [_strings([])] * len(names)
+    n = len(rows)
+    # every cell column after column in one array, each column a slice of it (no copy)
+    cells = _strings([cell for col in zip(*rows, strict=True) for cell in col])
+    return [cells.slice(j * n, n) for j in range(len(names))]
+
+
 def _line_of_row(data: bytes, i: int, delimiter: str) -> int:
     """The physical line (1-based, in ``data``) where data row ``i`` (0-based) starts, counting
     the blank lines that the reader skips and the line breaks inside quoted cells."""
@@ -278,14 +319,22 @@ def _line_of_row(data: bytes, i: int, delimiter: str) -> int:
     return line
 
 
+_CONTROL_RE = re.compile(r"[\x00-\x1f\x7f]")
+
+
 def _check_names(names: Sequence[str], where: str) -> None:
     if not names:
         raise InputError(f"{where}the table has no columns")
+    # the usual case checked in C, once over all names (a header of 10^6 names took 14 s
+    # character by character, out of reach of a stop signal's timely handling)
+    if "" not in names and not _CONTROL_RE.search("".join(names)) and \
+            len(set(names)) == len(names):
+        return
     seen: set[str] = set()
     for i, c in enumerate(names):
         if c == "":
             raise InputError(f"{where}column {i + 1} has an empty name")
-        if any(ord(ch) < 32 or ord(ch) == 127 for ch in c):
+        if _CONTROL_RE.search(c):
             raise InputError(f"{where}column {i + 1} ({c!r}) has a control character in its name")
         if c in seen:
             raise InputError(f"{where}duplicate column {c!r}")
@@ -493,6 +542,15 @@ def encode(
     if not (pa.types.is_boolean(t) or pa.types.is_integer(t) or pa.types.is_floating(t)):
         raise InputError(f"{where}column {name!r} has type {t}: attribute values must be text, "
                          "integers or integral numbers")
+    if pa.types.is_uint64(t):  # above 2^63 - 1 the cast to int64 would wrap (2^64 - 1 -> -1)
+        raw = _values(arr)
+        big = raw > np.uint64(2**63 - 1)
+        if _valid(arr) is not None:
+            big &= _valid(arr)  # type: ignore[operator]
+        if big.any():
+            i = int(np.argmax(big))
+            raise bad(i, f"value {int(raw[i])} is beyond the 64-bit signed integers labels are "
+                         "held in; give it as text")
     values, known, missing_text = _fixed_width(arr)
     if values.dtype.kind == "f":
         frac = known & ((values != np.floor(values)) | np.isinf(values))
@@ -500,6 +558,13 @@ def encode(
             i = int(np.argmax(frac))
             raise bad(i, f"continuous value {float(values[i])!r}: attribute values must be "
                          "discrete labels; discretise the column first")
+        # a whole float from 2^63 on has no int64 (the cast gives -2^63 for all of them, so
+        # 1e19 and 2e19 would be one label)
+        huge = known & (np.abs(values) >= 2.0**63)
+        if huge.any():
+            i = int(np.argmax(huge))
+            raise bad(i, f"value {float(values[i])!r} is beyond the 64-bit integers labels are "
+                         "held in; give it as text or discretise the column")
         values = np.where(known, values, 0).astype(np.int64)
     uniq, codes = _rank(values, known)
     missing = missing_text if not known.all() else None

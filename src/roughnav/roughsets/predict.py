@@ -25,7 +25,9 @@ with an integral value is that integer; a string is stripped of surrounding spac
 string stays as it is. So ``{"a": "1"}`` matches a rule ``a=1`` whose value is the integer 1, and
 a row holding the integer 1 matches a rule whose value is the text ``"1"``; but ``"01"``,
 ``"+1"`` and ``"1.0"`` are other labels, as in the reader. ``None``, NaN and the empty string are
-missing values: they satisfy no condition.
+missing values: they satisfy no condition, except a condition on the missing-value label ``?``
+(:data:`~roughnav.roughsets.missing.MISSING_LABEL`) of rules induced with ``missing="keep"``,
+which is what a missing cell became in training.
 
 Rows may be a :class:`DecisionTable`, a pandas or polars DataFrame or pyarrow Table, a sequence
 of mappings (attribute -> value), or a 2-D array with ``columns=`` naming its columns. Columns the
@@ -44,6 +46,7 @@ import numpy as np
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import _rule_kernels as K
+from roughnav.roughsets.missing import MISSING_LABEL
 from roughnav.roughsets.quality import rule_quality
 from roughnav.roughsets.rules import RuleSet, _label_key
 from roughnav.roughsets.table import DecisionTable, Label
@@ -215,6 +218,8 @@ def _lookup(codes: np.ndarray, labels: Sequence[Any], index: Mapping[Any, int]) 
     lut = np.full(len(labels) + 1, -1, dtype=np.int32)  # the last entry serves code −1
     for k, lab in enumerate(labels):
         lut[k] = index.get(normalize_label(lab), -1)
+    # a missing cell is the label '?' that missing="keep" gave missing cells in training
+    lut[-1] = index.get(MISSING_LABEL, -1)
     return lut[np.asarray(codes, dtype=np.int64)]
 
 
@@ -239,6 +244,11 @@ def _weights(rules: RuleSet, voting: str, classes: Sequence[Label]) -> tuple[
             elif voting == "strength":
                 pairs = [(x.decision, float(x.support * len(r.conditions))) for x in q]
             else:
+                if any(getattr(x, voting) is None for x in q):  # coverage needs class sizes
+                    raise InputError(
+                        f"voting by {voting} needs the training class sizes, which these rules "
+                        "do not carry (a rule file without 'classes'); measure them on their "
+                        "training table (measure_rules) or vote by support or confidence")
                 pairs = [(x.decision, float(getattr(x, voting))) for x in q]
         for v, weight in pairs:
             if v in number:
@@ -342,15 +352,24 @@ def _in_domain(rules: RuleSet, cols: list[tuple[np.ndarray, Sequence[Any]]], n: 
     tuples = []
     for t in rules.domain:
         tuples.append([index[j].setdefault(normalize_label(v), len(index[j])) for j, v in enumerate(t)])
+    # each row's and each domain tuple's combination as one int64 key, built column by column
+    # in mixed radix; whenever the next radix could overflow int64 (9 attributes of 255 values
+    # already do), the keys seen so far are renumbered densely (at most n + len(tuples) of them)
     keys = np.zeros(n, dtype=np.int64)
+    want = np.zeros(len(tuples), dtype=np.int64)
+    bound = 1  # every key so far is < bound
     ok = np.ones(n, dtype=bool)
     for j, (codes, labels) in enumerate(cols):
+        radix = len(index[j]) + 1
+        if bound > (2**62) // radix:
+            _, inv = np.unique(np.concatenate([keys, want]), return_inverse=True)
+            inv = inv.reshape(-1).astype(np.int64)
+            keys, want, bound = inv[:n], inv[n:], int(inv.max(initial=0)) + 1
         c = _lookup(codes, labels, index[j]).astype(np.int64)
         ok &= c >= 0
-        keys = keys * (len(index[j]) + 1) + (c + 1)
-    want = np.zeros(len(tuples), dtype=np.int64)
-    for j in range(len(cols)):
-        want = want * (len(index[j]) + 1) + (np.asarray([t[j] for t in tuples], dtype=np.int64) + 1)
+        keys = keys * radix + (c + 1)
+        want = want * radix + (np.asarray([t[j] for t in tuples], dtype=np.int64) + 1)
+        bound *= radix
     return ok & np.isin(keys, want)
 
 
@@ -425,8 +444,8 @@ def decide(rules: RuleSet, v: Votes, default: Label | None = None) -> tuple[np.n
 
 def labels_array(labels: Sequence[Label]) -> np.ndarray:
     """Labels as a numpy array: int64 or str when they share a type, else object."""
-    if labels and all(isinstance(v, int) for v in labels):
-        return np.asarray(labels, dtype=np.int64)
+    if labels and all(isinstance(v, int) and -(2**63) <= v < 2**63 for v in labels):
+        return np.asarray(labels, dtype=np.int64)  # (a label of 10^30 stays a Python int)
     if labels and all(isinstance(v, str) for v in labels):
         return np.asarray(labels, dtype=str)
     return np.asarray(list(labels), dtype=object)
