@@ -58,6 +58,9 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "back": {"fallback": "back"},
     "retreat_yield": {"fallback": "retreat_yield"},
     "yield": {"fallback": "yield"},
+    # the learned shield before issue 19: the paper's zones, retreat_yield, nothing online
+    "previous": {"conditions": "zones", "fallback": "retreat_yield", "online": False,
+                 "rounds": 0},
 }
 GOALS = {"capture": 0.90, "success": 0.99, "last": 1.03, "oracle_margin": 0.10}
 

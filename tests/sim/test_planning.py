@@ -45,3 +45,14 @@ def test_limits_are_said() -> None:
     assert p.decisions == -1 and p.limit_hit and "search limit" in p.describe()
     p = shortest_path(load_world("complex"), max_nodes=1000)
     assert p.decisions == -1 and p.limit_hit
+
+
+def test_an_arena_too_large_for_the_grid_is_not_searched() -> None:
+    from roughnav.sim.world import World
+
+    big = World.from_dict({"arena": {"width": 1_000_000, "height": 1_000_000},
+                           "start": {"x": 1, "y": 1, "heading": 0},
+                           "goal": {"x": 999_990, "y": 999_990, "half_size": 0.3}})
+    p = shortest_path(big)
+    assert p.decisions == -1 and p.limit_hit and "not searched" in p.describe()
+    assert p.lower_bound == straight_line_bound(big, SimConfig())

@@ -164,7 +164,7 @@ def test_vector_env_keeps_one_online_memory_per_robot(learned) -> None:  # type:
 
 def test_dead_ends_are_remembered_where_another_action_stays() -> None:
     """With dead_ends, a move into a state where the shield forbids all five is forbidden in
-    the state it was made from, unless that would forbid all five there too."""
+    the state it was made from, where two actions stay allowed there."""
     rules = RuleSet([Rule((("F2", "0-0.25"),), frozenset({a}), 1) for a in range(5)],
                     SHIELD_ATTRIBUTES, "D", "possible", None)  # all five where F2 is near
     sonar = SonarRules.from_ruleset(rules)
@@ -178,7 +178,7 @@ def test_dead_ends_are_remembered_where_another_action_stays() -> None:
         _, _, term, _, info = env.step(int(rng.integers(0, 5)))
         m = info["action_taken"]
         if (m < 5 and not info["collision"] and int(env.sim.robot[0]["forbid"]) == 31
-                and before | (1 << m) != 31):
+                and bin(before | (1 << m)).count("1") <= 3):  # two actions stay allowed
             seen += 1
             bits = env._control.memory_bits[0]
             slot = np.flatnonzero(env._control.memory_keys[0] == key + 1)

@@ -30,6 +30,8 @@ from roughnav.sim.config import N_MOVES, SimConfig
 RESOLUTION = 0.02
 HEADING_BINS = 24
 MAX_NODES = 4_000_000
+#: the merge grid's cells at most (one byte each): a larger arena is not searched
+MAX_CELLS = 200_000_000
 
 
 class ShortestPath(NamedTuple):
@@ -43,6 +45,9 @@ class ShortestPath(NamedTuple):
     lower_bound: int  # straight_line_bound of the world
 
     def describe(self) -> str:
+        if self.expanded == 0:
+            return (f"shortest path: not searched (the arena is too large for a grid of "
+                    f"{MAX_CELLS:,} cells); lower bound {self.lower_bound}, straight line")
         if self.decisions >= 0:
             return (f"shortest path: {self.decisions} decisions (lower bound "
                     f"{self.lower_bound}, straight line)")
@@ -128,9 +133,14 @@ def shortest_path(world: Any, sim: SimConfig | None = None, *, max_decisions: in
     sim = sim or SimConfig()
     limit = sim.max_steps if max_decisions is None else int(max_decisions)
     world.check_robot(sim.robot_radius)
+    bound = straight_line_bound(world, sim)
+    w = world.pack()
+    cells = ((w.xmax - w.xmin) / resolution + 2) * ((w.ymax - w.ymin) / resolution + 2) \
+        * heading_bins
+    if cells > MAX_CELLS:
+        return ShortestPath(-1, (), np.zeros((0, 3)), True, 0, bound)
     end, n, hit, parent, move, xs, ys, ths = _search(
         world.pack(), sim.params(), float(resolution), int(heading_bins), limit, int(max_nodes))
-    bound = straight_line_bound(world, sim)
     if end < 0:
         return ShortestPath(-1, (), np.zeros((0, 3)), bool(hit), int(n), bound)
     chain = []
