@@ -155,15 +155,7 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
     params.check()
     with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
         bar.next("reading the training table")
-        src = tio.read_source(train, comment=comment)
-        conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
-                                      f"{src.name}: ")
-        data = _Data(src, conds, na_set)
-        dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na_set,
-                          where=data.where, place=src.place)
-        known = np.asarray(dcol.codes) >= 0
-        if not known.any():
-            raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
+        conds, dname, data, dcol, known = _training(train, decision, conditions, na_set, comment)
         classes = dcol.labels  # each one a known object's: the codes of those are 0..k-1
         bar.next("fitting")
         model = fit_classifier(data.x[known], np.asarray(dcol.codes)[known], params, conds,
@@ -190,6 +182,22 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
         click.echo(f"predictions written to {out}")
 
 
+def _training(train: Path, decision: str | None, conditions: str | None, na_set: set[str],
+              comment: str | None) -> tuple[list[str], str, Any, Any, np.ndarray]:
+    """The training table read: its condition columns, the decision's name, the cells, the
+    decision column and which objects' decisions are known (InputError if none is)."""
+    src = tio.read_source(train, comment=comment)
+    conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
+                                  f"{src.name}: ")
+    data = _Data(src, conds, na_set)
+    dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na_set, where=data.where,
+                      place=src.place)
+    known = np.asarray(dcol.codes) >= 0
+    if not known.any():
+        raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
+    return conds, dname, data, dcol, known
+
+
 def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str | None,
            na_set: set[str], comment: str | None, method: str, k: int, out: Path | None,
            proba: bool, quiet: bool) -> None:
@@ -197,15 +205,7 @@ def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str
     the scores of the fuzzy-rough estimators at their defaults (with ``k``)."""
     with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
         bar.next("reading the training table")
-        src = tio.read_source(train, comment=comment)
-        conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
-                                      f"{src.name}: ")
-        data = _Data(src, conds, na_set)
-        dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na_set,
-                          where=data.where, place=src.place)
-        known = np.asarray(dcol.codes) >= 0
-        if not known.any():
-            raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
+        conds, dname, data, dcol, known = _training(train, decision, conditions, na_set, comment)
         classes = dcol.labels
         nominal = np.asarray([c not in data.numeric for c in conds])
         bar.next("fitting")
