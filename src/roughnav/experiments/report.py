@@ -282,7 +282,8 @@ def _setup(w: Any, config: dict[str, Any]) -> None:
             w(practice + f"conditions: the nine sonars at {lr['levels']} levels, Disgoal and "
               f"the last move; per action a state is blocked where more than "
               f"{lr['threshold']:.0%} of its tries collided; a greedy ε-reduct (ε = "
-              f"{lr['epsilon']}) per action, minimal certain rules on it; fallback "
+              f"{lr['epsilon']}) per action, minimal certain rules on it, learned again after "
+              f"each of {lr.get('rounds', 0)} practice rounds under the shield; fallback "
               f"`{lr['fallback']}`, online refinement {'on' if lr['online'] else 'off'} (the "
               "tables, the reducts and the rules: `rules_learned/`).")
         else:
