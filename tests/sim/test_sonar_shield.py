@@ -222,3 +222,9 @@ def test_rule_learning_config_checks_its_new_fields() -> None:
                 {"online": 1}, {"dead_ends": "yes"}, {"rounds": -1}, {"mirror": None}):
         with pytest.raises(ConfigError):
             RuleLearningConfig.from_dict(bad)
+
+
+def test_mirror_images_are_refused_for_a_lopsided_robot() -> None:
+    lopsided = SimConfig(sonar_angles_deg=(0, 5, 10, 30, 50, 70, -30, -50, -70))
+    with pytest.raises(ConfigError, match="mirror"):
+        learn_rules(RuleLearningConfig(worlds=1, cycles=2, mirror=True), sim=lopsided)

@@ -480,7 +480,7 @@ def reduce_experience(experience: Experience, cfg: RuleLearningConfig,
     return LearnedRules(cfg, experience, rows, the_core, reducts, rules, forbidden_table(rules))
 
 
-def action_table(experience: Experience, action: int, threshold: float,
+def action_table(experience: Experience, action: int,
                  levels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One action's sonar table from the decision log: (values (n, 11) of the distinct shield
     states it was tried in, tries, collisions)."""
@@ -515,7 +515,7 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
     radix = np.asarray(shield_radix(k), dtype=np.int64)
     labels = level_labels(k, d_r)
     for a in range(N_ACTIONS):
-        values, tries, hits = action_table(experience, a, cfg.threshold, k)
+        values, tries, hits = action_table(experience, a, k)
         blocked = hits > cfg.threshold * tries
         tables[a] = (values, blocked, tries)
         if not blocked.any() or blocked.all():  # nothing to tell apart: no rule, no reduct
@@ -561,6 +561,10 @@ def learn_rules(cfg: RuleLearningConfig | None = None, learner: Any = None, sim:
 
     cfg = cfg or RuleLearningConfig()
     sim = sim or SimConfig()
+    if cfg.mirror and cfg.conditions == "sonars" and not mirror_symmetric(sim):
+        raise ConfigError("the sonars are not laid out as their own mirror image "
+                          "(sonar_angles_deg), so a mirrored experience is not this robot's",
+                          where="learned_rules.mirror")
     worlds = training_worlds(cfg, sim.robot_radius, sim.goal_tolerance)
     experience = collect_experience(cfg, learner, sim, progress, worlds=worlds)
     learned = reduce_experience(experience, cfg, sim.d_r)
