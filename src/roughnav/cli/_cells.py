@@ -3,10 +3,13 @@ and ``roughnav reduce --fuzzy``)."""
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from roughnav.errors import InputError
 from roughnav.roughsets import io as tio
+from roughnav.roughsets.table import select_columns
 
 
 class Cells:
@@ -42,3 +45,29 @@ class Cells:
                 cols.append(np.asarray([*col.labels, None], dtype=object)[col.codes])
         # numbers only: a float array; with labels an object array (as pandas would give)
         self.x = np.column_stack(cols)
+
+
+class Training(NamedTuple):
+    """A training table read for a command: its condition columns, the decision's name, the
+    cells, the decision column and which objects' decisions are known."""
+
+    conditions: list[str]
+    decision: str
+    cells: Cells
+    column: Any  # the decision's encoded column (codes, labels)
+    known: np.ndarray  # bool: the decision is not missing
+
+
+def read_training(path: Any, decision: str | None, conditions: list[str] | None, na: set[str],
+                  comment: str | None, task: str) -> Training:
+    """The table file at ``path`` as :class:`Training`; InputError if no object's decision is
+    known (``task``: what there is then nothing to do, e.g. "learn")."""
+    src = tio.read_source(path, comment=comment)
+    conds, dname = select_columns(src.columns, decision, conditions, f"{src.name}: ")
+    cells = Cells(src, conds, na)
+    dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na, where=cells.where,
+                      place=src.place)
+    known = np.asarray(dcol.codes) >= 0
+    if not known.any():
+        raise InputError(f"{cells.where}every object's decision is missing: nothing to {task}")
+    return Training(list(conds), dname, cells, dcol, known)

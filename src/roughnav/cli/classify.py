@@ -16,6 +16,7 @@ import numpy as np
 
 from roughnav.cli import OutPath
 from roughnav.cli._cells import Cells as _Data
+from roughnav.cli._cells import read_training
 from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
 from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
@@ -33,7 +34,6 @@ from roughnav.roughsets.fuzzy.classify import METHODS as FUZZY_METHODS
 from roughnav.roughsets.fuzzy.classify import FittedNN
 from roughnav.roughsets.predict import VOTING
 from roughnav.roughsets.rules import Rule
-from roughnav.roughsets.table import select_columns
 
 DEFAULTS = ClassifierParams()
 #: Rules listed in the text summary (the most supported first).
@@ -155,7 +155,8 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
     params.check()
     with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
         bar.next("reading the training table")
-        conds, dname, data, dcol, known = _training(train, decision, conditions, na_set, comment)
+        conds, dname, data, dcol, known = read_training(
+            train, decision, _names_list(conditions, "--conditions"), na_set, comment, "learn")
         classes = dcol.labels  # each one a known object's: the codes of those are 0..k-1
         bar.next("fitting")
         model = fit_classifier(data.x[known], np.asarray(dcol.codes)[known], params, conds,
@@ -169,33 +170,28 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
             tdata = _Data(tsrc, conds, na_set, numeric=data.numeric)
             bar.next("predicting")
             p = model.predict_proba(tdata.x)
-            pred = np.argmax(p, axis=1)
-            truth = truth_labels(tsrc, dname, na_set)
-            lines.append(f"Test {test}: {pred.size:,} rows" + (
-                accuracy_text(classes, pred, truth, dname) if truth is not None else ""))
-            if out is not None:
-                with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
-                    write_predictions(fh, dname, classes, pred, p if proba else None)
+            _test_report(lines, test, tsrc, dname, na_set, classes, p, out, proba)
+    _echo(lines, out)
+
+
+def _test_report(lines: list[str], test: Path, tsrc: Any, dname: str, na_set: set[str],
+                 classes: Any, p: np.ndarray, out: Path | None, proba: bool) -> None:
+    """The test table's accuracy line (where it holds the decision) and the predictions file."""
+    pred = np.argmax(p, axis=1)
+    truth = truth_labels(tsrc, dname, na_set)
+    lines.append(f"Test {test}: {pred.size:,} rows" + (
+        accuracy_text(classes, pred, truth, dname) if truth is not None else ""))
+    if out is not None:
+        with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
+            write_predictions(fh, dname, classes, pred, p if proba else None)
+
+
+def _echo(lines: list[str], out: Path | None) -> None:
+    """The summary on stdout, or on stderr when the predictions go to stdout (``--out -``)."""
     to_stdout = is_stdout(out)
     click.echo("\n".join(lines), err=to_stdout)
     if out is not None and not to_stdout:
         click.echo(f"predictions written to {out}")
-
-
-def _training(train: Path, decision: str | None, conditions: str | None, na_set: set[str],
-              comment: str | None) -> tuple[list[str], str, Any, Any, np.ndarray]:
-    """The training table read: its condition columns, the decision's name, the cells, the
-    decision column and which objects' decisions are known (InputError if none is)."""
-    src = tio.read_source(train, comment=comment)
-    conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
-                                  f"{src.name}: ")
-    data = _Data(src, conds, na_set)
-    dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na_set, where=data.where,
-                      place=src.place)
-    known = np.asarray(dcol.codes) >= 0
-    if not known.any():
-        raise InputError(f"{data.where}every object's decision is missing: nothing to learn")
-    return conds, dname, data, dcol, known
 
 
 def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str | None,
@@ -205,7 +201,8 @@ def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str
     the scores of the fuzzy-rough estimators at their defaults (with ``k``)."""
     with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
         bar.next("reading the training table")
-        conds, dname, data, dcol, known = _training(train, decision, conditions, na_set, comment)
+        conds, dname, data, dcol, known = read_training(
+            train, decision, _names_list(conditions, "--conditions"), na_set, comment, "learn")
         classes = dcol.labels
         nominal = np.asarray([c not in data.numeric for c in conds])
         bar.next("fitting")
@@ -238,16 +235,8 @@ def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str
                     raise InputError(f"{tdata.where}{err}") from None
                 bar.sub(min(rows, a + step), rows, "rows")
             p = np.concatenate(parts) if parts else np.zeros((0, len(classes)))
-            pred = np.argmax(p, axis=1)
-            truth = truth_labels(tsrc, dname, na_set)
-            lines.append(f"Test {test}: {pred.size:,} rows" + (
-                accuracy_text(classes, pred, truth, dname) if truth is not None else ""))
-            if out is not None:
-                with atomic_open(out, "w", encoding="utf-8", newline="") as fh:
-                    write_predictions(fh, dname, classes, pred, p if proba else None)
-    click.echo("\n".join(lines))
-    if out is not None:
-        click.echo(f"predictions written to {out}")
+            _test_report(lines, test, tsrc, dname, na_set, classes, p, out, proba)
+    _echo(lines, out)
 
 
 def _summary(train: Path, n: int, unlabelled: int, classes: tuple[Any, ...],

@@ -15,7 +15,7 @@ import click
 import numpy as np
 
 from roughnav.cli import OutPath, report_beside_stdout, start_up
-from roughnav.cli._cells import Cells
+from roughnav.cli._cells import read_training
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import is_stdout
 from roughnav.roughsets import (
@@ -30,7 +30,6 @@ from roughnav.roughsets import (
     positive_region,
     search_reducts,
 )
-from roughnav.roughsets import io as tio
 from roughnav.roughsets.discernibility import METHODS, entries_kept
 from roughnav.roughsets.discretize import METHODS as CUT_METHODS
 from roughnav.roughsets.discretize import Discretizer
@@ -39,7 +38,7 @@ from roughnav.roughsets.fuzzy.select import quickreduct as fuzzy_quickreduct
 from roughnav.roughsets.io import LABEL_MODES
 from roughnav.roughsets.missing import MISSING_LABEL, R_NAMES, STRATEGIES, check_strategy
 from roughnav.roughsets.rules import KINDS, _label_key, write_json_list
-from roughnav.roughsets.table import Loaded, load_table, select_columns
+from roughnav.roughsets.table import Loaded, load_table
 
 #: Above this many objects rules are induced only when --rules names a kind.
 RULES_MAX_OBJECTS = 100_000
@@ -371,15 +370,8 @@ def _fuzzy_reduce(table: Path, decision: str | None, conditions: str | None, na:
     """``--fuzzy quickreduct``: :func:`roughnav.roughsets.fuzzy.quickreduct` on the cells."""
     with _Progress(3, enabled=not quiet) as bar:
         bar.next("reading")
-        src = tio.read_source(table, comment=comment)
-        conds, dname = select_columns(src.columns, decision, _names_list(conditions, "--conditions"),
-                                      f"{src.name}: ")
-        data = Cells(src, conds, na)
-        dcol = tio.encode(src.arrays[src.columns.index(dname)], dname, na=na, where=data.where,
-                          place=src.place)
-        known = np.asarray(dcol.codes) >= 0
-        if not known.any():
-            raise InputError(f"{data.where}every object's decision is missing: nothing to reduce")
+        conds, dname, data, dcol, known = read_training(
+            table, decision, _names_list(conditions, "--conditions"), na, comment, "reduce")
         nominal = np.asarray([c not in data.numeric for c in conds])
         bar.next("QuickReduct")
         t0 = time.perf_counter()
