@@ -23,7 +23,13 @@ from roughnav.sim.sonar_shield import (
     state_labels,
     value_index,
 )
-from roughnav.sim.state import SHIELD_ATTRIBUTES, SONAR_ATTRIBUTES
+from roughnav.sim.state import (
+    SHIELD_ATTRIBUTES,
+    SONAR_ATTRIBUTES,
+    SPACINGS,
+    level_edges,
+    sonar_level,
+)
 from roughnav.sim.world import load_world
 
 SMALL = RuleLearningConfig(worlds=3, cycles=20)
@@ -45,8 +51,48 @@ def test_labels_say_what_they_mean() -> None:
             value_index(attr, bad, 0.2)
 
 
-def _random_rules(rng: np.random.Generator, n: int, k: int) -> RuleSet:
-    labels = level_labels(k, D_R)
+def test_geometric_levels_halve_toward_the_robot() -> None:
+    edges = level_edges(6, 2.0, "geometric")
+    assert edges.tolist() == [0.0625, 0.125, 0.25, 0.5, 1.0]
+    assert level_labels(list(edges), 2.0) == (
+        "0-0.0625", "0.0625-0.125", "0.125-0.25", "0.25-0.5", "0.5-1", "1-2")
+    assert [sonar_level(x, edges) for x in (0.0, 0.0625, 0.2, 0.99, 1.0, 2.0)] == [
+        0, 1, 2, 4, 5, 5]
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=st.floats(0.0, 2.0), k=st.integers(2, 32))
+def test_uniform_levels_are_the_equal_width_formula(x: float, k: int) -> None:
+    """The edges' count is floor(x * K / d_r), but where the two roundings of a level's end
+    differ (a reading on an end, to the last bit)."""
+    edges = level_edges(k, D_R)
+    want = min(int(x * k / D_R), k - 1)
+    if not np.isclose(x * k / D_R, round(x * k / D_R), rtol=0, atol=1e-9):
+        assert sonar_level(x, edges) == want
+
+
+def test_rules_of_mixed_levels_match_by_interval() -> None:
+    """A rule file whose labels have different widths: each condition covers the levels inside
+    its interval, in the compiled matcher and in the reference reading alike."""
+    rules = RuleSet([Rule((("F2", "0-0.125"),), frozenset({0}), 1),
+                     Rule((("F2", "0-0.0625"), ("L1", "0.5-2")), frozenset({1}), 1)],
+                    SHIELD_ATTRIBUTES, "D", "possible", None)
+    sonar = SonarRules.from_ruleset(rules)
+    assert sonar.width == 0.0 and sonar.ends == (0.0625, 0.125, 0.5, 2.0)
+    m = sonar.matcher(D_R)
+    assert m.edges.tolist() == [0.0625, 0.125, 0.5]
+    far = [1.5] * 9
+    for f2, l1, want in ((0.01, 1.0, {0, 1}), (0.1, 1.0, {0}), (0.01, 0.3, {0}),
+                         (0.3, 1.0, set())):
+        reading = [*far[:1], f2, *far[2:3], l1, *far[4:]]
+        state = state_labels(reading, 3, 0, list(m.edges), D_R)
+        assert sonar.forbidden_at(state) == want
+    with pytest.raises(ConfigError, match="beyond"):
+        sonar.matcher(1.0)
+
+
+def _random_rules(rng: np.random.Generator, n: int, k: int, spacing: str = "uniform") -> RuleSet:
+    labels = level_labels(list(level_edges(k, D_R, spacing)), D_R)
     rules = []
     for _ in range(n):
         conds = []
@@ -62,18 +108,21 @@ def _random_rules(rng: np.random.Generator, n: int, k: int) -> RuleSet:
 
 
 @settings(max_examples=15, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 150), k=st.sampled_from([2, 5, 10]))
-def test_the_compiled_shield_forbids_what_the_rules_say(seed: int, n: int, k: int) -> None:
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 150), k=st.sampled_from([2, 5, 10]),
+       spacing=st.sampled_from(SPACINGS))
+def test_the_compiled_shield_forbids_what_the_rules_say(seed: int, n: int, k: int,
+                                                        spacing: str) -> None:
     """At every decision of a random walk the env's mask is the complement of the rule set's
     own reading of the state (no fallback needed where something is allowed)."""
     rng = np.random.default_rng(seed)
-    sonar = SonarRules.from_ruleset(_random_rules(rng, n, k))
+    sonar = SonarRules.from_ruleset(_random_rules(rng, n, k, spacing))
+    edges = list(sonar.edges_for(D_R))  # the levels the rules' own labels make
     env = gym.make("roughnav:Nav-complex-v0", shield=Shield.from_sonar_rules(sonar),
                    on_all_forbidden="yield").unwrapped
     obs, info = env.reset(seed=seed % 1000)
     last = 6
     for _ in range(60):
-        want = sonar.forbidden_at(state_labels(info["sonar"], obs[3], last, k, D_R))
+        want = sonar.forbidden_at(state_labels(info["sonar"], obs[3], last, edges, D_R))
         forbid = {a for a in range(5) if (env.sim.robot[0]["forbid"] >> a) & 1}
         assert forbid == want
         if len(want) < 5 and not info["forced"]:
@@ -218,7 +267,8 @@ def test_the_mirror_image_of_a_mirror_image_is_the_experience() -> None:
 
 
 def test_rule_learning_config_checks_its_new_fields() -> None:
-    for bad in ({"conditions": "pixels"}, {"levels": 1}, {"epsilon": 1.0}, {"fallback": "x"},
+    for bad in ({"conditions": "pixels"}, {"levels": 1}, {"spacing": "log"}, {"epsilon": 1.0},
+                {"fallback": "x"},
                 {"online": 1}, {"dead_ends": "yes"}, {"rounds": -1}, {"mirror": None}):
         with pytest.raises(ConfigError):
             RuleLearningConfig.from_dict(bad)

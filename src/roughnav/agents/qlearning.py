@@ -53,7 +53,7 @@ from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.generators import addresses, generator_at
 from roughnav.sim.records import N_SONARS, N_ZONES, ROBOT, Noise, Sensing
-from roughnav.sim.state import N_STATES, shield_key_weights
+from roughnav.sim.state import N_STATES, level_edges, shield_key_weights
 
 ENGINES: tuple[str, ...] = ("compiled", "python")
 Engine = Literal["compiled", "python"]
@@ -261,6 +261,7 @@ class LearnerParams(NamedTuple):
     max_steps: int  # decisions per cycle at most
     explore: np.ndarray  # float64 (cycles,): T or ε of each cycle
     log_levels: int  # the decision log's sonar levels K (0: no log)
+    log_edges: np.ndarray  # float64 (K - 1,): the upper ends of the log's sonar levels
     log_weights: np.ndarray  # int64 (11,): the log's mixed-radix key of a whole shield state
 
 
@@ -363,8 +364,7 @@ def learn(world, params, control, learner, generator, out):
                     out.audit[1] += n_free > 0
             i = log.count[0]
             if learner.log_levels > 0:  # the state before the move, over the nine sonars
-                C.sonar_values(params, sensing, learner.log_levels, robot[0].last_move,
-                               log_values)
+                C.sonar_values(sensing, learner.log_edges, robot[0].last_move, log_values)
                 log.count[0] += 1
             # 2(4): move, sense the new state, reward of eq. (6)
             K.draw_noise(params, rng, noise)
@@ -537,7 +537,7 @@ class QLearner:
             q_init: np.ndarray | None = None, record: tuple[int, ...] = (),
             schedule_offset: int = 0, *, chunk_cycles: int | None = None,
             progress: Callable[[int], None] | None = None, log_levels: int = 0,
-            log_capacity: int = 0) -> QLearner:
+            log_capacity: int = 0, log_spacing: str = "uniform") -> QLearner:
         """Learn for ``cycles`` cycles in ``world`` (a :class:`roughnav.sim.world.World`) from
         ``q_init`` (copied; e.g. a table learned in another world) or a table of
         ``config.q_init``. ``record``: the cycle indices whose paths to keep.
@@ -545,8 +545,9 @@ class QLearner:
         runs ``chunk_cycles`` cycles per call (default: about CHUNK_DECISIONS decisions), and
         ``progress(cycles done)`` is called after each chunk; neither changes a number.
         ``log_levels`` K > 0 keeps a :class:`DecisionLog` of up to ``log_capacity`` decisions
-        (their shield states over the nine sonars at K levels) in ``decision_log_`` (compiled
-        engine only; it draws no random number and changes no number)."""
+        (their shield states over the nine sonars at K levels, cut by ``log_spacing``:
+        :data:`roughnav.sim.state.SPACINGS`) in ``decision_log_`` (compiled engine only; it
+        draws no random number and changes no number)."""
         cfg = self.config
         Q = check_q_table(q_init) if q_init is not None else np.full(
             (N_STATES, N_MOVES), cfg.q_init, dtype=np.float64)
@@ -569,6 +570,7 @@ class QLearner:
         max_steps = int(self.sim.max_steps)
         learner = LearnerParams(policy, cfg.alpha, cfg.gamma, cfg.bootstrap == "allowed",
                                 max_steps, explore, int(log_levels),
+                                level_edges(max(int(log_levels), 1), self.sim.d_r, log_spacing),
                                 shield_key_weights(max(int(log_levels), 1)))
         slots = np.full(cycles, -1, dtype=np.int64)
         slots[kept] = np.arange(len(kept))

@@ -96,7 +96,10 @@ class RuleLearningConfig:
         method: the discernibility matrix of the reduction, ``gd`` or ``pos``.
         conditions: ``sonars`` (the nine sonars at ``levels`` levels, the goal level and the
             last move; one table per action) or ``zones`` (the paper's four attributes).
-        levels: sonar levels K of ``sonars`` (equal widths over [0, d_r]).
+        levels: sonar levels K of ``sonars``.
+        spacing: how the K levels cut the sonar range [0, d_r]: ``geometric`` (each level half
+            as wide as the next: [0, d_r / 2^(K-1)), ..., [d_r / 2, d_r]) or ``uniform`` (equal
+            widths).
         epsilon: the ε of the greedy ε-approximate reduct of each action's table (``sonars``).
         fallback: the controller's ``on_all_forbidden`` when the shield forbids all five.
         online: online refinement: a (shield state, move) pair that collided in a run is
@@ -120,7 +123,8 @@ class RuleLearningConfig:
     min_visits: int = 10
     method: str = "gd"
     conditions: str = "sonars"
-    levels: int = 8
+    levels: int = 6
+    spacing: str = "geometric"
     epsilon: float = 0.01
     fallback: str = "patient"
     online: bool = True
@@ -154,6 +158,10 @@ class RuleLearningConfig:
         k = self.levels
         if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 2 <= k <= 32:
             raise bad("levels", "must be an integer from 2 to 32")
+        from roughnav.sim.state import SPACINGS
+
+        if self.spacing not in SPACINGS:
+            raise bad("spacing", "must be one of " + ", ".join(map(repr, SPACINGS)))
         e = self.epsilon
         if isinstance(e, bool) or not isinstance(e, int | float) or not 0.0 <= e < 1.0:
             raise bad("epsilon", "must be a number in [0, 1)")
@@ -243,7 +251,7 @@ def collect_experience(cfg: RuleLearningConfig, learner: Any = None, sim: Any = 
         fit = QLearner(learner, method, shield, sim=sim).fit(  # type: ignore[arg-type]
             world, cfg.cycles,
             np.random.default_rng([TRAINING_STREAM, cfg.seed, i, 1 + practice]),
-            log_levels=levels, log_capacity=LOG_CAPACITY)
+            log_levels=levels, log_capacity=LOG_CAPACITY, log_spacing=cfg.spacing)
         visits += fit.visit_table_
         collisions += fit.collision_table_
         logs.append(fit.decision_log_)
@@ -352,6 +360,7 @@ class LearnedRules:
     action_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
         default_factory=dict)
     action_reducts: dict[int, list[str]] = field(default_factory=dict)
+    d_r: float = 0.0  # sonars: the sonar range the levels cut
 
     @property
     def reduct(self) -> list[str]:
@@ -363,11 +372,12 @@ class LearnedRules:
         """A sonar table's rows as ``table_A.csv`` holds them: the attributes' labels, D
         (``blocked`` or ``free``) and support (the tries)."""
         from roughnav.sim.sonar_shield import values_to_labels
+        from roughnav.sim.state import level_edges
 
         values, blocked, tries = self.action_tables[action]
-        d_r = self.sonar.width * self.config.levels
+        edges = level_edges(self.config.levels, self.d_r, self.config.spacing)
         return [[*row, BLOCKED if b else FREE, t] for row, b, t in zip(
-            values_to_labels(values, self.config.levels, d_r), blocked.tolist(),
+            values_to_labels(values, list(edges), self.d_r), blocked.tolist(),
             tries.tolist(), strict=True)]
 
     def shield(self) -> Any:
@@ -500,7 +510,7 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
     table projected on it and labelled again, and its minimal certain rules for ``blocked``."""
     from roughnav.roughsets import DecisionTable, Rule, RuleSet, greedy_reduct, induce_rules
     from roughnav.sim.sonar_shield import LAST_MOVE_LABELS, SonarRules, level_labels
-    from roughnav.sim.state import shield_radix
+    from roughnav.sim.state import level_edges, shield_radix
 
     if experience.log_keys.size == 0:
         raise ConfigError("the experience holds no decision log (learn with conditions: "
@@ -513,7 +523,7 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
     tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     reducts: dict[int, list[str]] = {}
     radix = np.asarray(shield_radix(k), dtype=np.int64)
-    labels = level_labels(k, d_r)
+    labels = level_labels(list(level_edges(k, d_r, cfg.spacing)), d_r)
     for a in range(N_ACTIONS):
         values, tries, hits = action_table(experience, a, k)
         blocked = hits > cfg.threshold * tries
@@ -543,11 +553,12 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
                           for attr, v in rule.conditions)
             kept.append(Rule(conds, frozenset({a}), rule.support))
     rules = RuleSet(kept, tuple(names), DECISION, "possible", None)
+    # the shield reads its levels from the rules' labels, as it does from a rule file
     sonar = SonarRules.from_ruleset(rules) if kept else SonarRules(rules, d_r / k)
     used = [c for c in names if any(c in r for r in reducts.values())]
     return LearnedRules(cfg, experience, [], [], [used], rules,
                         np.zeros((N_STATES, N_ACTIONS), dtype=np.bool_), sonar, tables,
-                        reducts)
+                        reducts, d_r)
 
 
 def learn_rules(cfg: RuleLearningConfig | None = None, learner: Any = None, sim: Any = None,
@@ -615,12 +626,18 @@ def json_summary(learned: LearnedRules) -> str:
 
 
 def _describe_sonars(learned: LearnedRules, s: dict[str, Any]) -> str:
+    from roughnav.sim.sonar_shield import level_labels
+    from roughnav.sim.state import level_edges
+
     cfg = learned.config
+    levels = ", ".join(level_labels(list(level_edges(cfg.levels, learned.d_r, cfg.spacing)),
+                                    learned.d_r))
     lines = [
         f"experience: {s['decisions']:,} decisions, {s['collisions']:,} collisions in "
         f"{cfg.worlds} training worlds",
-        f"conditions: the nine sonars at {cfg.levels} levels, Disgoal and the last move; one "
-        f"table per action, a greedy ε-reduct (ε = {cfg.epsilon:g}) of each:",
+        f"conditions: the nine sonars at {cfg.levels} {cfg.spacing} levels ({levels} m), "
+        f"Disgoal and the last move; one table per action, a greedy ε-reduct "
+        f"(ε = {cfg.epsilon:g}) of each:",
     ]
     for move, a in s["actions"].items():
         red = a["reduct"]

@@ -10,6 +10,7 @@ import click
 from roughnav.agents.rule_learning import CONDITIONS, RuleLearningConfig
 from roughnav.cli import OutPath
 from roughnav.sim.config import FALLBACKS
+from roughnav.sim.state import SPACINGS
 
 _DEFAULTS = RuleLearningConfig()
 
@@ -39,6 +40,9 @@ def rules_cmd() -> None:
               "(with the goal level and the last move), or the paper's four zone attributes.")
 @click.option("--levels", type=click.IntRange(2, 32), default=_DEFAULTS.levels,
               show_default=True, help="Sonar levels K (sonars).")
+@click.option("--spacing", type=click.Choice(list(SPACINGS)), default=_DEFAULTS.spacing,
+              show_default=True, help="How the K levels cut the sonar range: each level half as "
+              "wide as the next (geometric), or equal widths (sonars).")
 @click.option("--epsilon", type=click.FloatRange(0.0, 1.0, max_open=True),
               default=_DEFAULTS.epsilon, show_default=True,
               help="ε of each action's greedy ε-reduct (sonars).")
@@ -57,8 +61,8 @@ def rules_cmd() -> None:
               help="Output folder (created; reused only with the same configuration).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits: int,
-              method: str, conditions: str, levels: int, epsilon: float, fallback: str,
-              online: bool, dead_ends: bool, rounds: int, mirror: bool, out: Path,
+              method: str, conditions: str, levels: int, spacing: str, epsilon: float,
+              fallback: str, online: bool, dead_ends: bool, rounds: int, mirror: bool, out: Path,
               quiet: bool) -> None:
     """Let plain Q-learning practise in random training worlds, write its experience as
     decision tables, reduce them with rough sets and write the minimal rules (OUT/rules.json,
@@ -79,6 +83,7 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
 
     cfg = RuleLearningConfig(worlds, seed, cycles, threshold=threshold, min_visits=min_visits,
                              method=method, conditions=conditions, levels=levels,
+                             spacing=spacing,
                              epsilon=epsilon, fallback=fallback, online=online,
                              dead_ends=dead_ends, rounds=rounds, mirror=mirror)
     record = cfg.to_dict()

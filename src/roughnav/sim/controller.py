@@ -230,11 +230,12 @@ SUBSTITUTES = _substitutes()
 # compiled
 # ------------------------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def sonar_values(params, sensing, levels, last_move, out):
+def sonar_values(sensing, edges, last_move, out):
     """The shield state over the individual sonars (:data:`roughnav.sim.state.SHIELD_ATTRIBUTES`)
-    into ``out`` (11,): the nine sonar levels, the goal's table code, the last move."""
+    into ``out`` (11,): the nine sonar levels (upper ends ``edges``), the goal's table code, the
+    last move."""
     for i in range(9):
-        out[i] = K.sonar_level(sensing.sonar[i], params.d_r, levels)
+        out[i] = K.sonar_level(sensing.sonar[i], edges)
     out[9] = GOAL_CODE[sensing.levels[3]]
     out[10] = last_move
 
@@ -245,7 +246,7 @@ def _sonar_rules(params, control, sensing, last_move):
     ANDing each attribute's bitmap of the rules its value does not contradict."""
     m = control.rules
     vals = scratch(1, N_SHIELD_ATTRIBUTES)[0]  # on the stack: a decision allocates nothing
-    sonar_values(params, sensing, m.levels, last_move, vals)
+    sonar_values(sensing, m.edges, last_move, vals)
     key = 0
     for j in range(N_SHIELD_ATTRIBUTES):
         key += int(vals[j]) * m.key_weights[j]

@@ -24,6 +24,7 @@ that value does not contradict, so a decision is a few AND operations over the r
 from __future__ import annotations
 
 import hashlib
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from roughnav.sim.state import (
     N_SHIELD_ATTRIBUTES,
     SHIELD_ATTRIBUTES,
     SONAR_ATTRIBUTES,
+    level_edges,
     shield_radix,
 )
 
@@ -53,10 +55,19 @@ _TOLERANCE = 1e-4
 _LAST_ATTR = SHIELD_ATTRIBUTES.index(LAST_MOVE_ATTRIBUTE)
 
 
-def level_labels(levels: int, d_r: float) -> tuple[str, ...]:
-    """The labels of a sonar's ``levels`` levels over [0, d_r]: ``"0-0.2"``, ``"0.2-0.4"``, ..."""
-    w = d_r / levels
-    return tuple(f"{_num(i * w)}-{_num((i + 1) * w)}" for i in range(levels))
+def level_labels(levels: int | Sequence[float], d_r: float) -> tuple[str, ...]:
+    """The labels of a sonar's levels over [0, d_r]: ``levels`` equal-width levels (an int), or
+    the levels whose upper ends are ``levels`` (:func:`roughnav.sim.state.level_edges`), e.g.
+    ``"0-0.0625"``, ``"0.0625-0.125"``, ..., ``"1-2"``."""
+    edges = _edges(levels, d_r)
+    ends = [0.0, *edges, d_r]
+    return tuple(f"{_num(lo)}-{_num(hi)}" for lo, hi in itertools.pairwise(ends))
+
+
+def _edges(levels: int | Sequence[float] | np.ndarray, d_r: float) -> list[float]:
+    if isinstance(levels, int | np.integer):
+        return [float(e) for e in level_edges(int(levels), d_r)]
+    return [float(e) for e in levels]
 
 
 def _num(x: float) -> str:
@@ -75,6 +86,27 @@ def _parse_level(label: Any, attribute: str) -> tuple[float, float]:
     return lo, hi
 
 
+def _close(a: float, b: float) -> bool:
+    return abs(a - b) <= _TOLERANCE * max(abs(a), abs(b), 1e-3)
+
+
+def level_cells(attribute: str, label: Any, edges: Sequence[float], d_r: float) -> range:
+    """The levels (indices over ``edges``, :func:`roughnav.sim.state.sonar_level`) that a sonar
+    condition's label ``"low-high"`` covers: its ends must be ends of levels."""
+    lo, hi = _parse_level(label, attribute)
+    ends = [0.0, *edges, d_r]
+    first = next((i for i, e in enumerate(ends[:-1]) if _close(e, lo)), None)
+    last = next((i for i, e in enumerate(ends[1:]) if _close(e, hi)), None)
+    if first is None or last is None or last < first:
+        if hi > d_r * (1 + _TOLERANCE):
+            raise ConfigError(f"{attribute}: level {label!r} lies beyond this robot's sonar "
+                              f"range d_r = {d_r:g} m", where="shield")
+        raise ConfigError(f"sonar attribute {attribute}: level {label!r} is not made of the "
+                          f"rules' levels ({', '.join(level_labels(edges, d_r))})",
+                          where="shield")
+    return range(first, last + 1)
+
+
 def value_index(attribute: str, label: Any, width: float) -> int:
     """The compiled index of ``label`` of a shield attribute (sonar levels of ``width`` m)."""
     if attribute in SONAR_ATTRIBUTES:
@@ -85,6 +117,11 @@ def value_index(attribute: str, label: Any, width: float) -> int:
             raise ConfigError(f"sonar attribute {attribute}: level {label!r} is not one of the "
                               f"rules' levels of {width:g} m", where="shield")
         return i
+    return other_value_index(attribute, label)
+
+
+def other_value_index(attribute: str, label: Any) -> int:
+    """The compiled index of ``label`` of ``Disgoal`` or ``last``."""
     if attribute == "Disgoal":
         if isinstance(label, bool) or label not in GOAL_CODE:
             raise ConfigError(f"Disgoal: {label!r} is not a goal code 0..3", where="shield")
@@ -101,46 +138,71 @@ class RuleMatcher(NamedTuple):
 
     masks: np.ndarray  # uint64 (11, V, words): bit r of masks[j, v] -- rule r allows value v of j
     actions: np.ndarray  # int64 (words * 64,): bits of the actions rule r forbids (0: padding)
-    levels: int  # sonar levels K (0: no sonar rules)
+    edges: np.ndarray  # float64 (K - 1,): the upper ends of the sonar levels (empty: no rules)
     key_weights: np.ndarray  # int64 (11,): the online memory's key over the rules' attributes
 
 
 def empty_matcher() -> RuleMatcher:
     return RuleMatcher(np.zeros((N_SHIELD_ATTRIBUTES, 1, 0), dtype=np.uint64),
-                       np.zeros(0, dtype=np.int64), 0, np.zeros(N_SHIELD_ATTRIBUTES, np.int64))
+                       np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.float64),
+                       np.zeros(N_SHIELD_ATTRIBUTES, np.int64))
 
 
 @dataclass(frozen=True, eq=False)
 class SonarRules:
     """Forbidding rules over the individual sonars (module docstring): ``rules`` a
-    :class:`roughnav.roughsets.RuleSet` whose decisions are actions, ``width`` the sonar levels'
-    width (m)."""
+    :class:`roughnav.roughsets.RuleSet` whose decisions are actions; the sonar levels are either
+    of one ``width`` (m; K = d_r / width levels for a robot of sonar range d_r), or, where the
+    labels' widths differ (``spacing: geometric``), ``width`` 0 and the levels cut at ``ends``
+    (every end of a label; the last is the sonar range)."""
 
     rules: Any
     width: float
+    ends: tuple[float, ...] = ()
 
     @classmethod
     def from_ruleset(cls, rules: Any) -> SonarRules:
-        """The rules of a rule file; the level width is read from the sonar labels."""
+        """The rules of a rule file; the levels are read from the sonar labels."""
         unknown = [a for a in rules.attributes if a not in SHIELD_ATTRIBUTES]
         if unknown:
             raise ConfigError(f"unknown attribute {unknown[0]!r} of a sonar shield (its "
                               f"attributes: {', '.join(SHIELD_ATTRIBUTES)})", where="shield")
-        widths = sorted({hi - lo for r in rules.rules for a, v in r.conditions
-                         if a in SONAR_ATTRIBUTES for lo, hi in [_parse_level(v, a)]})
-        if widths and widths[-1] - widths[0] > _TOLERANCE * widths[0]:
-            raise ConfigError(f"sonar levels of different widths ({widths[0]:g} to "
-                              f"{widths[-1]:g} m)", where="shield")
+        spans = {_parse_level(v, a) for r in rules.rules for a, v in r.conditions
+                 if a in SONAR_ATTRIBUTES}
         for r in rules.rules:
             bad = [d for d in r.decisions
                    if isinstance(d, bool) or not isinstance(d, int) or not 0 <= d < N_ACTIONS]
             if bad:
                 raise ConfigError(f"a rule forbids {bad[0]!r}; actions are 0..4", where="shield")
-        return cls(rules, float(np.median(widths)) if widths else 0.0)
+        widths = sorted(hi - lo for lo, hi in spans)
+        if not widths:
+            return cls(rules, 0.0)
+        w = float(np.median(widths))
+        if widths[-1] - widths[0] <= _TOLERANCE * widths[0] and all(
+                _close(lo / w, round(lo / w)) for lo, _ in spans):
+            return cls(rules, w)  # equal widths: K levels of one width
+        ends: list[float] = []
+        for e in sorted({x for span in spans for x in span if x > 0}):
+            if not ends or not _close(ends[-1], e):
+                ends.append(e)
+        return cls(rules, 0.0, tuple(ends))
+
+    def edges_for(self, d_r: float) -> np.ndarray:
+        """The upper ends of the sonar levels for a robot whose sonar range is ``d_r``
+        (ConfigError if the rules' levels do not fit it)."""
+        if self.ends:
+            if self.ends[-1] > d_r * (1 + _TOLERANCE):
+                raise ConfigError(f"the rules' sonar levels reach {self.ends[-1]:g} m, beyond "
+                                  f"this robot's sonar range d_r = {d_r:g} m", where="shield")
+            return np.array([e for e in self.ends if e < d_r and not _close(e, d_r)],
+                            dtype=np.float64)
+        return level_edges(self.levels_for(d_r), d_r)
 
     def levels_for(self, d_r: float) -> int:
         """K for a robot whose sonar range is ``d_r`` (ConfigError if the rules' levels do not
         divide it)."""
+        if self.ends:
+            return len(self.edges_for(d_r)) + 1
         if self.width == 0.0:  # no rule names a sonar
             return 1
         k = round(d_r / self.width)
@@ -151,8 +213,8 @@ class SonarRules:
 
     def matcher(self, d_r: float) -> RuleMatcher:
         """The bitmaps of the compiled controller for a robot of sonar range ``d_r``."""
-        k = self.levels_for(d_r)
-        radix = shield_radix(k)
+        edges = self.edges_for(d_r)
+        radix = shield_radix(len(edges) + 1)
         n = len(self.rules.rules)
         words = (n + 63) // 64
         v_max = max(radix)
@@ -163,12 +225,10 @@ class SonarRules:
         for i, rule in enumerate(self.rules.rules):
             for a, label in rule.conditions:
                 j = SHIELD_ATTRIBUTES.index(a)
-                v = value_index(a, label, self.width or 1.0)
-                if v >= radix[j]:
-                    raise ConfigError(f"{a}: level {label!r} lies beyond this robot's sonar "
-                                      f"range d_r = {d_r:g} m", where="shield")
+                cells = (level_cells(a, label, edges, d_r) if a in SONAR_ATTRIBUTES
+                         else [other_value_index(a, label)])
                 allows[j, :, i] = False
-                allows[j, v, i] = True
+                allows[j, cells, i] = True
                 used[j] = True
             for d in rule.decisions:
                 actions[i] |= 1 << int(d)
@@ -183,12 +243,17 @@ class SonarRules:
             if used[j]:
                 weights[j] = w
                 w *= radix[j]
-        return RuleMatcher(masks, actions, k, weights)
+        return RuleMatcher(masks, actions, edges, weights)
 
     def forbidden_at(self, state: Mapping[str, Any]) -> frozenset[int]:
         """The actions the rules forbid in a state given by its labels (the reference of the
-        compiled matching)."""
-        return frozenset(int(a) for a in self.rules.decisions(state))
+        compiled matching): a sonar condition holds where the state's level lies within the
+        condition's."""
+        out: set[int] = set()
+        for rule in self.rules.rules:
+            if all(_holds(a, v, state[a]) for a, v in rule.conditions):
+                out |= {int(d) for d in rule.decisions}
+        return frozenset(out)
 
     @property
     def attributes_used(self) -> tuple[str, ...]:
@@ -197,27 +262,39 @@ class SonarRules:
 
     def fingerprint(self) -> str:
         text = repr(sorted((sorted(r.conditions, key=str), sorted(r.decisions))
-                           for r in self.rules.rules)) + f"/{self.width!r}"
+                           for r in self.rules.rules)) + f"/{self.width!r}" + (
+                               f"/{self.ends!r}" if self.ends else "")
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def state_labels(sonar: Sequence[float], goal_level: int, last_move: int, levels: int,
-                 d_r: float) -> dict[str, Any]:
+def _holds(attribute: str, condition: Any, value: Any) -> bool:
+    if attribute not in SONAR_ATTRIBUTES:
+        return bool(condition == value)
+    lo, hi = _parse_level(condition, attribute)
+    v_lo, v_hi = _parse_level(value, attribute)
+    return (lo <= v_lo or _close(lo, v_lo)) and (v_hi <= hi or _close(v_hi, hi))
+
+
+def state_labels(sonar: Sequence[float], goal_level: int, last_move: int,
+                 levels: int | Sequence[float], d_r: float) -> dict[str, Any]:
     """The labels of a shield state from the nine readings, the goal level (0..3) and the last
-    move (0..5, or 6 at the start): what :meth:`SonarRules.forbidden_at` takes."""
+    move (0..5, or 6 at the start), the sonars at ``levels`` (K equal widths, or the levels'
+    upper ends): what :meth:`SonarRules.forbidden_at` takes."""
     from roughnav.sim.state import sonar_level
 
-    names = level_labels(levels, d_r)
-    out: dict[str, Any] = {a: names[sonar_level(float(x), d_r, levels)]
+    edges = np.asarray(_edges(levels, d_r), dtype=np.float64)
+    names = level_labels(list(edges), d_r)
+    out: dict[str, Any] = {a: names[sonar_level(float(x), edges)]
                            for a, x in zip(SONAR_ATTRIBUTES, sonar, strict=True)}
     out["Disgoal"] = GOAL_CODE[int(goal_level)]
     out[LAST_MOVE_ATTRIBUTE] = LAST_MOVE_LABELS[int(last_move)]
     return out
 
 
-def values_to_labels(values: np.ndarray, levels: int, d_r: float) -> list[list[Any]]:
+def values_to_labels(values: np.ndarray, levels: int | Sequence[float],
+                     d_r: float) -> list[list[Any]]:
     """Rows of compiled attribute values (n, 11) as label rows (the inverse of
-    :func:`value_index`)."""
+    :func:`value_index`); the sonars at ``levels`` (K equal widths, or the levels' upper ends)."""
     v = np.asarray(values)
     names = np.asarray(level_labels(levels, d_r), dtype=object)
     cols = [names[v[:, j]] for j in range(len(SONAR_ATTRIBUTES))]

@@ -124,11 +124,30 @@ SHIELD_ATTRIBUTES: tuple[str, ...] = (*SONAR_ATTRIBUTES, "Disgoal", LAST_MOVE_AT
 N_SHIELD_ATTRIBUTES = len(SHIELD_ATTRIBUTES)
 
 
-def sonar_level(reading: float, d_r: float, levels: int) -> int:
-    """One sonar reading (m from the body surface, in [0, d_r]) at ``levels`` equal-width levels:
-    0 nearest, ``levels - 1`` farthest (a reading of d_r, no echo, included)."""
-    k = int(reading * levels / d_r)
-    return min(max(k, 0), levels - 1)
+#: how the sonar range [0, d_r] is cut into the shield's levels: ``uniform`` (K equal widths) or
+#: ``geometric`` (each level half as wide as the next, the farthest [d_r / 2, d_r]: fine where a
+#: step decides a collision, coarse far away, where no move is blocked)
+SPACINGS: tuple[str, ...] = ("uniform", "geometric")
+
+
+def level_edges(levels: int, d_r: float, spacing: str = "uniform") -> np.ndarray:
+    """float64 (levels - 1,): the upper ends of the first ``levels - 1`` sonar levels over
+    [0, d_r] (the last level ends at d_r), by :data:`SPACINGS`."""
+    if spacing == "uniform":
+        return np.array([i * d_r / levels for i in range(1, levels)], dtype=np.float64)
+    if spacing == "geometric":
+        return np.array([d_r / 2.0 ** (levels - i) for i in range(1, levels)], dtype=np.float64)
+    raise ValueError(f"unknown spacing {spacing!r}")
+
+
+def sonar_level(reading: float, edges: np.ndarray) -> int:
+    """One sonar reading (m from the body surface, in [0, d_r]) at the levels whose upper ends are
+    ``edges`` (:func:`level_edges`): 0 nearest, ``len(edges)`` farthest (a reading of d_r, no
+    echo, included); a level includes its lower end."""
+    k = 0
+    while k < edges.shape[0] and reading >= edges[k]:
+        k += 1
+    return k
 
 
 def shield_radix(levels: int) -> tuple[int, ...]:
