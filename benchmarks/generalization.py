@@ -51,6 +51,7 @@ CIRCLES = (8, 26)
 VARIANTS: dict[str, dict[str, Any]] = {
     "learned": {},
     "zones": {"conditions": "zones"},
+    "uniform": {"spacing": "uniform", "levels": 8},  # the sonar levels before geometric ones
     "no-online": {"online": False},
     "dead-ends": {"dead_ends": True},
     "no-rounds": {"rounds": 0},

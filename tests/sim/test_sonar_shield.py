@@ -278,3 +278,32 @@ def test_mirror_images_are_refused_for_a_lopsided_robot() -> None:
     lopsided = SimConfig(sonar_angles_deg=(0, 5, 10, 30, 50, 70, -30, -50, -70))
     with pytest.raises(ConfigError, match="mirror"):
         learn_rules(RuleLearningConfig(worlds=1, cycles=2, mirror=True), sim=lopsided)
+
+
+def test_patient_fallback_breaks_a_two_step_loop() -> None:
+    """A policy that always goes straight on at a wall: the move leads where the rules forbid
+    all five, the robot backs off to the same pose, and goes again. After LOOP_REPEATS such
+    moves in a row the move is remembered in the state it was made from (the loop is broken)."""
+    from roughnav.sim.controller import LOOP_REPEATS
+
+    rules = RuleSet([Rule((("F2", "0-0.25"),), frozenset({a}), 1) for a in range(5)],
+                    SHIELD_ATTRIBUTES, "D", "possible", None)  # all five where F2 is near
+    env = gym.make("roughnav:Nav-complex-v0", shield=Shield.from_sonar_rules(
+        SonarRules.from_ruleset(rules)), online=True, on_all_forbidden="patient").unwrapped
+    env.reset(seed=0)
+    streak: dict[tuple[int, int], int] = {}
+    broken = 0
+    for _ in range(1500):
+        key = int(env.sim.robot[0]["key"])
+        _, _, term, trunc, info = env.step(0)
+        m = info["action_taken"]
+        if m < 5 and not info["collision"] and int(env.sim.robot[0]["forbid"]) == 31:
+            streak = {(key, m): streak.get((key, m), 0) + 1}
+            if streak[(key, m)] == LOOP_REPEATS:
+                slot = np.flatnonzero(env._control.memory_keys[0] == key + 1)
+                assert slot.size == 1 and (env._control.memory_bits[0][slot[0]] >> m) & 1
+                broken += 1
+                streak = {}
+        if term or trunc:
+            env.reset()
+    assert broken > 0

@@ -11,7 +11,10 @@ owns:
    way and the policy chooses among all its actions; ``"retreat_yield"`` -- one back move, and
    if the robot is again in an all-forbidden state within ``retreat_window`` decisions, yield;
    ``"patient"`` -- the back move, but the :data:`PATIENCE`-th back-off of a cycle yields
-   once (and the count starts again): a stall breaker;
+   once (and the count starts again): a stall breaker; and, with online refinement, a loop
+   breaker: a move that led into an all-forbidden state :data:`LOOP_REPEATS` times in a row
+   (the robot backs off, the policy makes the same move again) is forbidden in the state it
+   was made from, for the rest of the run, as if it had collided;
 3. **the collision reflex** (``on_collision="back"``): after a move of one of the five actions
    that hit something, the next move is the back move (whatever is chosen);
 4. **the give-way**: everything forbidden and the back move itself just hit something -- the
@@ -56,6 +59,11 @@ FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD, FALLBACK_PATIENT = 0, 1, 
 #: for the ``patient`` fallback: back-offs in a cycle before the shield yields once (a stall
 #: breaker: a cycle that keeps backing off is stuck where the rules may block wrongly)
 PATIENCE = 200
+#: for the ``patient`` fallback with online refinement: a (shield state, move) that led into an
+#: all-forbidden state this often in a row is a dead end, remembered like a collision. Without
+#: it a state whose one allowed move leads where everything is forbidden is a two-step loop the
+#: policy cannot leave (the back move returns the robot to the same pose).
+LOOP_REPEATS = 30
 
 #: slots of a robot's online memory (a power of two): it holds at most 3/4 of them, 3,072
 #: (shield state, move) pairs that collided; a fuller memory learns nothing more (never seen in
@@ -309,6 +317,21 @@ def _patience_over(r):
 
 
 @nb.njit(cache=True, inline="always")
+def _count_loop(control, r, key, move):
+    """The move ``move`` from shield state ``key`` led into an all-forbidden state: the
+    ``LOOP_REPEATS``-th time in a row, it is remembered as if it had collided."""
+    if r.loop_count > 0 and r.loop_key == key and r.loop_move == move:
+        r.loop_count += 1
+    else:
+        r.loop_key = key
+        r.loop_move = move
+        r.loop_count = 1
+    if r.loop_count >= LOOP_REPEATS:
+        remember(control, r.row, key, move)
+        r.loop_count = 0
+
+
+@nb.njit(cache=True, inline="always")
 def remember(control, row, key, bit):
     """Online refinement: set ``bit`` of shield state ``key``'s memory: a move (0..4) that
     collided there, or _FREE_SHIFT + a move made there without a collision while forbidden."""
@@ -411,6 +434,7 @@ def reset(world, params, control, robot, x, y, heading, noise, sensing, allowed)
     K.reset(world, params, robot, x, y, heading, noise, sensing)
     robot[0].since_retreat = control.retreat_window + 1
     robot[0].backoffs = 0
+    robot[0].loop_count = 0
     _decide(world, params, control, robot, sensing, allowed, False, LAST_MOVE_START)
 
 
@@ -460,6 +484,9 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     if control.dead_ends and move < N_ACTIONS and not collided and rb.forbid == _ALL_FORBIDDEN \
             and _allowed_count(forbid | (1 << move)) >= 2:
         remember(control, rb.row, key, move)
+    if control.online and control.fallback == FALLBACK_PATIENT and move < N_ACTIONS \
+            and not collided and rb.forbid == _ALL_FORBIDDEN:
+        _count_loop(control, rb, key, move)
     return move, r, collided, reached, moved, intervention
 
 

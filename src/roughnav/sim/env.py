@@ -38,7 +38,8 @@ compiled code the Q-learner runs, so the env's robot is the report's robot:
   back move; ``"yield"`` lets the agent choose among all its actions; ``"retreat_yield"`` makes
   one back move, and yields if the robot is again in such a state within ``retreat_window``
   decisions; ``"patient"`` makes the back move but yields at every 200th back-off of an
-  episode (a stall breaker);
+  episode (a stall breaker), and with ``online`` remembers a move that led into such a state
+  30 times in a row like a collision (a loop breaker);
 * **online refinement** (``online=True``, with a rule shield): a (shield state, move) that
   collided is forbidden from then on, for the env's lifetime (``dead_ends=True``: also a move
   that led into a state where all five are forbidden);

@@ -110,6 +110,11 @@ ROBOT = np.dtype(
         ("forbid", np.int64),  # bits of the actions the rule shield forbids here (no fallback)
         ("row", np.int64),  # this robot's row of the controller's online memory
         ("backoffs", np.int64),  # back-offs this cycle, for the ``patient`` fallback
+        # the ``patient`` fallback's loop breaker: the last (shield state, move) that led into
+        # a state where everything is forbidden, and how often in a row
+        ("loop_key", np.int64),
+        ("loop_move", np.int64),
+        ("loop_count", np.int64),
     ],
     align=True,
 )
