@@ -174,7 +174,8 @@ def test_learned_rules_round_trip_through_their_files(learned, tmp_path) -> None
 
 
 @pytest.mark.parametrize("learner", [{}, {"on_all_forbidden": "back", "online": True},
-                                     {"on_all_forbidden": "retreat_yield", "online": True}])
+                                     {"on_all_forbidden": "retreat_yield", "online": True},
+                                     {"on_all_forbidden": "patient", "online": True}])
 def test_python_engine_equals_compiled_with_a_sonar_shield(learned, learner) -> None:  # type: ignore[no-untyped-def]
     world = load_world("complex")
     cfg = SimConfig(max_steps=150, noise_std=0.05, dropout=0.05)
