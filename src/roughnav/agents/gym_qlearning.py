@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 import roughnav  # noqa: F401  (registers the env ids)
+from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.env import FlatObservation
 from roughnav.sim.state import N_STATES
@@ -123,11 +124,16 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     audit = np.zeros(len(AUDIT_FIELDS), dtype=np.int64)
     audited = env.unwrapped.shield_mode in ("table", "sonar")
     paths: dict[int, np.ndarray] = {}
+    wrec = world.pack()
+
+    def gap(pose: np.ndarray) -> float:  # the compiled learner's clearance, the same kernel
+        return K.clearance(wrec, sim.robot_radius, pose[0], pose[1])
 
     for c in range(n_cycles):
         # step 1 / 2(1): the robot at the start; sense and discretise
         s, info = env.reset()
         path = [info["pose"][:2]]
+        min_clearance = gap(info["pose"])
         t = collisions = interventions = back_moves = 0
         ret = dist = 0.0
         while True:
@@ -151,6 +157,7 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
                 collisions += 1
                 collision_table[s, taken] += 1
             path.append(info["pose"][:2])
+            min_clearance = min(min_clearance, gap(info["pose"]))
             # 2(5): eq. (7), bootstrapping on the value of s' under the policy followed there;
             # 2(6): after a collision the update (with its -2) is kept and the cycle goes on
             if learning:
@@ -172,6 +179,7 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
         metrics.path_length[c] = dist
         metrics.interventions[c] = interventions
         metrics.back_moves[c] = back_moves
+        metrics.min_clearance[c] = min_clearance
         if c in record:
             paths[c] = np.array(path)
         if progress is not None:

@@ -286,6 +286,54 @@ class RunBuffers(NamedTuple):
     paths: np.ndarray  # float64 (kept, max_steps + 1, 2)
     path_lengths: np.ndarray  # int64 (kept,)
     log: DecisionLog
+    trace: np.ndarray  # float64 (kept, max_steps + 1, len(TRACE_FIELDS)) or (kept, 0, 0): none
+
+
+#: a traced cycle's columns (one row per decision, then one for the end state): the state the
+#: decision is made in (pose, sonars, levels, the controller's verdict: rule bits before any
+#: fallback, the allowed set after it, the Q-row the policy chose by), then what was done
+#: (``choice`` is the policy's pick, -1 when forced; the last row's are -1 and 0). A replay
+#: (roughnav.experiments.replay) draws frames and the viewer from these.
+TRACE_FIELDS: tuple[str, ...] = (
+    "x", "y", "theta", *(f"sonar{i}" for i in range(N_SONARS)), "F", "L", "R", "G", "s",
+    "last_move", "forced", "reflex", "yielded", "n_allowed", "forbid",
+    *(f"allowed{a}" for a in range(N_MOVES)), *(f"q{a}" for a in range(N_MOVES)), "clearance",
+    "choice", "move", "reward", "collided", "reached", "moved", "intervention",
+)
+_T = {name: i for i, name in enumerate(TRACE_FIELDS)}
+T_SONAR, T_LEVELS, T_ALLOWED, T_Q = _T["sonar0"], _T["F"], _T["allowed0"], _T["q0"]
+T_X, T_Y, T_THETA, T_S, T_LAST, T_FORCED = _T["x"], _T["y"], _T["theta"], _T["s"], \
+    _T["last_move"], _T["forced"]
+T_REFLEX, T_YIELDED, T_NALLOWED, T_FORBID, T_CLEAR = _T["reflex"], _T["yielded"], \
+    _T["n_allowed"], _T["forbid"], _T["clearance"]
+T_CHOICE, T_MOVE, T_REWARD, T_COLLIDED, T_REACHED, T_MOVED, T_INTERVENTION = (
+    _T[k] for k in ("choice", "move", "reward", "collided", "reached", "moved", "intervention"))
+
+
+@nb.njit(cache=True, inline="always")
+def _trace_state(row, robot, sensing, allowed, q_row, clear):
+    """The state columns of a trace row (the action columns are set after the move)."""
+    r = robot[0]
+    row[T_X] = r.x
+    row[T_Y] = r.y
+    row[T_THETA] = r.theta
+    for i in range(N_SONARS):
+        row[T_SONAR + i] = sensing.sonar[i]
+    for i in range(4):
+        row[T_LEVELS + i] = sensing.levels[i]
+    row[T_S] = r.s
+    row[T_LAST] = r.last_move
+    row[T_FORCED] = r.forced
+    row[T_REFLEX] = r.reflex
+    row[T_YIELDED] = r.yielded
+    row[T_NALLOWED] = r.n_allowed
+    row[T_FORBID] = r.forbid
+    for a in range(N_MOVES):
+        row[T_ALLOWED + a] = allowed[a] if a < allowed.shape[0] else 0.0
+        row[T_Q + a] = q_row[a]
+    row[T_CLEAR] = clear
+    row[T_CHOICE] = -1.0
+    row[T_MOVE] = -1.0
 
 
 class DecisionLog(NamedTuple):
@@ -338,9 +386,14 @@ def learn(world, params, control, learner, generator, out):
                 world.start_heading, noise, sensing, allowed)
         s = robot[0].s
         slot = out.slots[c]
+        tracing = slot >= 0 and out.trace.shape[1] > 0
+        clear = K.clearance(world, params.radius, robot[0].x, robot[0].y)
+        min_clear = clear
         if slot >= 0:
             out.paths[slot, 0, 0] = robot[0].x
             out.paths[slot, 0, 1] = robot[0].y
+        if tracing:
+            _trace_state(out.trace[slot, 0], robot, sensing, allowed, Q[s], clear)
         n_col = 0
         n_int = 0
         n_back = 0
@@ -353,6 +406,8 @@ def learn(world, params, control, learner, generator, out):
             a = ACTION_BACK
             if not robot[0].forced:
                 a = select_action(Q[s], allowed, learner.policy, learner.explore[c], rng, probs)
+                if tracing:
+                    out.trace[slot, t, T_CHOICE] = a
             if control.shield == C.SHIELD_TABLE or control.shield == C.SHIELD_SONAR:
                 # the rule shield's verdict against the geometry
                 n_forbidden, n_free = C.audit(world, params, control, robot)
@@ -386,15 +441,27 @@ def learn(world, params, control, learner, generator, out):
             if col:
                 n_col += 1
                 out.collision_table[s, a] += 1
+            clear = K.clearance(world, params.radius, robot[0].x, robot[0].y)
+            min_clear = min(min_clear, clear)
             if slot >= 0:
                 out.paths[slot, t, 0] = robot[0].x
                 out.paths[slot, t, 1] = robot[0].y
+            if tracing:
+                done = out.trace[slot, t - 1]
+                done[T_MOVE] = a
+                done[T_REWARD] = r
+                done[T_COLLIDED] = col
+                done[T_REACHED] = got
+                done[T_MOVED] = moved
+                done[T_INTERVENTION] = intervention
             # 2(5): eq. (7). 2(6): after a collision the update (with its -2) is kept and the
             # cycle goes on from where the robot stopped.
             if learning:
                 v = state_value(Q, robot[0].s, allowed, robot[0].forced, learner.use_allowed)
                 q_update(Q, s, a, r, v, got, learner.alpha, learner.gamma)
             s = robot[0].s
+            if tracing:  # the new state, with the Q-row as updated
+                _trace_state(out.trace[slot, t], robot, sensing, allowed, Q[s], clear)
         if slot >= 0:
             out.path_lengths[slot] = t + 1
         m.steps[c] = t
@@ -404,6 +471,7 @@ def learn(world, params, control, learner, generator, out):
         m.path_length[c] = dist
         m.interventions[c] = n_int
         m.back_moves[c] = n_back
+        m.min_clearance[c] = min_clear
 
 
 # ------------------------------------------------------------------------------------------------
@@ -421,6 +489,8 @@ class CycleMetrics(NamedTuple):
     path_length: np.ndarray  # float64: metres moved
     interventions: np.ndarray  # int64: decisions the shield restricted
     back_moves: np.ndarray  # int64: back moves made (forced or chosen)
+    min_clearance: np.ndarray  # float64: the smallest gap between body and obstacles (m; NaN:
+    # a run file written before it was measured)
 
     @classmethod
     def zeros(cls, n: int) -> CycleMetrics:
@@ -463,6 +533,8 @@ class CycleMetrics(NamedTuple):
     def from_csv(cls, path: Any) -> CycleMetrics:
         """Read :meth:`to_csv`'s text back (ValueError, IndexError or OSError if it is not)."""
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if data.shape[1] == len(METRIC_NAMES) + 1:  # written before min_clearance was measured
+            data = np.insert(data, len(METRIC_NAMES), np.nan, axis=1)
         if data.shape[1] != len(METRIC_NAMES) + 2:
             raise ValueError(f"{data.shape[1]} columns, not {len(METRIC_NAMES) + 2}")
         return cls(*(data[:, i + 1].astype(METRIC_DTYPES[name])
@@ -473,7 +545,8 @@ class CycleMetrics(NamedTuple):
 METRIC_NAMES: tuple[str, ...] = tuple("return" if f == "returns" else f
                                       for f in CycleMetrics._fields)
 METRIC_DTYPES: dict[str, type] = dict(zip(METRIC_NAMES, (
-    np.int64, np.int64, np.float64, np.bool_, np.float64, np.int64, np.int64), strict=True))
+    np.int64, np.int64, np.float64, np.bool_, np.float64, np.int64, np.int64, np.float64),
+    strict=True))
 
 
 class QLearner:
@@ -537,7 +610,7 @@ class QLearner:
             q_init: np.ndarray | None = None, record: tuple[int, ...] = (),
             schedule_offset: int = 0, *, chunk_cycles: int | None = None,
             progress: Callable[[int], None] | None = None, log_levels: int = 0,
-            log_capacity: int = 0) -> QLearner:
+            log_capacity: int = 0, trace: bool = False) -> QLearner:
         """Learn for ``cycles`` cycles in ``world`` (a :class:`roughnav.sim.world.World`) from
         ``q_init`` (copied; e.g. a table learned in another world) or a table of
         ``config.q_init``. ``record``: the cycle indices whose paths to keep.
@@ -546,7 +619,9 @@ class QLearner:
         ``progress(cycles done)`` is called after each chunk; neither changes a number.
         ``log_levels`` K > 0 keeps a :class:`DecisionLog` of up to ``log_capacity`` decisions
         (their shield states over the nine sonars at K levels) in ``decision_log_`` (compiled
-        engine only; it draws no random number and changes no number)."""
+        engine only; it draws no random number and changes no number). ``trace``: keep every
+        decision of the recorded cycles in ``traces_`` {cycle: (n + 1, len(TRACE_FIELDS))}
+        (compiled engine only; changes no number either)."""
         cfg = self.config
         Q = check_q_table(q_init) if q_init is not None else np.full(
             (N_STATES, N_MOVES), cfg.q_init, dtype=np.float64)
@@ -556,6 +631,8 @@ class QLearner:
         if self.engine == "python":
             from roughnav.agents import gym_qlearning
 
+            if trace:
+                raise ConfigError("a traced run needs the compiled engine", where="engine")
             res = gym_qlearning.q_learning(
                 world, self.sim, cfg, self.shield_argument, self.random_policy, explore,
                 rng, Q, kept, progress)
@@ -578,7 +655,9 @@ class QLearner:
                          np.zeros(len(AUDIT_FIELDS), dtype=np.int64), m, slots,
                          np.zeros((len(kept), max_steps + 1, 2)),
                          np.zeros(len(kept), dtype=np.int64),
-                         DecisionLog.empty(log_capacity if log_levels > 0 else 0))
+                         DecisionLog.empty(log_capacity if log_levels > 0 else 0),
+                         np.zeros((len(kept), max_steps + 1, len(TRACE_FIELDS)) if trace
+                                  else (len(kept), 0, 0)))
         wrec, params = world.pack(), self.sim.params()
         control = cfg.controller().record(shield.mode, shield.forbidden,
                                           shield.matcher(self.sim.d_r))
@@ -598,6 +677,9 @@ class QLearner:
         self.trajectories_ = {c: out.paths[i, : out.path_lengths[i]].copy()
                               for i, c in enumerate(kept)}
         self.decision_log_ = out.log.used()
+        # a recorded cycle's trace: one row per decision and one for the end state
+        self.traces_ = {c: out.trace[i, : out.path_lengths[i]].copy()
+                        for i, c in enumerate(kept)} if trace else {}
         return self
 
 

@@ -32,6 +32,7 @@ import numpy as np
 
 from roughnav.agents.methods import RULE_METHODS
 from roughnav.agents.qlearning import AUDIT_FIELDS
+from roughnav.experiments.navigation import navigation_summary
 from roughnav.experiments.runs import WALK, RunResult
 from roughnav.experiments.stats import bootstrap_ci, mann_whitney_u
 
@@ -122,10 +123,12 @@ def claim(method: np.ndarray, baseline: np.ndarray) -> dict[str, Any]:
 
 
 def summarize(results: Mapping[str, Sequence[RunResult]], seeds: int, last: int,
-              shields: Mapping[str, np.ndarray] | None = None) -> dict[str, Any]:
+              shields: Mapping[str, np.ndarray] | None = None,
+              shortest: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
     """summary.json: ``results`` maps ``world/start/method`` to its runs in seed order (random-walk
     runs have the start ``walk``); ``shields`` maps each rule method to its (256, 5) forbidden
-    table."""
+    table; ``shortest`` each world to its shortest path
+    (:func:`roughnav.experiments.navigation.shortest_decisions`), for the navigation metrics."""
     shields = dict(shields or {})
     learning = {c: rs for c, rs in results.items() if c.split("/")[1] != WALK}
     measures = {cond: run_measures(rs, last) for cond, rs in sorted(learning.items())}
@@ -138,6 +141,8 @@ def summarize(results: Mapping[str, Sequence[RunResult]], seeds: int, last: int,
         "claims": {m: claims(measures, m) for m in rule_methods},
         "goals": {},
     }
+    if shortest is not None:
+        summary["navigation"] = navigation_summary(learning, last, shortest)
     for m in rule_methods:
         summary["goals"][m] = (learned_goals if m == "hybrid-learned" else faithful_goals)(
             summary["conditions"], measures, m)

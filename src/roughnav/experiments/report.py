@@ -47,6 +47,7 @@ def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list
         w(f"- `{m}`: {METHOD_LABELS.get(m, m)}")
     w("")
     _results(w, conds, last)
+    _navigation(w, summary, last)
     for m in methods:
         _claims(w, summary, m, seeds)
         _goals(w, summary, m, last)
@@ -305,4 +306,31 @@ def _setup(w: Any, config: dict[str, Any]) -> None:
       f"max {sim['max_steps']} steps per cycle, noise {sim['noise_std']}.")
     w("- Why these settings, and what the paper's rules as published achieve: "
       "docs/experiments.md.")
+    w("")
+
+
+def _navigation(w: Any, summary: dict[str, Any], last: int) -> None:
+    """The navigation metrics (roughnav.experiments.navigation), when the summary has them."""
+    nav = summary.get("navigation")
+    if nav is None:
+        return
+    w("## Navigation metrics\n")
+    sp = "; ".join(f"{name} world: {v['search']}" for name, v in nav["shortest_path"].items())
+    w(f"SPL (Anderson et al. 2018) against the exact shortest path over the robot's own moves, "
+      f"lengths in decisions: {sp}. Means over seeds of each run's last {last} cycles; "
+      "clearance: the smallest gap between body and obstacles in a cycle (m), its mean, and the "
+      "smallest of all cycles.\n")
+    w("| world / start / method | success | SPL | decisions | path (m) | collisions per cycle | "
+      "time-outs | min clearance (mean / min) | SPL (all cycles) |")
+    w("|---|---|---|---|---|---|---|---|---|")
+
+    def f(x: float | None, fmt: str = "{:.2f}") -> str:
+        return "n/a" if x is None else fmt.format(x)
+
+    for c, s in nav["conditions"].items():
+        w(f"| {c} | {f(s['success_last'], '{:.0%}')} | {f(s['spl_last'], '{:.3f}')} | "
+          f"{f(s['decisions_last'], '{:.1f}')} | {f(s['path_length_last'])} | "
+          f"{f(s['collisions_last'])} | {f(s['timeout_last'], '{:.0%}')} | "
+          f"{f(s['min_clearance_last'], '{:.3f}')} / {f(s['min_clearance_min'], '{:.3f}')} | "
+          f"{f(s['spl_all'], '{:.3f}')} |")
     w("")

@@ -30,6 +30,7 @@ from roughnav.experiments.analysis import summarize
 from roughnav.experiments.backends import Task, make_backend, run_all
 from roughnav.experiments.config import ExperimentConfig
 from roughnav.experiments.figures import curve_figure, trajectory_figure
+from roughnav.experiments.navigation import shortest_decisions
 from roughnav.experiments.report import render_report
 from roughnav.experiments.runs import (
     WALK,
@@ -268,7 +269,7 @@ def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task
         by_condition.setdefault(t.spec.condition, []).append(r)
     summary = summarize(by_condition, cfg.seeds, cfg.last,
                         {m: sh.forbidden for m, sh in ctx.shields.items()
-                         if sh.sonar is None})
+                         if sh.sonar is None}, shortest_decisions(ctx.worlds, ctx.sim))
     figures = figure_plan(ctx, by_condition)
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "report.md",

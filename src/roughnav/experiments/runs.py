@@ -35,7 +35,10 @@ from roughnav.sim.config import N_ACTIONS, N_MOVES
 from roughnav.sim.shield import Shield
 from roughnav.sim.state import N_STATES
 
-RESULT_FORMAT = 3  # 2: which run of which folder; 3: the visit table and the shield audit
+RESULT_FORMAT = 4  # 2: which run of which folder; 3: the visit table and the shield audit;
+# 4: the minimum clearance per cycle
+#: older formats still read (what they lack is NaN: the minimum clearance of format 3)
+READABLE_FORMATS = (3, RESULT_FORMAT)
 
 
 #: the start of a random-walk baseline run: uniform actions among those the method's shield
@@ -174,6 +177,9 @@ def _check_metrics(m: CycleMetrics, max_steps: int | None) -> None:
             raise ValueError(f"{name}: outside 0 .. steps of the cycle")
     if (m.path_length < 0).any():
         raise ValueError("path_length: negative")
+    if m.min_clearance.dtype.kind != "f" or (m.min_clearance < 0).any() or \
+            np.isinf(m.min_clearance).any():
+        raise ValueError("min_clearance: not a finite number >= 0")
 
 
 def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
@@ -205,8 +211,10 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
         raise InputError(f"not a readable result file ({err.__class__.__name__}); delete it to "
                          "run it again", where=where) from None
     try:
-        if _scalar(data, "format", "iu") != RESULT_FORMAT:
-            raise ValueError(f"format is not {RESULT_FORMAT}")
+        if _scalar(data, "format", "iu") not in READABLE_FORMATS:
+            raise ValueError(f"format is not one of {READABLE_FORMATS}")
+        if "m_min_clearance" not in data:  # format 3
+            data["m_min_clearance"] = np.full(data["m_steps"].shape, np.nan)
         run = _scalar(data, "run", "U")
         if run != spec.key:
             raise InputError(f"holds the run {run[:80]!r}, not {spec.key!r}; delete it to run it "

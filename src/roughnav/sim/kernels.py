@@ -86,6 +86,25 @@ def goal_bearing(world, x: float, y: float) -> float:
     return math.atan2(world.goal_y - y, world.goal_x - x)
 
 
+@nb.njit(cache=True)
+def clearance(world, radius, x, y) -> float:
+    """The gap between the robot's body (radius ``radius``, centre (x, y)) and the nearest circle,
+    wall or arena side (m; 0 at a contact): the navigation metrics' clearance."""
+    best = min(min(x - world.xmin, world.xmax - x), min(y - world.ymin, world.ymax - y))
+    c = world.circles
+    for i in range(c.shape[0]):
+        best = min(best, math.hypot(x - c[i, 0], y - c[i, 1]) - c[i, 2])
+    w = world.walls
+    for i in range(w.shape[0]):
+        ax, ay, bx, by = w[i, 0], w[i, 1], w[i, 2], w[i, 3]
+        dx = bx - ax
+        dy = by - ay
+        l2 = dx * dx + dy * dy
+        t = 0.0 if l2 == 0.0 else min(max(((x - ax) * dx + (y - ay) * dy) / l2, 0.0), 1.0)
+        best = min(best, math.hypot(x - (ax + t * dx), y - (ay + t * dy)))
+    return max(best - radius, 0.0)
+
+
 @nb.njit(cache=True, inline="always")
 def _ray_circle(ox, oy, ex, ey, cx, cy, r):
     """First t >= 0 with |o + t e - c| = r (e a unit vector, o outside the circle); inf if none."""
