@@ -44,6 +44,10 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
               "solvable worlds."),
     "rules": ("rules_cmd", "Rules learned from experience: practise, tabulate, reduce with rough "
               "sets."),
+    "replay": ("replay_cmd", "Replay cycles of a run and write OUT: an animated GIF (.gif), an MP4 "
+               "(.mp4, needs the extra roughnav[video]) or a self-contained web viewer (.html: "
+               "play, step, scrub, the shield's verdict and rule per action, Q-values; opens from "
+               "disk)."),
     "discretize": ("discretize_cmd", "Fit cuts on the numeric condition columns of TABLE and "
                    "print them per attribute."),
 }

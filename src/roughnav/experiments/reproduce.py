@@ -90,11 +90,16 @@ def build_context(cfg: ExperimentConfig, progress: bool = False
         learned = _learn_rules(cfg, sim, progress)
         shields["hybrid-learned"] = learned.shield()
     ctx = RunContext(worlds, cfg.learner, sim, shields, RECORDED_CYCLES)
+    return ctx, context_record(cfg, ctx), learned
+
+
+def context_record(cfg: ExperimentConfig, ctx: RunContext) -> dict[str, Any]:
+    """The complete configuration record of a folder (config.json's ``config``)."""
     record = cfg.to_dict()
     del record["seeds"]
-    record["worlds"] = {k: w.to_dict() for k, w in worlds.items()}
-    record["shields"] = {m: shield_info(sh) for m, sh in shields.items()}
-    return ctx, record, learned
+    record["worlds"] = {k: w.to_dict() for k, w in ctx.worlds.items()}
+    record["shields"] = {m: shield_info(sh) for m, sh in ctx.shields.items()}
+    return record
 
 
 def _learn_rules(cfg: ExperimentConfig, sim: Any, progress: bool) -> Any:

@@ -15,7 +15,7 @@ import os
 import stat
 import zlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -97,6 +97,7 @@ class RunResult:
     collision_table: np.ndarray  # (256, 6) collisions per state and move made
     visit_table: np.ndarray  # (256, 6) decisions per state and move made
     audit: np.ndarray  # (4,) the table shield against the geometry (qlearning.AUDIT_FIELDS)
+    traces: dict[int, np.ndarray] = field(default_factory=dict)  # traced cycles (qlearning.TRACE_FIELDS)
 
 
 def record_cycles(n: int, k: int) -> tuple[int, ...]:
@@ -107,16 +108,22 @@ def record_cycles(n: int, k: int) -> tuple[int, ...]:
 
 
 def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None,
-                progress: Callable[[int], None] | None = None) -> RunResult:
+                progress: Callable[[int], None] | None = None,
+                trace: tuple[int, ...] = ()) -> RunResult:
     """Run one learning run (pure: the same arguments give the same numbers anywhere);
-    ``progress(cycles done)`` is called as the run goes."""
+    ``progress(cycles done)`` is called as the run goes. ``trace``: cycles to keep decision by
+    decision too (``RunResult.traces``; a replay's), which changes no number."""
     learner = QLearner(ctx.learner, spec.method, ctx.shields.get(spec.method),  # type: ignore[arg-type]
                        ctx.sim, ctx.engine, random_policy=spec.start == WALK)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
-                record=record_cycles(spec.cycles, ctx.record),
-                schedule_offset=spec.schedule_offset, progress=progress)
-    return RunResult(spec, learner.q_table_, learner.metrics_, learner.trajectories_,
-                     learner.collision_table_, learner.visit_table_, learner.audit_)
+                record=tuple(sorted({*record_cycles(spec.cycles, ctx.record), *trace})),
+                schedule_offset=spec.schedule_offset, progress=progress, trace=bool(trace))
+    paths = learner.trajectories_
+    if trace:  # the run's own recorded paths, as an untraced run keeps them
+        paths = {c: p for c, p in paths.items() if c in record_cycles(spec.cycles, ctx.record)}
+    return RunResult(spec, learner.q_table_, learner.metrics_, paths,
+                     learner.collision_table_, learner.visit_table_, learner.audit_,
+                     {c: learner.traces_[c] for c in trace if c in learner.traces_})
 
 
 # ------------------------------------------------------------------------------------------------

@@ -267,6 +267,10 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         self._collisions = 0
         self._trail: list[tuple[float, float, float]] = []
         self._renderer: Any = None
+        # what the frames caption: the move that led here, episodes and steps so far
+        self._last = (-1, False, False, False)  # move, it was forced, it collided, goal reached
+        self._episode = 0
+        self._steps = 0
         self._bind()
 
     def control_record(self, robots: int = 1) -> C.ControlParams:
@@ -298,6 +302,9 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         self._ready = True
         self._forced = forced
         self._collisions = 0
+        self._last = (-1, False, False, False)
+        self._episode += 1
+        self._steps = 0
         if self.render_mode is not None:
             self._trail = [sim.pose]
         info = self._state_info(forced, *pose)
@@ -318,6 +325,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         sim = self.sim
         if self._noisy:
             sim.draw(self.np_random)
+        was_forced = self._forced
         move, r, collided, reached, moved, intervention, forced, x, y, theta, goal = \
             self._step_fn(sim.record, sim.params, self._control, sim.robot, a, sim.noise,
                           sim.sensing, self._allowed)
@@ -334,6 +342,8 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         info["back_move"] = move == ACTION_BACK
         if self.render_mode is not None:
             self._trail.append((x, y, theta))
+            self._last = (move, was_forced, collided, reached)
+            self._steps += 1
             if self.render_mode == "human":
                 self.render()
         return sim.sensing.levels.copy(), r, reached, False, info
@@ -405,7 +415,15 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
             from roughnav.sim.render import EnvRenderer  # matplotlib only when rendering
 
             self._renderer = EnvRenderer(self.world, self.config, human=self.render_mode == "human")
-        frame = self._renderer.draw(self._trail or [self.sim.pose], self.sim.sensing.sonar)
+        from roughnav.sim.render import FrameState
+
+        move, was_forced, collided, reached = self._last
+        allowed = np.zeros(6, dtype=bool)
+        allowed[: self._n_choices] = self._allowed
+        state = FrameState(self.sim.pose, self.sim.sensing.sonar, allowed,
+                           int(self.sim.robot[0]["forbid"]), self._forced, move, was_forced,
+                           collided, self._steps, self._episode, reached=reached)
+        frame = self._renderer.draw(self._trail or [self.sim.pose], state)
         return frame if self.render_mode == "rgb_array" else None
 
     def close(self) -> None:
