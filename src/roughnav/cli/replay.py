@@ -64,16 +64,12 @@ def write_replay(out: str | Path, panels: list, setup: object, world: str, fps: 
     """OUT by its suffix: the viewer, or the frames of every panel's cycles side by side."""
     import numpy as np
 
-    from roughnav.experiments.navigation import shortest_decisions
-    from roughnav.fileio import atomic_write_text
-
     ctx = setup.ctx  # type: ignore[attr-defined]
     w, sim = ctx.worlds[world], ctx.sim
     if Path(out).suffix.lower() == ".html":
-        from roughnav.experiments.viewer import render_html, viewer_data
+        from roughnav.experiments.viewer import write_viewer
 
-        shortest = shortest_decisions({world: w}, sim)[world]["decisions"]
-        atomic_write_text(out, render_html(viewer_data(panels, w, sim, shortest, title)))
+        write_viewer(out, panels, w, sim, title)
         return
     from roughnav.experiments.replay import frame_states
     from roughnav.sim.render import render_frames, save_gif, save_mp4

@@ -112,7 +112,7 @@ def from_folder(folder: str | Path) -> Setup:
     if full != stored["config"]:
         raise InputError("the configuration rebuilt from it differs from the record (written by "
                          "another version of roughnav?)", where=where)
-    return Setup(cfg, ctx, folder, folder_id(full), _explainers(cfg, ctx))
+    return Setup(cfg, ctx, folder, folder_id(full), explainers(cfg, ctx))
 
 
 def resimulated(cfg: ExperimentConfig | None = None, progress: bool = False) -> Setup:
@@ -122,11 +122,11 @@ def resimulated(cfg: ExperimentConfig | None = None, progress: bool = False) -> 
 
     cfg = cfg or ExperimentConfig()
     ctx, record, _ = build_context(cfg, progress)
-    return Setup(cfg, ctx, None, folder_id(record), _explainers(cfg, ctx))
+    return Setup(cfg, ctx, None, folder_id(record), explainers(cfg, ctx))
 
 
-def _explainers(cfg: ExperimentConfig, ctx: RunContext
-                ) -> dict[str, Callable[[np.ndarray], list[list[str]]]]:
+def explainers(cfg: ExperimentConfig, ctx: RunContext
+               ) -> dict[str, Callable[[np.ndarray], list[list[str]]]]:
     """Per method, a function from a trace row to the reasons each of the five actions is
     forbidden (the rules that fired; the online memory; the geometry for the oracle)."""
     from roughnav.sim.shield import load_rules

@@ -31,7 +31,8 @@ def _pct(x: float | None) -> str:
     return "n/a" if x is None else f"{100 * x:.0f}%"
 
 
-def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list[str]) -> str:
+def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list[str],
+                  viewer: str | None = None) -> str:
     seeds = summary["seeds"]
     last = summary["last_cycles"]
     conds = summary["conditions"]
@@ -58,6 +59,9 @@ def render_report(summary: dict[str, Any], config: dict[str, Any], figures: list
     _diagnosis(w, summary)
     _captured(w, conds, methods)
     _setup(w, config)
+    if viewer is not None:
+        w("## Replay viewer\n")
+        w(viewer + "\n")
     w("## Figures\n")
     for f in figures:
         w(f"- [{f}]({f})")

@@ -277,8 +277,15 @@ def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task
                          if sh.sonar is None}, shortest_decisions(ctx.worlds, ctx.sim))
     figures = figure_plan(ctx, by_condition)
     atomic_write_json(out / "summary.json", summary)
+    viewer = None
+    if cfg.methods:
+        from roughnav.experiments.replay import Setup, explainers
+        from roughnav.experiments.viewer import write_headline
+
+        viewer = write_headline(Setup(cfg, ctx, out, folder_id(record), explainers(cfg, ctx)),
+                                out, summary["navigation"]["shortest_path"]["complex"]["decisions"])
     atomic_write_text(out / "report.md",
-                      render_report(summary, record, list(figures)))
+                      render_report(summary, record, list(figures), viewer))
     make_folders(out, "figures")
     bar = _Bar(len(figures), 0, progress, "figures")
     try:

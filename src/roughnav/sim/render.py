@@ -321,13 +321,12 @@ def save_mp4(frames: Sequence[np.ndarray], out: str | os.PathLike[str], fps: int
     except ImportError:
         raise ConfigError("an MP4 needs imageio and imageio-ffmpeg: pip install "
                           "'roughnav[video]' (or write a .gif)", where=str(out)) from None
-    with atomic_path(out, hold=False) as tmp:
-        # even sizes for yuv420p; macro_block_size 2 pads at most one pixel
-        with imageio.get_writer(str(tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                                pixelformat="yuv420p", macro_block_size=2,
-                                ffmpeg_log_level="error", output_params=["-f", "mp4"]) as wr:
-            for f in frames:
-                wr.append_data(f)
+    # even sizes for yuv420p; macro_block_size 2 pads at most one pixel
+    with atomic_path(out, hold=False) as tmp, imageio.get_writer(
+            str(tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
+            macro_block_size=2, ffmpeg_log_level="error", output_params=["-f", "mp4"]) as wr:
+        for f in frames:
+            wr.append_data(f)
 
 
 def save_cycle_gif(
