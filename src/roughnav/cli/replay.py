@@ -40,7 +40,7 @@ def replay_cmd(out: str, folder: str | None, world: str, start: str, method: str
     from its seed and configuration; with --from it is checked against the stored run."""
     suffix = Path(out).suffix.lower()
     if suffix not in SUFFIXES:
-        raise ConfigError(f"must end in {', '.join(SUFFIXES)} (got {out!r})", where="OUT")
+        raise ConfigError(f"must end in {', '.join(SUFFIXES)} (got {str(out)!r})", where="OUT")
     from roughnav.experiments import replay as rp
     from roughnav.experiments.viewer import Panel
 

@@ -217,7 +217,7 @@ class FrameDrawer:
             self.ax.add_patch(w)
         self.rays = LineCollection([], lw=2.2, zorder=6, capstyle="round")
         self.ax.add_collection(self.rays)
-        self.body = Circle((0, 0), r, fc=ROBOT_COLOR, ec="black", lw=1, alpha=0.8, zorder=5)
+        self.body = Circle((0, 0), r, fc=STYLE["robot"], ec="black", lw=1, zorder=5)
         self.ax.add_patch(self.body)
         (self.nose,) = self.ax.plot([], [], color="black", lw=1.5, zorder=7)
         self.caption = self.fig.text(0.02, 0.995, "", va="top", ha="left", fontsize=8,

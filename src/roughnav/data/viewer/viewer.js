@@ -130,6 +130,10 @@ window.roughnav = {
   loadMs: performance.now(),  // since navigation start: parse, data, first drawing
   scriptMs: performance.now() - T0,
   seek, setCycle,
+  toPage(i, x, y) {  // page pixels of the point (x, y) m of panel i's canvas
+    const p = panels[i], b = p.cv.getBoundingClientRect();
+    return [b.left + X(x) * b.width / p.cv.width, b.top + Y(y) * b.height / p.cv.height];
+  },
   robotPixel(i) {
     const p = panels[i], c = p.run.cycles[cycleIx], t = Math.min(step, c.x.length - 1), b = p.cv.getBoundingClientRect();
     return [b.left + X(c.x[t]) * b.width / p.cv.width, b.top + Y(c.y[t]) * b.height / p.cv.height];
