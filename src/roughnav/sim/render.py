@@ -220,10 +220,16 @@ class FrameDrawer:
         self.body = Circle((0, 0), r, fc=STYLE["robot"], ec="black", lw=1, zorder=5)
         self.ax.add_patch(self.body)
         (self.nose,) = self.ax.plot([], [], color="black", lw=1.5, zorder=7)
-        self.caption = self.fig.text(0.02, 0.995, "", va="top", ha="left", fontsize=8,
-                                     family="DejaVu Sans")
-        self.dynamic = [self.trail, *self.cones, self.rays, self.body, self.nose, self.caption]
+        self.dynamic = [self.trail, *self.cones, self.rays, self.body, self.nose]
         self._background: Any = None
+        self._caption = ""
+        # the caption is set with Pillow over the finished frame: matplotlib's text layout was
+        # two thirds of a frame's time (measured), Pillow's is a small fraction of it
+        from matplotlib import font_manager
+        from PIL import ImageFont
+
+        self._font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"),
+                                        max(8, round(self.fig.dpi * 8 / 72)))
 
     def _update(self, state: FrameState, trail_xy: np.ndarray) -> None:
         cfg, world = self.config, self.world
@@ -254,7 +260,7 @@ class FrameDrawer:
         self.body.set_edgecolor(STYLE["collision"] if state.collided else "black")
         self.body.set_linewidth(3 if state.collided else 1)
         self.nose.set_data([x, x + r * math.cos(th)], [y, y + r * math.sin(th)])
-        self.caption.set_text("\n".join(status_lines(state)))
+        self._caption = "\n".join(status_lines(state))
 
     def draw(self, state: FrameState, trail_xy: np.ndarray) -> np.ndarray:
         """The frame as an (h, w, 3) uint8 array."""
@@ -271,7 +277,12 @@ class FrameDrawer:
         renderer = canvas.get_renderer()
         for a in self.dynamic:
             a.draw(renderer)
-        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        from PIL import Image, ImageDraw
+
+        frame = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3])
+        ImageDraw.Draw(frame).multiline_text((6, 3), self._caption, fill="black", font=self._font,
+                                             spacing=2)
+        return np.asarray(frame)
 
 
 def ray_color(state: FrameState, a: int) -> str:
