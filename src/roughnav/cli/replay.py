@@ -44,8 +44,13 @@ def replay_cmd(out: str, folder: str | None, world: str, start: str, method: str
     from roughnav.experiments import replay as rp
     from roughnav.experiments.viewer import Panel
 
-    setup = rp.from_folder(folder) if folder is not None else rp.resimulated()
     methods = [method] + ([compare] if compare and compare != method else [])
+    if folder is not None:
+        setup = rp.from_folder(folder)
+    else:  # only the methods replayed (a run's numbers depend on its own method alone)
+        from roughnav.experiments.config import ExperimentConfig
+
+        setup = rp.resimulated(ExperimentConfig(methods=tuple(methods)))
     first = rp.spec_for(setup, world, start, method, seed)
     wanted = rp.parse_cycles(cycles, first.cycles)
     panels = []
@@ -71,7 +76,7 @@ def write_replay(out: str | Path, panels: list, setup: object, world: str, fps: 
 
         write_viewer(out, panels, w, sim, title)
         return
-    from roughnav.experiments.replay import frame_states
+    from roughnav.experiments.replay import frame_states, trace_digest
     from roughnav.sim.render import render_frames, save_gif, save_mp4
 
     frames: list[np.ndarray] = []
@@ -81,4 +86,10 @@ def write_replay(out: str | Path, panels: list, setup: object, world: str, fps: 
         n = max(len(f) for f in per_panel)
         # a shorter cycle holds its last frame while the other goes on
         frames += [np.hstack([f[min(i, len(f) - 1)] for f in per_panel]) for i in range(n)]
-    (save_mp4 if Path(out).suffix.lower() == ".mp4" else save_gif)(frames, out, fps)
+    if Path(out).suffix.lower() == ".mp4":
+        save_mp4(frames, out, fps)
+    else:  # the GIF says what it shows: a test regenerates the README's and compares
+        runs = ", ".join(p.replay.result.spec.key for p in panels)
+        save_gif(frames, out, fps, comment=f"roughnav replay of {runs}, cycles "
+                 f"{', '.join(str(c + 1) for c in sorted(panels[0].replay.result.traces))}; "
+                 f"trace sha256 {trace_digest([p.replay.result for p in panels])}")

@@ -288,3 +288,15 @@ def greedy(row: np.ndarray) -> int:
     q = row[T_Q: T_Q + N_MOVES]
     ok = row[T_ALLOWED: T_ALLOWED + N_MOVES] > 0
     return int(np.flatnonzero(ok)[np.argmax(q[ok])])
+
+
+def trace_digest(results: Sequence[RunResult]) -> str:
+    """sha256 of the traced cycles of ``results`` (what a replay's pictures are drawn from)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for r in results:
+        for c in sorted(r.traces):
+            h.update(f"{r.spec.key}/{c}".encode())
+            h.update(np.ascontiguousarray(r.traces[c]).tobytes())
+    return h.hexdigest()

@@ -302,25 +302,29 @@ def render_frames(world: World, config: SimConfig, states: Sequence[FrameState],
     return [drawer.draw(s, xy[: i + 1]) for i, s in enumerate(states)]
 
 
-def encode_gif(frames: Sequence[np.ndarray], fps: int = 10) -> bytes:
+def encode_gif(frames: Sequence[np.ndarray], fps: int = 10, comment: str = "") -> bytes:
     """An animated GIF of ``frames`` (one shared palette, no dithering: the frames are flat
     colours, and one palette quantises every frame alike and fast)."""
     from PIL import Image
 
     if not frames:
         raise ValueError("no frames")
-    first = Image.fromarray(frames[0])
-    palette = first.quantize(colors=GIF_COLORS, method=Image.Quantize.MEDIANCUT)
-    images = [palette] + [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE)
-                          for f in frames[1:]]
+    # the palette of a few frames spread over the whole (the first alone lacks the trail)
+    sample = np.vstack([frames[i] for i in np.linspace(0, len(frames) - 1, 8).astype(int)])
+    palette = Image.fromarray(sample).quantize(colors=GIF_COLORS,
+                                               method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE)
+              for f in frames]
     buf = io.BytesIO()
+    extra = {"comment": comment.encode("utf-8")} if comment else {}
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:],
-                   duration=round(1000 / fps), loop=0, optimize=False)
+                   duration=round(1000 / fps), loop=0, optimize=False, **extra)
     return buf.getvalue()
 
 
-def save_gif(frames: Sequence[np.ndarray], out: str | os.PathLike[str], fps: int = 10) -> None:
-    atomic_write_bytes(out, encode_gif(frames, fps))
+def save_gif(frames: Sequence[np.ndarray], out: str | os.PathLike[str], fps: int = 10,
+             comment: str = "") -> None:
+    atomic_write_bytes(out, encode_gif(frames, fps, comment))
 
 
 def save_mp4(frames: Sequence[np.ndarray], out: str | os.PathLike[str], fps: int = 10) -> None:
