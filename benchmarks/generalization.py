@@ -166,8 +166,8 @@ def main() -> None:
 
     head = ("| world | start | Q collisions | method | capture | steps all / Q | oracle's | "
             "steps last 20 / Q | success | oracle success | stalled | priced (k=5) / Q | "
-            "shortest path | Q last 20 |")
-    lines = [head, "|---" * 14 + "|"]
+            "shortest path | Q last 20 |" + NAV_HEAD)
+    lines = [head, "|---" * (14 + NAV_HEAD.count("|")) + "|"]
     summary: dict[str, dict[str, list[float]]] = {m: {} for m in args.variants}
     fails: dict[str, dict[str, int]] = {m: {} for m in args.variants}
     for w in worlds:
@@ -206,7 +206,9 @@ def main() -> None:
                     f"{_mark(f'{100 * success:.0f}%', ok.get('success', True))} | "
                     f"{100 * o_success:.0f}% | {_mark(str(stalled), ok.get('stalls', True))} | "
                     f"{priced:.2f} | {sp.decisions} (bound {sp.lower_bound}) | "
-                    f"{q['steps_last'].mean():.1f} |")
+                    f"{q['steps_last'].mean():.1f} |"
+                    + nav_cells([x for _, x in sorted(results[(w, s, m)], key=lambda t: t[0])],
+                                sp.decisions))
     table = "\n".join(lines)
     print(table)
     n = len(worlds) * len(args.starts)
@@ -227,6 +229,21 @@ def main() -> None:
         from pathlib import Path
 
         Path(args.markdown).write_text(table + "\n", encoding="utf-8")
+
+
+#: the navigation metrics' columns (issue 24), added to each method's row by nav_cells
+NAV_HEAD = " SPL last 20 | min clearance (m) |"
+
+
+def nav_cells(ms: list[Any], shortest: int) -> str:
+    """SPL over the last cycles against the world's shortest path (in decisions) and the
+    smallest clearance of any cycle, over a method's runs (roughnav.experiments.navigation)."""
+    from roughnav.experiments.navigation import cycle_metrics
+
+    per = [cycle_metrics(m, shortest) for m in ms]
+    spl = np.mean([p["spl"][-LAST:].mean() for p in per])
+    gap = min(float(p["min_clearance"].min()) for p in per)
+    return f" {spl:.3f} | {gap:.3f} |"
 
 
 def _mark(text: str, good: bool) -> str:
