@@ -8,7 +8,10 @@ shows. Regenerate (only for a change of the numbers that is meant and explained)
 
 History: stored before issue 8's refactor; rewritten for issue 9 (summary.json by method, run
 files with visit tables and shield audits), after checking that every condition, claim, goal,
-diagnosis and stall and every earlier run array were identical to the stored ones.
+diagnosis and stall and every earlier run array were identical to the stored ones; rewritten
+for issue 24 (summary.json's navigation metrics, run files with the minimum clearance per
+cycle), after checking that the summaries without ``navigation`` and every run's other arrays
+were identical to the stored ones, in all four cases.
 """
 
 from __future__ import annotations
