@@ -36,8 +36,10 @@ def replay_cmd(out: str, folder: str | None, world: str, start: str, method: str
                compare: str | None, seed: int, cycles: str, fps: int) -> None:
     """Replay cycles of a run and write OUT: an animated GIF (.gif), an MP4 (.mp4, needs the
     extra roughnav[video]) or a self-contained web viewer (.html: play, step, scrub, the
-    shield's verdict and rule per action, Q-values; opens from disk). The run is re-simulated
-    from its seed and configuration; with --from it is checked against the stored run."""
+    shield's verdict and rule per action, Q-values; opens from disk).
+
+    The run is re-simulated from its seed and configuration; with --from it is checked against
+    the stored run bit for bit."""
     suffix = Path(out).suffix.lower()
     if suffix not in SUFFIXES:
         raise ConfigError(f"must end in {', '.join(SUFFIXES)} (got {str(out)!r})", where="OUT")
