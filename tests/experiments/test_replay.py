@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
 from roughnav.agents.methods import METHODS
@@ -186,3 +188,42 @@ def test_viewer_in_headless_chromium(folder: Path, setup: rp.Setup, tmp_path: Pa
 
     assert near_robot_colour(at)  # the robot is drawn where the stored run put it
     assert not near_robot_colour(start)  # and not where it started
+
+
+def test_run_files_of_format_3_are_still_read(folder: Path, setup: rp.Setup,
+                                              tmp_path: Path) -> None:
+    """A run file written before the clearance was measured: read, its clearance NaN, and a
+    replay still checks everything else."""
+    spec = rp.spec_for(setup, "simple", "scratch", "qlearning", 0)
+    with np.load(folder / spec.relpath(), allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files if k != "m_min_clearance"}
+    arrays["format"] = np.array(3)
+    old = tmp_path / "old.npz"
+    np.savez_compressed(old, **arrays)
+    r = load_result(old, spec)
+    assert np.isnan(r.metrics.min_clearance).all()
+    done = rp.replay(setup, spec, (0,))
+    assert rp.differences(r, done.result) == []
+    assert (done.result.metrics.min_clearance >= 0).all()
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.booleans(), st.integers(0, 500)), min_size=1, max_size=30),
+       st.integers(1, 200))
+def test_spl_properties(cycles: list[tuple[bool, int]], shortest: int) -> None:
+    from roughnav.agents.qlearning import CycleMetrics
+    from roughnav.experiments.navigation import cycle_metrics
+
+    m = CycleMetrics.zeros(len(cycles))
+    m.reached[:] = [r for r, _ in cycles]
+    m.steps[:] = [s for _, s in cycles]
+    nav = cycle_metrics(m, shortest)
+    spl = nav["spl"]
+    assert ((spl >= 0) & (spl <= 1)).all()
+    assert (spl[~m.reached] == 0).all()  # a time-out scores nothing
+    assert (nav["timeout"] == ~m.reached).all()
+    exact = m.reached & (m.steps == shortest)
+    assert (spl[exact] == 1).all()  # the shortest path itself scores 1
+    longer = m.reached & (m.steps > shortest)
+    assert np.allclose(spl[longer], shortest / m.steps[longer])
+    assert np.isnan(cycle_metrics(m, -1)["spl"]).all()  # no shortest path known

@@ -99,3 +99,28 @@ def test_trajectory_plot_and_gif(tmp_path):
     im = Image.open(gif)
     # Pillow merges identical consecutive frames (a robot pressed against an obstacle)
     assert im.format == "GIF" and 1 < getattr(im, "n_frames", 1) <= 20
+
+
+def test_env_frames_show_a_collision_and_the_forced_back_move():
+    """A frame after a collision shows the rim and a forced back move: it no longer looks like
+    a normal one (issue 24)."""
+    import gymnasium as gym
+
+    from roughnav.sim.render import STYLE
+
+    def count(frame, colour):
+        rgb = np.array([int(colour[i: i + 2], 16) for i in (1, 3, 5)])
+        return int((np.abs(frame.astype(int) - rgb).sum(axis=2) < 30).sum())
+
+    env = gym.make("roughnav:Nav-complex-v0", render_mode="rgb_array")  # no shield
+    env.reset(seed=0)
+    before = env.render()
+    for _ in range(200):
+        _, _, done, _, info = env.step(0)
+        if info["collision"] or done:
+            break
+    assert info["collision"] and info["forced"]
+    after = env.render()
+    assert count(before, STYLE["collision"]) == 0 and count(after, STYLE["collision"]) > 20
+    assert not np.array_equal(before, after)
+    env.close()

@@ -75,7 +75,9 @@ function drawPanel(p) {
   p.table.innerHTML = rows;
   const m = c.metrics;
   p.metrics.textContent = `cycle ${c.cycle}: ${m.success ? "reached" : "time-out"}, ${m.decisions} decisions, ${m.collisions} collisions, ` +
-    `path ${m.path_length} m, SPL ${m.spl}, min clearance ${m.min_clearance} m; reward here ${c.reward[t]}`;
+    `path ${m.path_length} m, SPL ${m.spl}, min clearance ${m.min_clearance} m; reward here ${c.reward[t]}; ` +
+    `sonars (m from the body) F ${c.sonar[t].slice(0, 3).join(" ")} · L ${c.sonar[t].slice(3, 6).join(" ")} · ` +
+    `R ${c.sonar[t].slice(6, 9).join(" ")}`;
 }
 function esc(s) { return s.replace(/&/g, "&amp;").replace(/</g, "&lt;"); }
 
