@@ -201,6 +201,10 @@ def spec_for(setup: Setup, world: str, start: str, method: str, seed: int) -> Ru
                           "scratch, transfer and walk runs; the simple one scratch)",
                           where="--start")
     if start == WALK:
+        if method == "random" or not cfg.walk_cycles:
+            raise ConfigError("no random walk under the random policy" if method == "random"
+                              else "this configuration has no random walks (walk_cycles 0)",
+                              where="--start")
         return RunSpec(world, start, method, seed, cfg.walk_cycles)
     cycles = cfg.simple_cycles if world == "simple" else cfg.complex_cycles
     offset = cfg.simple_cycles if start == "transfer" and cfg.transfer_schedule == "continue" \
