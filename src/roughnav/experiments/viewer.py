@@ -103,7 +103,11 @@ def viewer_data(panels: Sequence[Panel], world: World, sim: SimConfig, shortest:
         out_panels.append({"label": p.label, "method": res.spec.method,
                            "method_label": METHOD_LABELS.get(res.spec.method, res.spec.method),
                            "run": res.spec.key, "check": p.replay.note,
-                           "checked": p.replay.checked, "cycles": cycles})
+                           "checked": p.replay.checked, "cycles": cycles,
+                           # the whole run, one value per cycle: the curves under the world
+                           "curve": {"decisions": res.metrics.steps.tolist(),
+                                     "collisions": res.metrics.collisions.tolist(),
+                                     "reached": res.metrics.reached.astype(int).tolist()}})
     return {
         "title": title,
         "style": STYLE,

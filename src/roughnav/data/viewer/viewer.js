@@ -62,6 +62,7 @@ function drawPanel(p) {
   g.lineWidth = hit ? 3 : 1; g.strokeStyle = hit ? S.collision : "#000"; g.stroke();
   g.lineWidth = 1.5; g.strokeStyle = "#000"; g.beginPath(); g.moveTo(X(x), Y(y)); g.lineTo(X(x + r * Math.cos(th)), Y(y + r * Math.sin(th))); g.stroke();
   p.cap.textContent = c.caption[t];
+  drawCurve(p, c.cycle - 1);
   let rows = "<tr><th>move</th><th>Q</th><th>verdict</th><th>rule that fired</th></tr>";
   for (let a = 0; a < 6; a++) {
     const ok = c.forced[t] ? a === 5 : (c.allowed[t] >> a & 1);
@@ -78,6 +79,18 @@ function drawPanel(p) {
     `path ${m.path_length} m, SPL ${m.spl}, min clearance ${m.min_clearance} m; reward here ${c.reward[t]}; ` +
     `sonars (m from the body) F ${c.sonar[t].slice(0, 3).join(" ")} · L ${c.sonar[t].slice(3, 6).join(" ")} · ` +
     `R ${c.sonar[t].slice(6, 9).join(" ")}`;
+}
+function drawCurve(p, cycle) {  // the whole run per cycle, the replayed cycle marked
+  const g = p.curve.getContext("2d"), w = p.curve.width, h = p.curve.height, k = p.run.curve;
+  const n = k.decisions.length, top = Math.max(1, ...k.decisions, ...k.collisions);
+  g.fillStyle = "#fff"; g.fillRect(0, 0, w, h);
+  for (let i = 0; i < n; i++) if (!k.reached[i]) { g.fillStyle = "#eee"; g.fillRect(i * w / n, 0, Math.max(1, w / n), h); }
+  for (const [key, colour] of [["decisions", S.path], ["collisions", S.forbidden]]) {
+    g.strokeStyle = colour; g.lineWidth = 1; g.beginPath();
+    k[key].forEach((v, i) => { const x = (i + 0.5) * w / n, y = h - 2 - v / top * (h - 4); i ? g.lineTo(x, y) : g.moveTo(x, y); });
+    g.stroke();
+  }
+  g.fillStyle = "#000"; g.fillRect((cycle + 0.5) * w / n - 1, 0, 2, h);
 }
 function esc(s) { return s.replace(/&/g, "&amp;").replace(/</g, "&lt;"); }
 
@@ -106,9 +119,10 @@ function build() {
     const bg = el("canvas", {width: cv.width, height: cv.height});
     drawWorld(bg.getContext("2d"));
     const metrics = el("div", {class: "note"}), table = el("table"), note = el("div", {class: "note"}, run.check);
-    div.append(cap, cv, metrics, table, note);
+    const curve = el("canvas", {width: cv.width, height: 60, title: "decisions (blue) and collisions (red) per cycle of the whole run; time-outs grey"});
+    div.append(cap, cv, curve, metrics, table, note);
     box.appendChild(div);
-    panels.push({run, g: cv.getContext("2d"), cv, bg, cap, table, metrics});
+    panels.push({run, g: cv.getContext("2d"), cv, bg, cap, table, metrics, curve});
   }
   const sel = document.getElementById("cycle");
   D.panels[0].cycles.forEach((c, i) => sel.appendChild(el("option", {value: i}, String(c.cycle))));
