@@ -227,3 +227,32 @@ def test_spl_properties(cycles: list[tuple[bool, int]], shortest: int) -> None:
     longer = m.reached & (m.steps > shortest)
     assert np.allclose(spl[longer], shortest / m.steps[longer])
     assert np.isnan(cycle_metrics(m, -1)["spl"]).all()  # no shortest path known
+
+
+def test_the_rules_that_fired_are_the_rule_sets_own(setup: rp.Setup) -> None:
+    """The viewer's reasons (read from the controller's bitmaps) are the rules RuleSet.matching
+    finds in each traced state, and they forbid exactly what the controller's rule bits say."""
+    from roughnav.agents.qlearning import T_FORBID, T_LAST, T_LEVELS, T_SONAR
+    from roughnav.sim.sonar_shield import state_labels
+
+    sh = setup.ctx.shields["hybrid-learned"]
+    d_r = setup.ctx.sim.d_r
+    levels = sh.sonar.levels_for(d_r)
+    spec = rp.spec_for(setup, "complex", "scratch", "hybrid-learned", 0)
+    done = rp.replay(setup, spec, tuple(range(spec.cycles)))
+    rows = 0
+    for tr in done.result.traces.values():
+        for row in tr:
+            got = setup.explain["hybrid-learned"](row)
+            fired = sh.sonar.rules.matching(state_labels(
+                row[T_SONAR: T_SONAR + 9], int(row[T_LEVELS + 3]), int(row[T_LAST]), levels, d_r))
+            for a in range(5):
+                want = sorted(r.describe("forbid", "generalized") for r in fired
+                              if a in r.decisions)
+                rules_here = sorted(w.removesuffix(" (overridden: the move was found free here)")
+                                    for w in got[a] if not w.startswith("online memory"))
+                assert rules_here == want
+                if not sh.online:
+                    assert bool(want) == bool((int(row[T_FORBID]) >> a) & 1)
+            rows += 1
+    assert rows > 10

@@ -19,7 +19,6 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -130,36 +129,52 @@ def explainers(cfg: ExperimentConfig, ctx: RunContext
     """Per method, a function from a trace row to the reasons each of the five actions is
     forbidden (the rules that fired; the online memory; the geometry for the oracle)."""
     from roughnav.sim.shield import load_rules
-    from roughnav.sim.sonar_shield import state_labels
-    from roughnav.sim.state import table_codes
+    from roughnav.sim.state import GOAL_CODE, sonar_level, table_codes
 
     out: dict[str, Callable[[np.ndarray], list[list[str]]]] = {}
 
-    def by_rules(state_of: Callable[[np.ndarray], dict[str, Any]], rules: Any
-                 ) -> Callable[[np.ndarray], list[list[str]]]:
-        def explain(row: np.ndarray) -> list[list[str]]:
-            fired = rules.matching(state_of(row))
-            bits = int(row[T_FORBID])
-            reasons = []
-            for a in range(N_ACTIONS):
-                why = [r.describe("forbid", "generalized") for r in fired if a in r.decisions]
-                if (bits >> a) & 1 and not why:
-                    why = ["online memory: this move collided here before"]
-                elif why and not (bits >> a) & 1:
-                    why = [f"{w} (overridden: the move was found free here)" for w in why]
-                reasons.append(why)
-            return reasons
-        return explain
+    def reasons(fired: Sequence[tuple[str, int]], bits: int) -> list[list[str]]:
+        """Per action, the descriptions of the fired rules (text, actions bits) forbidding it."""
+        per = []
+        for a in range(N_ACTIONS):
+            why = [text for text, acts in fired if (acts >> a) & 1]
+            if (bits >> a) & 1 and not why:
+                why = ["online memory: this move collided here before"]
+            elif why and not (bits >> a) & 1:
+                why = [f"{w} (overridden: the move was found free here)" for w in why]
+            per.append(why)
+        return per
 
     if "hybrid" in ctx.shields:
         rules, _ = load_rules(cfg.rules)
-        out["hybrid"] = by_rules(lambda row: table_codes(row[T_LEVELS: T_LEVELS + 4]), rules)
+        table: dict[tuple[int, ...], list[tuple[str, int]]] = {}  # 256 states at most
+
+        def hybrid(row: np.ndarray) -> list[list[str]]:
+            key = tuple(int(v) for v in row[T_LEVELS: T_LEVELS + 4])
+            if key not in table:
+                table[key] = [(r.describe("forbid", "generalized"),
+                               sum(1 << int(d) for d in r.decisions))
+                              for r in rules.matching(table_codes(key))]
+            return reasons(table[key], int(row[T_FORBID]))
+
+        out["hybrid"] = hybrid
     learned = ctx.shields.get("hybrid-learned")
     if learned is not None and learned.sonar is not None:
-        d_r, levels = ctx.sim.d_r, learned.sonar.levels_for(ctx.sim.d_r)
-        out["hybrid-learned"] = by_rules(lambda row: state_labels(
-            row[T_SONAR: T_SONAR + 9], int(row[T_LEVELS + 3]), int(row[T_LAST]), levels, d_r),
-            learned.sonar.rules)
+        # the controller's own bitmaps (RuleMatcher): rule r matches where every attribute's
+        # mask of the state's value has bit r
+        d_r = ctx.sim.d_r
+        m = learned.sonar.matcher(d_r)
+        texts = [r.describe("forbid", "generalized") for r in learned.sonar.rules.rules]
+
+        def sonar(row: np.ndarray) -> list[list[str]]:
+            vals = [sonar_level(float(x), d_r, m.levels) for x in row[T_SONAR: T_SONAR + 9]]
+            vals += [GOAL_CODE[int(row[T_LEVELS + 3])], int(row[T_LAST])]
+            word = np.bitwise_and.reduce([m.masks[j, v] for j, v in enumerate(vals)])
+            hit = np.flatnonzero(np.unpackbits(word.view(np.uint8), bitorder="little"))
+            return reasons([(texts[i], int(m.actions[i])) for i in hit if i < len(texts)],
+                           int(row[T_FORBID]))
+
+        out["hybrid-learned"] = sonar
 
     def geometry(row: np.ndarray) -> list[list[str]]:
         return [[] if row[T_ALLOWED + a] else ["the move would touch an obstacle (geometry)"]
