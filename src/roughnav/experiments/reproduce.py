@@ -201,6 +201,8 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
         hostport = parse_address(address)
         if hostport is not None:
             check_reachable(address, *hostport)
+    # the shortest paths (for SPL) are searched beside the rule learning, which keeps one core
+    shortest = _Background(_shortest_paths, cfg)
     ctx, record, learned = build_context(cfg, progress)
     fid = folder_id(record)
     tasks = plan(cfg)
@@ -250,7 +252,7 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
                     bar.close()
                 runner.close()
                 runner = None
-            summary = _analyse(out, ctx, cfg, tasks, record, load, progress)
+            summary = _analyse(out, ctx, cfg, tasks, record, load, progress, shortest.result())
     except BaseException:
         # Ctrl-C or an error: stop the runs in flight now; the finished ones are on disk
         if runner is not None:
@@ -261,7 +263,7 @@ def reproduce(cfg: ExperimentConfig, out: str | Path, *, backend: str = "local",
 
 def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task],
              record: dict[str, Any], load: Callable[[RunSpec], RunResult | None],
-             progress: bool) -> dict[str, Any]:
+             progress: bool, shortest: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """summary.json, report.md and the figures from the run files, read back from disk the same
     way whether or not the folder was resumed (so a resumed folder's outputs equal an
     uninterrupted one's). The figures come last: they take the longest."""
@@ -274,7 +276,7 @@ def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task
         by_condition.setdefault(t.spec.condition, []).append(r)
     summary = summarize(by_condition, cfg.seeds, cfg.last,
                         {m: sh.forbidden for m, sh in ctx.shields.items()
-                         if sh.sonar is None}, shortest_decisions(ctx.worlds, ctx.sim))
+                         if sh.sonar is None}, shortest)
     figures = figure_plan(ctx, by_condition)
     atomic_write_json(out / "summary.json", summary)
     viewer = None
@@ -295,6 +297,42 @@ def _analyse(out: Path, ctx: RunContext, cfg: ExperimentConfig, tasks: list[Task
     finally:
         bar.close()
     return summary
+
+
+def _shortest_paths(cfg: ExperimentConfig) -> dict[str, dict[str, Any]]:
+    from roughnav.sim.world import load_world
+
+    sim = cfg.sim_config()
+    return shortest_decisions({"simple": load_world(cfg.simple_world,
+                                                    robot_radius=sim.robot_radius),
+                               "complex": load_world(cfg.complex_world,
+                                                     robot_radius=sim.robot_radius)}, sim)
+
+
+class _Background:
+    """``fn(*args)`` in a daemon thread (an interrupted command does not wait for it); its
+    result, or its exception, at :meth:`result`."""
+
+    def __init__(self, fn: Callable[..., Any], *args: Any) -> None:
+        import threading
+
+        self._out: list[Any] = []
+
+        def run() -> None:
+            try:
+                self._out.append((True, fn(*args)))
+            except BaseException as err:  # handed to the caller of result()
+                self._out.append((False, err))
+
+        self._thread = threading.Thread(target=run, daemon=True, name="roughnav-background")
+        self._thread.start()
+
+    def result(self) -> Any:
+        self._thread.join()
+        ok, value = self._out[0]
+        if not ok:
+            raise value
+        return value
 
 
 def figure_plan(ctx: RunContext,

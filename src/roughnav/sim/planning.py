@@ -70,7 +70,7 @@ def straight_line_bound(world: Any, sim: SimConfig) -> int:
     return math.floor((d - sim.goal_tolerance) / sim.step_length) + 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)  # (reproduce searches in a thread beside its rule learning)
 def _search(world, params, resolution, heading_bins, max_decisions, max_nodes):
     x0, y0 = world.xmin, world.ymin
     nx = int((world.xmax - x0) / resolution) + 2
