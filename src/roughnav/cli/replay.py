@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from roughnav.agents.methods import METHODS
 from roughnav.cli import OutPath
 from roughnav.errors import ConfigError
+
+if TYPE_CHECKING:
+    from roughnav.experiments.replay import Setup
+    from roughnav.experiments.viewer import Panel
 
 SUFFIXES = (".gif", ".mp4", ".html")
 
@@ -66,12 +71,12 @@ def replay_cmd(out: str, folder: str | None, world: str, start: str, method: str
     click.echo(f"wrote {out}")
 
 
-def write_replay(out: str | Path, panels: list, setup: object, world: str, fps: int,
+def write_replay(out: str | Path, panels: list[Panel], setup: Setup, world: str, fps: int,
                  title: str) -> None:
     """OUT by its suffix: the viewer, or the frames of every panel's cycles side by side."""
     import numpy as np
 
-    ctx = setup.ctx  # type: ignore[attr-defined]
+    ctx = setup.ctx
     w, sim = ctx.worlds[world], ctx.sim
     if Path(out).suffix.lower() == ".html":
         from roughnav.experiments.viewer import write_viewer
