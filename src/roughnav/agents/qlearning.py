@@ -310,7 +310,7 @@ T_CHOICE, T_MOVE, T_REWARD, T_COLLIDED, T_REACHED, T_MOVED, T_INTERVENTION = (
     _T[k] for k in ("choice", "move", "reward", "collided", "reached", "moved", "intervention"))
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)  # a call, not inlined: learn() compiles in less time
 def _trace_state(row, robot, sensing, allowed, q_row, clear):
     """The state columns of a trace row (the action columns are set after the move)."""
     r = robot[0]
