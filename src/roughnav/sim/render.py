@@ -31,16 +31,16 @@ from roughnav.sim.config import (
 )
 from roughnav.sim.world import World
 
-OBSTACLE_COLOR = "0.6"  # gray, as in the paper's figures
-GOAL_COLOR = "tab:green"
-PATH_COLOR = "tab:blue"
-ROBOT_COLOR = "tab:red"
-#: the frames' colours beyond the figures' (the web viewer reads the same table)
+#: the colours of every picture: figures, frames and the web viewer (which reads this table)
 STYLE: dict[str, str] = {
     "obstacle": "#999999", "obstacle_edge": "#595959", "goal": "#2ca02c", "path": "#1f77b4",
     "robot": "#d62728", "success": "#98df8a", "cone": "#ffd700", "allowed": "#2ca02c",
     "forbidden": "#d62728", "held": "#ff7f0e", "collision": "#ff00ff",
 }
+OBSTACLE_COLOR = STYLE["obstacle"]  # gray, as in the paper's figures
+GOAL_COLOR = STYLE["goal"]
+PATH_COLOR = STYLE["path"]
+ROBOT_COLOR = STYLE["robot"]
 #: metres of caption above the arena in a frame
 CAPTION_M = 1.2
 #: colours of a GIF's one palette (the frames are flat colours and anti-aliased edges)
@@ -51,9 +51,9 @@ def draw_world(ax: Any, world: World, *, robot_radius: float | None = None) -> N
     """Arena, gray circles and walls, the goal square and the start pose on ``ax``."""
     ax.add_patch(Rectangle((0, 0), world.width, world.height, fill=False, lw=2, ec="black"))
     for cx, cy, r in world.circles:
-        ax.add_patch(Circle((cx, cy), r, fc=OBSTACLE_COLOR, ec="0.35", lw=0.8))
+        ax.add_patch(Circle((cx, cy), r, fc=OBSTACLE_COLOR, ec=STYLE["obstacle_edge"], lw=0.8))
     for x1, y1, x2, y2 in world.walls:
-        ax.plot([x1, x2], [y1, y2], color="0.35", lw=3, solid_capstyle="round")
+        ax.plot([x1, x2], [y1, y2], color=STYLE["obstacle_edge"], lw=3, solid_capstyle="round")
     gx, gy, gh = world.goal
     ax.add_patch(
         Rectangle((gx - gh, gy - gh), 2 * gh, 2 * gh, fc="none", ec=GOAL_COLOR, lw=2, label="goal")
@@ -217,7 +217,7 @@ class FrameDrawer:
             self.ax.add_patch(w)
         self.rays = LineCollection([], lw=2.2, zorder=6, capstyle="round")
         self.ax.add_collection(self.rays)
-        self.body = Circle((0, 0), r, fc=STYLE["robot"], ec="black", lw=1, zorder=5)
+        self.body = Circle((0, 0), r, fc=ROBOT_COLOR, ec="black", lw=1, zorder=5)
         self.ax.add_patch(self.body)
         (self.nose,) = self.ax.plot([], [], color="black", lw=1.5, zorder=7)
         self.dynamic = [self.trail, *self.cones, self.rays, self.body, self.nose]
