@@ -15,7 +15,7 @@ import os
 import stat
 import zlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +35,10 @@ from roughnav.sim.config import N_ACTIONS, N_MOVES
 from roughnav.sim.shield import Shield
 from roughnav.sim.state import N_STATES
 
-RESULT_FORMAT = 3  # 2: which run of which folder; 3: the visit table and the shield audit
+RESULT_FORMAT = 4  # 2: which run of which folder; 3: the visit table and the shield audit;
+# 4: the minimum clearance per cycle
+#: older formats still read (what they lack is NaN: the minimum clearance of format 3)
+READABLE_FORMATS = (3, RESULT_FORMAT)
 
 
 #: the start of a random-walk baseline run: uniform actions among those the method's shield
@@ -94,6 +97,7 @@ class RunResult:
     collision_table: np.ndarray  # (256, 6) collisions per state and move made
     visit_table: np.ndarray  # (256, 6) decisions per state and move made
     audit: np.ndarray  # (4,) the table shield against the geometry (qlearning.AUDIT_FIELDS)
+    traces: dict[int, np.ndarray] = field(default_factory=dict)  # traced cycles (qlearning.TRACE_FIELDS)
 
 
 def record_cycles(n: int, k: int) -> tuple[int, ...]:
@@ -104,16 +108,22 @@ def record_cycles(n: int, k: int) -> tuple[int, ...]:
 
 
 def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None,
-                progress: Callable[[int], None] | None = None) -> RunResult:
+                progress: Callable[[int], None] | None = None,
+                trace: tuple[int, ...] = ()) -> RunResult:
     """Run one learning run (pure: the same arguments give the same numbers anywhere);
-    ``progress(cycles done)`` is called as the run goes."""
+    ``progress(cycles done)`` is called as the run goes. ``trace``: cycles to keep decision by
+    decision too (``RunResult.traces``; a replay's), which changes no number."""
     learner = QLearner(ctx.learner, spec.method, ctx.shields.get(spec.method),  # type: ignore[arg-type]
                        ctx.sim, ctx.engine, random_policy=spec.start == WALK)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
-                record=record_cycles(spec.cycles, ctx.record),
-                schedule_offset=spec.schedule_offset, progress=progress)
-    return RunResult(spec, learner.q_table_, learner.metrics_, learner.trajectories_,
-                     learner.collision_table_, learner.visit_table_, learner.audit_)
+                record=tuple(sorted({*record_cycles(spec.cycles, ctx.record), *trace})),
+                schedule_offset=spec.schedule_offset, progress=progress, trace=bool(trace))
+    paths = learner.trajectories_
+    if trace:  # the run's own recorded paths, as an untraced run keeps them
+        paths = {c: p for c, p in paths.items() if c in record_cycles(spec.cycles, ctx.record)}
+    return RunResult(spec, learner.q_table_, learner.metrics_, paths,
+                     learner.collision_table_, learner.visit_table_, learner.audit_,
+                     {c: learner.traces_[c] for c in trace if c in learner.traces_})
 
 
 # ------------------------------------------------------------------------------------------------
@@ -174,6 +184,9 @@ def _check_metrics(m: CycleMetrics, max_steps: int | None) -> None:
             raise ValueError(f"{name}: outside 0 .. steps of the cycle")
     if (m.path_length < 0).any():
         raise ValueError("path_length: negative")
+    if m.min_clearance.dtype.kind != "f" or (m.min_clearance < 0).any() or \
+            np.isinf(m.min_clearance).any():
+        raise ValueError("min_clearance: not a finite number >= 0")
 
 
 def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
@@ -205,8 +218,10 @@ def load_result(path: Path, spec: RunSpec, folder_id: str | None = None,
         raise InputError(f"not a readable result file ({err.__class__.__name__}); delete it to "
                          "run it again", where=where) from None
     try:
-        if _scalar(data, "format", "iu") != RESULT_FORMAT:
-            raise ValueError(f"format is not {RESULT_FORMAT}")
+        if _scalar(data, "format", "iu") not in READABLE_FORMATS:
+            raise ValueError(f"format is not one of {READABLE_FORMATS}")
+        if "m_min_clearance" not in data:  # format 3
+            data["m_min_clearance"] = np.full(data["m_steps"].shape, np.nan)
         run = _scalar(data, "run", "U")
         if run != spec.key:
             raise InputError(f"holds the run {run[:80]!r}, not {spec.key!r}; delete it to run it "
