@@ -237,7 +237,7 @@ def test_the_rules_that_fired_are_the_rule_sets_own(setup: rp.Setup) -> None:
 
     sh = setup.ctx.shields["hybrid-learned"]
     d_r = setup.ctx.sim.d_r
-    levels = sh.sonar.levels_for(d_r)
+    levels = list(sh.sonar.edges_for(d_r))  # the levels the rules' labels make
     spec = rp.spec_for(setup, "complex", "scratch", "hybrid-learned", 0)
     done = rp.replay(setup, spec, tuple(range(spec.cycles)))
     rows = 0
