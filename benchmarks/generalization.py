@@ -54,6 +54,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "uniform": {"spacing": "uniform", "levels": 8},  # the sonar levels before geometric ones
     "no-online": {"online": False},
     "dead-ends": {"dead_ends": True},
+    "loop-breaker": {"loop_breaker": True},
     "no-rounds": {"rounds": 0},
     "mirror": {"mirror": True},
     "back": {"fallback": "back"},

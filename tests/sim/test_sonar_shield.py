@@ -175,7 +175,9 @@ def test_learned_rules_round_trip_through_their_files(learned, tmp_path) -> None
 
 @pytest.mark.parametrize("learner", [{}, {"on_all_forbidden": "back", "online": True},
                                      {"on_all_forbidden": "retreat_yield", "online": True},
-                                     {"on_all_forbidden": "patient", "online": True}])
+                                     {"on_all_forbidden": "patient", "online": True},
+                                     {"on_all_forbidden": "patient", "online": True,
+                                      "loop_breaker": True}])
 def test_python_engine_equals_compiled_with_a_sonar_shield(learned, learner) -> None:  # type: ignore[no-untyped-def]
     world = load_world("complex")
     cfg = SimConfig(max_steps=150, noise_std=0.05, dropout=0.05)
@@ -270,7 +272,8 @@ def test_the_mirror_image_of_a_mirror_image_is_the_experience() -> None:
 def test_rule_learning_config_checks_its_new_fields() -> None:
     for bad in ({"conditions": "pixels"}, {"levels": 1}, {"spacing": "log"}, {"epsilon": 1.0},
                 {"fallback": "x"},
-                {"online": 1}, {"dead_ends": "yes"}, {"rounds": -1}, {"mirror": None}):
+                {"online": 1}, {"dead_ends": "yes"}, {"loop_breaker": 2}, {"rounds": -1},
+                {"mirror": None}):
         with pytest.raises(ConfigError):
             RuleLearningConfig.from_dict(bad)
 
@@ -281,7 +284,7 @@ def test_mirror_images_are_refused_for_a_lopsided_robot() -> None:
         learn_rules(RuleLearningConfig(worlds=1, cycles=2, mirror=True), sim=lopsided)
 
 
-def test_patient_fallback_breaks_a_two_step_loop() -> None:
+def test_the_loop_breaker_breaks_a_two_step_loop() -> None:
     """A policy that always goes straight on at a wall: the move leads where the rules forbid
     all five, the robot backs off to the same pose, and goes again. After LOOP_REPEATS such
     moves in a row the move is remembered in the state it was made from (the loop is broken)."""
@@ -290,7 +293,8 @@ def test_patient_fallback_breaks_a_two_step_loop() -> None:
     rules = RuleSet([Rule((("F2", "0-0.25"),), frozenset({a}), 1) for a in range(5)],
                     SHIELD_ATTRIBUTES, "D", "possible", None)  # all five where F2 is near
     env = gym.make("roughnav:Nav-complex-v0", shield=Shield.from_sonar_rules(
-        SonarRules.from_ruleset(rules)), online=True, on_all_forbidden="patient").unwrapped
+        SonarRules.from_ruleset(rules)), online=True, on_all_forbidden="patient",
+        loop_breaker=True).unwrapped
     env.reset(seed=0)
     streak: dict[tuple[int, int], int] = {}
     broken = 0

@@ -104,7 +104,7 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
         "roughnav:Nav-simple-v0", world=world, config=sim, shield=shield,
         on_collision=cfg.on_collision, back_move=cfg.back_move,
         on_all_forbidden=cfg.on_all_forbidden, retreat_window=cfg.retreat_window,
-        online=cfg.online, dead_ends=cfg.dead_ends,
+        online=cfg.online, dead_ends=cfg.dead_ends, loop_breaker=cfg.loop_breaker,
         max_episode_steps=sim.max_steps))
     env.unwrapped.np_random = rng
 

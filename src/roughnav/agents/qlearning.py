@@ -117,6 +117,7 @@ class QLearningConfig:
     retreat_window: int = _CONTROLLER.retreat_window
     online: bool = _CONTROLLER.online
     dead_ends: bool = _CONTROLLER.dead_ends
+    loop_breaker: bool = _CONTROLLER.loop_breaker
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -145,7 +146,8 @@ class QLearningConfig:
     def controller(self) -> C.ControllerConfig:
         """The controller's options."""
         return C.ControllerConfig(self.on_collision, self.back_move, self.on_all_forbidden,
-                                  self.retreat_window, self.online, self.dead_ends)
+                                  self.retreat_window, self.online, self.dead_ends,
+                                  self.loop_breaker)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -519,7 +521,8 @@ class QLearner:
                                   on_all_forbidden=getattr(shield, "fallback", None)
                                   or LEARNED_FALLBACK,
                                   online=bool(getattr(shield, "online", False)),
-                                  dead_ends=bool(getattr(shield, "dead_ends", False)))
+                                  dead_ends=bool(getattr(shield, "dead_ends", False)),
+                                  loop_breaker=bool(getattr(shield, "loop_breaker", False)))
         self.random_policy = random_policy or method == "random"
         self.method = method
         self.shield = shield

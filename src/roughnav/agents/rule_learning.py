@@ -106,6 +106,9 @@ class RuleLearningConfig:
             forbidden for the rest of it.
         dead_ends: with ``online``, a move that led into a state where the shield forbids all
             five is remembered too (the controller's ``dead_ends``).
+        loop_breaker: with ``online``, a move that led into a state where the shield forbids
+            all five 30 times in a row is remembered like a collision (the controller's
+            ``loop_breaker``).
         rounds: practice rounds under the shield learned so far (``sonars``), each followed by
             learning the rules anew from all the experience.
         mirror: learn also from the left-right mirror image of every decision (``sonars``; the
@@ -129,6 +132,7 @@ class RuleLearningConfig:
     fallback: str = "patient"
     online: bool = True
     dead_ends: bool = False
+    loop_breaker: bool = False
     rounds: int = 5
     mirror: bool = False
 
@@ -169,7 +173,7 @@ class RuleLearningConfig:
 
         if self.fallback not in FALLBACKS:
             raise bad("fallback", "must be one of " + ", ".join(map(repr, FALLBACKS)))
-        for name in ("online", "dead_ends", "mirror"):
+        for name in ("online", "dead_ends", "loop_breaker", "mirror"):
             if not isinstance(getattr(self, name), bool):
                 raise bad(name, "must be true or false")
         r = self.rounds
@@ -385,7 +389,7 @@ class LearnedRules:
         from roughnav.sim.shield import Shield
 
         how = {"fallback": self.config.fallback, "online": self.config.online,
-               "dead_ends": self.config.dead_ends}
+               "dead_ends": self.config.dead_ends, "loop_breaker": self.config.loop_breaker}
         if self.sonar is not None:
             return Shield.from_sonar_rules(self.sonar, "learned", **how)
         return Shield(self.forbidden, "learned", **how)

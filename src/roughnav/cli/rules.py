@@ -52,6 +52,9 @@ def rules_cmd() -> None:
               help="Online refinement: a (state, move) that collided is forbidden from then on.")
 @click.option("--dead-ends/--no-dead-ends", default=_DEFAULTS.dead_ends, show_default=True,
               help="With online refinement, also a move that led where all five are forbidden.")
+@click.option("--loop-breaker/--no-loop-breaker", default=_DEFAULTS.loop_breaker,
+              show_default=True, help="With online refinement, also a move that led where all "
+              "five are forbidden 30 times in a row.")
 @click.option("--rounds", type=click.IntRange(0, 100), default=_DEFAULTS.rounds,
               show_default=True, help="Practice rounds under the shield learned so far "
               "(sonars), each followed by learning the rules anew.")
@@ -62,7 +65,8 @@ def rules_cmd() -> None:
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits: int,
               method: str, conditions: str, levels: int, spacing: str, epsilon: float,
-              fallback: str, online: bool, dead_ends: bool, rounds: int, mirror: bool, out: Path,
+              fallback: str, online: bool, dead_ends: bool, loop_breaker: bool, rounds: int,
+              mirror: bool, out: Path,
               quiet: bool) -> None:
     """Let plain Q-learning practise in random training worlds, write its experience as
     decision tables, reduce them with rough sets and write the minimal rules (OUT/rules.json,
@@ -85,7 +89,8 @@ def learn_cmd(worlds: int, seed: int, cycles: int, threshold: float, min_visits:
                              method=method, conditions=conditions, levels=levels,
                              spacing=spacing,
                              epsilon=epsilon, fallback=fallback, online=online,
-                             dead_ends=dead_ends, rounds=rounds, mirror=mirror)
+                             dead_ends=dead_ends, loop_breaker=loop_breaker, rounds=rounds,
+                             mirror=mirror)
     record = cfg.to_dict()
     check_folder(out, "rules", record)
     bar = None

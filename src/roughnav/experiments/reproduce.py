@@ -54,7 +54,7 @@ def shield_info(shield: Shield | None) -> dict[str, Any] | None:
         return {"conditions": "sonars", "rules": len(shield.sonar.rules.rules),
                 "attributes": list(shield.sonar.attributes_used),
                 "fallback": shield.fallback, "online": shield.online,
-                "dead_ends": shield.dead_ends,
+                "dead_ends": shield.dead_ends, "loop_breaker": shield.loop_breaker,
                 "sha256": shield.fingerprint()}
     info = {"restricted_states": shield.restricted_states,
             "blocked_states": shield.blocked_states,

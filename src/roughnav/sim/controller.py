@@ -11,10 +11,7 @@ owns:
    way and the policy chooses among all its actions; ``"retreat_yield"`` -- one back move, and
    if the robot is again in an all-forbidden state within ``retreat_window`` decisions, yield;
    ``"patient"`` -- the back move, but the :data:`PATIENCE`-th back-off of a cycle yields
-   once (and the count starts again): a stall breaker; and, with online refinement, a loop
-   breaker: a move that led into an all-forbidden state :data:`LOOP_REPEATS` times in a row
-   (the robot backs off, the policy makes the same move again) is forbidden in the state it
-   was made from, for the rest of the run, as if it had collided;
+   once (and the count starts again): a stall breaker;
 3. **the collision reflex** (``on_collision="back"``): after a move of one of the five actions
    that hit something, the next move is the back move (whatever is chosen);
 4. **the give-way**: everything forbidden and the back move itself just hit something -- the
@@ -59,10 +56,10 @@ FALLBACK_BACK, FALLBACK_YIELD, FALLBACK_RETREAT_YIELD, FALLBACK_PATIENT = 0, 1, 
 #: for the ``patient`` fallback: back-offs in a cycle before the shield yields once (a stall
 #: breaker: a cycle that keeps backing off is stuck where the rules may block wrongly)
 PATIENCE = 200
-#: for the ``patient`` fallback with online refinement: a (shield state, move) that led into an
-#: all-forbidden state this often in a row is a dead end, remembered like a collision. Without
-#: it a state whose one allowed move leads where everything is forbidden is a two-step loop the
-#: policy cannot leave (the back move returns the robot to the same pose).
+#: for the loop breaker (``loop_breaker``, with online refinement): a (shield state, move) that
+#: led into an all-forbidden state this often in a row is a dead end, remembered like a
+#: collision. Without it a state whose one allowed move leads where everything is forbidden is
+#: a two-step loop the policy cannot leave (the back move returns the robot to the same pose).
 LOOP_REPEATS = 30
 
 #: slots of a robot's online memory (a power of two): it holds at most 3/4 of them, 3,072
@@ -104,6 +101,9 @@ class ControllerConfig:
             five actions is remembered like a collision, where two actions stay allowed: the
             shield learns to keep out of the dead ends it met (where only the back move
             remains).
+        loop_breaker: with ``online``, a move that led into a state where the shield forbids
+            all five :data:`LOOP_REPEATS` times in a row (the robot backs off to the same pose
+            and the policy makes the same move again) is remembered like a collision.
     """
 
     on_collision: OnCollision = "back"
@@ -112,6 +112,7 @@ class ControllerConfig:
     retreat_window: int = 2
     online: bool = False
     dead_ends: bool = False
+    loop_breaker: bool = False
 
     def __post_init__(self) -> None:
         choices = {"on_collision": ("continue", "back"), "back_move": ("forced", "choice"),
@@ -125,7 +126,7 @@ class ControllerConfig:
                 or not 0 <= w <= MAX_RETREAT_WINDOW:
             raise ConfigError(f"must be an integer from 0 to {MAX_RETREAT_WINDOW:_} (got {w!r})",
                               where="retreat_window")
-        for name in ("online", "dead_ends"):
+        for name in ("online", "dead_ends", "loop_breaker"):
             if not isinstance(getattr(self, name), bool | np.bool_):
                 raise ConfigError(f"must be true or false (got {getattr(self, name)!r})",
                                   where=name)
@@ -157,6 +158,7 @@ class ControllerConfig:
             rules=matcher if matcher is not None else empty_matcher(),
             online=online,
             dead_ends=online and bool(self.dead_ends),
+            loop_breaker=online and bool(self.loop_breaker),
             memory_keys=np.zeros((rows, slots), dtype=np.int64),
             memory_bits=np.zeros((rows, slots), dtype=np.int64),
             memory_count=np.zeros(rows, dtype=np.int64),
@@ -175,6 +177,7 @@ class ControlParams(NamedTuple):
     rules: RuleMatcher  # the sonar shield's rules (empty for the others)
     online: bool  # online refinement (a rule shield only)
     dead_ends: bool  # ... also of the moves that led into an all-forbidden state
+    loop_breaker: bool  # ... also of a move that led into one LOOP_REPEATS times in a row
     memory_keys: np.ndarray  # int64 (robots, MEMORY_SLOTS): key + 1 of a remembered state, 0 free
     memory_bits: np.ndarray  # int64 (robots, MEMORY_SLOTS): the moves that collided there
     memory_count: np.ndarray  # int64 (robots,): states remembered
@@ -484,8 +487,8 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     if control.dead_ends and move < N_ACTIONS and not collided and rb.forbid == _ALL_FORBIDDEN \
             and _allowed_count(forbid | (1 << move)) >= 2:
         remember(control, rb.row, key, move)
-    if control.online and control.fallback == FALLBACK_PATIENT and move < N_ACTIONS \
-            and not collided and rb.forbid == _ALL_FORBIDDEN:
+    if control.loop_breaker and move < N_ACTIONS and not collided \
+            and rb.forbid == _ALL_FORBIDDEN:
         _count_loop(control, rb, key, move)
     return move, r, collided, reached, moved, intervention
 

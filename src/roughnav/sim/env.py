@@ -38,11 +38,11 @@ compiled code the Q-learner runs, so the env's robot is the report's robot:
   back move; ``"yield"`` lets the agent choose among all its actions; ``"retreat_yield"`` makes
   one back move, and yields if the robot is again in such a state within ``retreat_window``
   decisions; ``"patient"`` makes the back move but yields at every 200th back-off of an
-  episode (a stall breaker), and with ``online`` remembers a move that led into such a state
-  30 times in a row like a collision (a loop breaker);
+  episode (a stall breaker);
 * **online refinement** (``online=True``, with a rule shield): a (shield state, move) that
   collided is forbidden from then on, for the env's lifetime (``dead_ends=True``: also a move
-  that led into a state where all five are forbidden);
+  that led into a state where all five are forbidden; ``loop_breaker=True``: also a move that
+  led into such a state 30 times in a row);
 * **give-way**: everything forbidden and the back move itself just collided: the shield allows
   everything for that decision;
 * ``info["forced"]`` (and ``info["action_mask"]``) announce the next decision in advance, and
@@ -241,6 +241,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         retreat_window: int = _CONTROLLER.retreat_window,
         online: bool = _CONTROLLER.online,
         dead_ends: bool = _CONTROLLER.dead_ends,
+        loop_breaker: bool = _CONTROLLER.loop_breaker,
         **config_overrides: Any,
     ) -> None:
         self.config = _resolve_config(config, config_overrides)
@@ -252,7 +253,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
             )
         self.render_mode = render_mode
         self.controller = C.ControllerConfig(on_collision, back_move, on_all_forbidden,
-                                             retreat_window, online, dead_ends)
+                                             retreat_window, online, dead_ends, loop_breaker)
         self._shield = C.resolve_shield(shield)
         self.forbidden = self._shield.forbidden
         self.shield_mode = ("none", "table", "oracle", "sonar")[self._shield.mode]

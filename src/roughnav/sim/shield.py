@@ -182,7 +182,8 @@ class Shield:
 
     A sonar shield (``sonar``, :class:`roughnav.sim.sonar_shield.SonarRules`) looks at the
     individual sonars instead of the 256 states: its ``forbidden`` table is all False (the rules
-    are matched per decision by the controller). ``fallback``, ``online`` and ``dead_ends``:
+    are matched per decision by the controller). ``fallback``, ``online``, ``dead_ends`` and
+    ``loop_breaker``:
     how a learned shield is to be run (the controller's options for the method
     ``hybrid-learned``); None / False leave the learner's own options."""
 
@@ -192,6 +193,7 @@ class Shield:
     fallback: str | None = None
     online: bool = False
     dead_ends: bool = False
+    loop_breaker: bool = False
 
     @classmethod
     def from_sonar_rules(cls, sonar: Any, source: str = "custom", **how: Any) -> Shield:
@@ -206,6 +208,8 @@ class Shield:
             text += self.sonar.fingerprint()
         if self.fallback is not None or self.online:
             text += f"/{self.fallback}/{self.online}/{self.dead_ends}"
+            if self.loop_breaker:  # (absent before the option came: fingerprints unchanged)
+                text += "/loops"
         return hashlib.sha256(text.encode()).hexdigest()
 
     def __post_init__(self) -> None:
