@@ -73,7 +73,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import classify_data as cd
-from roughnav.roughsets.sklearn import RoughSetClassifier
+from roughnav.roughsets.classify.sklearn import RoughSetClassifier
 
 R_SCRIPT = Path(__file__).resolve().parent / "r_classify.R"
 R_CLASSIFIERS = ("indiscernibility", "LEM2", "AQ", "CN2")

@@ -114,7 +114,7 @@ def methods(crisp: bool, have_frlearn: bool) -> dict[str, object]:
         "FRNN-O": lambda: FRNNOClassifier(),
     }
     if crisp:
-        from roughnav.roughsets.sklearn import RoughSetClassifier
+        from roughnav.roughsets.classify.sklearn import RoughSetClassifier
 
         out["crisp rules"] = lambda: RoughSetClassifier()
     if have_frlearn:

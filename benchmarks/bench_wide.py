@@ -21,8 +21,8 @@ import time
 import numpy as np
 
 from roughnav.roughsets import DecisionTable, core, greedy_reduct
-from roughnav.roughsets import discernibility as disc
-from roughnav.roughsets.reducts import _core_by_removal, search_reducts
+from roughnav.roughsets.reducts import discernibility as disc
+from roughnav.roughsets.reducts.search import _core_by_removal, search_reducts
 
 
 def random_table(n: int, m: int, values: int = 4, classes: int = 3, seed: int = 0) -> DecisionTable:

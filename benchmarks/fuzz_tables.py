@@ -93,7 +93,7 @@ def write_parquet(path: Path, names: list[str], rows: list[list[str | None]],
 
 
 def brute_reducts(t: Any) -> list[list[str]]:
-    from roughnav.roughsets.concepts import positive_region_mask
+    from roughnav.roughsets.basic.concepts import positive_region_mask
 
     m = len(t.conditions)
     full = positive_region_mask(t, list(range(m))).sum()
@@ -122,7 +122,7 @@ def check(rng: np.random.Generator, folder: Path) -> tuple[str, str]:
         is_reduct,
         positive_region,
     )
-    from roughnav.roughsets.predict import normalize_label, predict
+    from roughnav.roughsets.rules.voting import normalize_label, predict
 
     names, rows, kinds = draw_table(rng)
     csv_path, pq_path = folder / "t.csv", folder / "t.parquet"

@@ -33,9 +33,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_roughsets import random_table
-from roughnav.roughsets import _rule_kernels as K
 from roughnav.roughsets import greedy_reduct
-from roughnav.roughsets.rules import _patterns
+from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets.basic.concepts import row_patterns as _patterns
 
 
 @numba.njit(cache=True)

@@ -116,7 +116,7 @@ def test_within_entries_kept_a_tables_entries_are_built_once():
     import numpy as np
 
     from roughnav.roughsets import DecisionTable
-    from roughnav.roughsets import discernibility as disc
+    from roughnav.roughsets.reducts import discernibility as disc
 
     rng = np.random.default_rng(3)
     t = DecisionTable.from_arrays(rng.integers(0, 3, (40, 5)), rng.integers(0, 2, 40))

@@ -230,7 +230,7 @@ def test_parquet_numbers_beyond_int64_are_refused(column: list, message: str, tm
 def test_the_domain_key_cannot_overflow(m: int) -> None:
     """9 attributes of 255 values once overflowed int64: the first attribute dropped out of the
     key, so a row differing from a domain tuple only there was 'inside'."""
-    from roughnav.roughsets.predict import _in_domain
+    from roughnav.roughsets.rules.voting import _in_domain
 
     k = 255
     rules = SimpleNamespace(domain=[(i,) * m for i in range(k)])
@@ -555,7 +555,7 @@ def test_a_cut_of_many_digits_is_one_line(digits: int, message: str, tmp_path: P
 def test_a_class_label_of_10_to_the_30_predicts() -> None:
     """Once OverflowError in the API's predict (the labels as int64)."""
     from roughnav.roughsets import DecisionTable, induce_rules
-    from roughnav.roughsets.predict import predict
+    from roughnav.roughsets.rules.voting import predict
 
     t = DecisionTable.from_rows([[1, 10**30], [2, 5], [1, 10**30]], columns=["a", "d"])
     got = predict(induce_rules(t, "certain"), [{"a": 1}, {"a": 2}])
@@ -576,7 +576,7 @@ def test_a_wide_header_only_file_says_empty(tmp_path: Path, capsys) -> None:  # 
 def test_a_very_wide_csv_reads_as_a_narrow_one(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """Above WIDE_COLUMNS the rows go through Python's csv module: the same table."""
     from roughnav.roughsets import DecisionTable
-    from roughnav.roughsets import io as tio
+    from roughnav.roughsets.io import read as tio
 
     path = tmp_path / "w.csv"
     path.write_text('a,b,"c d",e\n1,x,"q, r",0\n\n2,y,s,1\n1, y ,s,1\n')
@@ -680,7 +680,7 @@ def test_old_mac_line_endings_are_read(tmp_path: Path) -> None:
 def test_rules_with_the_missing_label_match_missing_cells() -> None:
     """Rules induced with missing="keep" name '?'; a row holding None once never matched them."""
     from roughnav.roughsets import DecisionTable, induce_rules
-    from roughnav.roughsets.predict import predict
+    from roughnav.roughsets.rules.voting import predict
 
     t = DecisionTable.from_rows([[None, "x", 1], ["a", "x", 0], [None, "y", 1], ["b", "y", 0]],
                                 columns=["p", "q", "d"], missing="keep")

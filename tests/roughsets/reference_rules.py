@@ -14,9 +14,13 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import InputError
-from roughnav.roughsets.concepts import positive_region_mask
-from roughnav.roughsets.rules import Rule, RuleCheck, RuleSet, _label_key
-from roughnav.roughsets.table import DecisionTable, Label
+from roughnav.roughsets.basic.concepts import positive_region_mask
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.labels import Label
+from roughnav.roughsets.labels import label_key as _label_key
+from roughnav.roughsets.rules.check import RuleCheck
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.rule import Rule
 
 BITMAP_MAX_ATTRIBUTES = 22
 

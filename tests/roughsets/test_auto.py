@@ -8,16 +8,12 @@ import pytest
 from hypothesis import given, settings
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets import DecisionTable, classifier, is_consistent
-from roughnav.roughsets.classify import (
-    induce,
-    lookup_classes,
-    lookup_rules,
-    stratified_folds,
-)
-from roughnav.roughsets.cn2 import cn2_rules
-from roughnav.roughsets.predict import predict, votes
-from roughnav.roughsets.rules import RuleSet
+from roughnav.roughsets import DecisionTable, is_consistent
+from roughnav.roughsets.classify import classifier
+from roughnav.roughsets.classify.select import induce, lookup_classes, lookup_rules, stratified_folds
+from roughnav.roughsets.rules.cn2 import cn2_rules
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.voting import predict, votes
 from tests.roughsets.test_properties import tables
 from tests.roughsets.test_textbook import FLU, FLU_COLS
 
@@ -129,7 +125,7 @@ def test_stratified_folds_are_balanced_and_seeded():
 
 # ---------------------------------------------------------------------- inducer="auto"
 sklearn = pytest.importorskip("sklearn")
-from roughnav.roughsets.sklearn import AUTO, CANDIDATES, RoughSetClassifier  # noqa: E402
+from roughnav.roughsets.classify.sklearn import AUTO, CANDIDATES, RoughSetClassifier  # noqa: E402
 
 
 def iris():

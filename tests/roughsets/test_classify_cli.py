@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from roughnav.cli import main
-from roughnav.roughsets.classifier import ClassifierParams
+from roughnav.roughsets.classify.classifier import ClassifierParams
 
 
 def run(args, capsys):
@@ -50,7 +50,7 @@ def write_split(tmp_path, text):
 def test_the_same_predictions_as_the_estimator_on_pandas_cells(tmp_path, capsys, seed):
     pd = pytest.importorskip("pandas")
     pytest.importorskip("sklearn")
-    from roughnav.roughsets.sklearn import RoughSetClassifier
+    from roughnav.roughsets.classify.sklearn import RoughSetClassifier
 
     train, test = write_split(tmp_path, mixed_table(240, seed))
     out = tmp_path / "p.csv"

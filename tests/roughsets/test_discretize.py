@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import DecisionTable, is_consistent
-from roughnav.roughsets.discretize import (
+from roughnav.roughsets.preprocess.discretize import (
     METHODS,
     Discretizer,
     boundary_cuts,

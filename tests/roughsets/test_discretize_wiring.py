@@ -11,7 +11,7 @@ import pytest
 from roughnav.cli import main
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import DecisionTable, Discretizer, is_consistent
-from roughnav.roughsets.table import fit_cuts
+from roughnav.roughsets.io.load import fit_cuts
 
 IRIS = Path(__file__).parent / "data" / "iris.csv"
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from roughnav.errors import InputError
-from roughnav.roughsets import io as tio
+from roughnav.roughsets.io import read as tio
 
 CELLS = st.sampled_from(["1", "01", "-3", "+2", "1.0", "2.5", "1e3", " 7 ", "x", "é", "", "?",
                          "NaN", "10", "9", "-0", "9223372036854775808", " 4\t"])

@@ -7,16 +7,16 @@ from hypothesis import strategies as st
 
 from roughnav.errors import ConfigError
 from roughnav.roughsets import DecisionTable, check_rules, induce_rules
-from roughnav.roughsets.classify import (
+from roughnav.roughsets.basic.concepts import lower_approximation, upper_approximation
+from roughnav.roughsets.classify.select import (
     choose_attributes,
     fit_rules,
     holdout_split,
     induce,
     subtable_rules,
 )
-from roughnav.roughsets.concepts import lower_approximation, upper_approximation
-from roughnav.roughsets.lem2 import lem2_rules
-from roughnav.roughsets.quality import measure_rules
+from roughnav.roughsets.rules.lem2 import lem2_rules
+from roughnav.roughsets.rules.quality import measure_rules
 from tests.roughsets.test_properties import tables
 from tests.roughsets.test_textbook import FLU, FLU_COLS, WALK
 

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from roughnav.cli import main
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import DecisionTable, MissingValues, complete
-from roughnav.roughsets.missing import R_NAMES, STRATEGIES, check_strategy
+from roughnav.roughsets.preprocess.missing import R_NAMES, STRATEGIES, check_strategy
 
 
 # ------------------------------------------------------------------ references, cell by cell

@@ -12,9 +12,11 @@ from hypothesis import strategies as st
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets import DecisionTable, induce_rules
 from roughnav.roughsets.paper import paper_table
-from roughnav.roughsets.predict import normalize_label, predict, predict_proba, votes
-from roughnav.roughsets.quality import measure_rules, rule_quality
-from roughnav.roughsets.rules import Rule, RuleSet
+from roughnav.roughsets.rules.measures import rule_quality
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.quality import measure_rules
+from roughnav.roughsets.rules.rule import Rule
+from roughnav.roughsets.rules.voting import normalize_label, predict, predict_proba, votes
 from tests.roughsets.test_properties import tables
 from tests.roughsets.test_textbook import FLU, FLU_COLS
 

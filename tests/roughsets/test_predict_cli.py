@@ -7,7 +7,7 @@ import pytest
 
 from roughnav.cli import main
 from roughnav.roughsets import DecisionTable
-from roughnav.roughsets.classify import fit_rules
+from roughnav.roughsets.classify.select import fit_rules
 
 
 def run(args, capsys):

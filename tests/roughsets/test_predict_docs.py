@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from roughnav.roughsets.predict import VOTING
+from roughnav.roughsets.rules.voting import VOTING
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "roughsets.md"
@@ -54,7 +54,7 @@ def test_voting_table_is_the_code():
 
 def test_parameter_table_is_the_code():
     pytest.importorskip("sklearn")
-    from roughnav.roughsets.sklearn import RoughSetClassifier
+    from roughnav.roughsets.classify.sklearn import RoughSetClassifier
 
     params = inspect.signature(RoughSetClassifier).parameters
     table = rows("`RoughSetClassifier` parameters")

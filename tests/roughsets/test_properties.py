@@ -218,7 +218,7 @@ def test_explosive_search_stops_cleanly():
 
 
 def test_parallel_paths_give_the_serial_result(monkeypatch):
-    from roughnav.roughsets import _kernels
+    from roughnav.roughsets._compiled import partition as _kernels
 
     rng = np.random.default_rng(7)
     tables_ = []

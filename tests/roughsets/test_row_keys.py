@@ -5,8 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from roughnav.roughsets.concepts import class_ids, row_keys
-from roughnav.roughsets.predict import encode_labels, normalize_label
+from roughnav.roughsets.basic.concepts import class_ids, row_keys
+from roughnav.roughsets.rules.voting import encode_labels, normalize_label
 
 # wide rows of codes from -1 (unknown) up to large radices, with repeated rows
 ROWS = st.integers(1, 40).flatmap(lambda m: hnp.arrays(

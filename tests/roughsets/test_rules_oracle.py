@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from roughnav.errors import SearchLimitError
 from roughnav.roughsets import DecisionTable, all_reducts, greedy_reduct, induce_rules
-from roughnav.roughsets import _rule_kernels as K
+from roughnav.roughsets._compiled import rules as K
 from roughnav.roughsets.paper import paper_table
 from tests.roughsets.reference_rules import reference_induce_rules
 from tests.roughsets.test_properties import tables
@@ -110,7 +110,7 @@ def test_a_clearly_exceeded_limit_stops_before_the_search():
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_the_estimate_stops_no_search_within_the_limit(monkeypatch, kind):
-    from roughnav.roughsets import rules as R
+    from roughnav.roughsets.rules import minimal as R
 
     t = _random_table(1_100, 9, 2)
     found = []
@@ -140,7 +140,8 @@ def test_progress_reports_every_fact():
 @given(tables(max_rows=25, max_attrs=4), st.sampled_from(KINDS), st.data())
 def test_check_rules_agrees_with_the_old_checker(t, kind, data):
     from roughnav.roughsets import check_rules
-    from roughnav.roughsets.rules import Rule, RuleSet
+    from roughnav.roughsets.rules.model import RuleSet
+    from roughnav.roughsets.rules.rule import Rule
     from tests.roughsets.reference_rules import reference_check_rules
 
     good = induce_rules(t, kind, all_reducts(t)[0])

@@ -11,13 +11,13 @@ from sklearn.pipeline import make_pipeline  # noqa: E402
 from sklearn.utils.estimator_checks import check_estimator  # noqa: E402
 
 from roughnav.errors import ConfigError  # noqa: E402
-from roughnav.roughsets.discretize import Discretizer  # noqa: E402
-from roughnav.roughsets.sklearn import (  # noqa: E402
+from roughnav.roughsets.classify.sklearn import (  # noqa: E402
     ReductSelector,
     RoughSetClassifier,
     RoughSetDiscretizer,
     expected_failed_checks,
 )
+from roughnav.roughsets.preprocess.discretize import Discretizer  # noqa: E402
 
 
 @pytest.mark.parametrize("est", [RoughSetClassifier(), ReductSelector(), RoughSetDiscretizer()],
@@ -102,7 +102,7 @@ def test_discretizer_wraps_the_library_and_best_attributes_run():
 
 
 def test_dynamic_rules_vote_half_and_are_seeded():
-    from roughnav.roughsets.predict import predict_proba
+    from roughnav.roughsets.rules.voting import predict_proba
 
     x, y = iris()
     # a fixed inducer: under "auto" the chosen candidate sets n_subtables
@@ -126,7 +126,7 @@ def test_dynamic_rules_vote_half_and_are_seeded():
 def test_constructor_defaults_are_the_classifiers_parameters():
     import inspect
 
-    from roughnav.roughsets.classifier import ClassifierParams
+    from roughnav.roughsets.classify.classifier import ClassifierParams
 
     sig = inspect.signature(RoughSetClassifier.__init__).parameters
     fields = ClassifierParams.__dataclass_fields__

@@ -269,8 +269,8 @@ def test_the_limits_table_in_the_docs_is_the_code():
     import re
 
     from roughnav.cli import reduce as red
-    from roughnav.roughsets import io as tio
     from roughnav.roughsets import rules
+    from roughnav.roughsets.io import read as tio
 
     doc = (Path(__file__).parents[2] / "docs" / "roughsets.md").read_text(encoding="utf-8")
     rows = {m.group(2): m.group(1) for m in re.finditer(r"\| ([0-9,/ GiB]+) \| `([^`]+)`", doc)}
@@ -284,6 +284,6 @@ def test_the_limits_table_in_the_docs_is_the_code():
     assert rows["cli.reduce.CORE_FAST_MIN_OBJECTS"] == f"{red.CORE_FAST_MIN_OBJECTS:,}"
     assert rows["io.MAX_BYTES"] == f"{tio.MAX_BYTES >> 30} GiB"
     assert rows["io.PY_TEXTS_MAX"] == f"{tio.PY_TEXTS_MAX:,}"
-    from roughnav.roughsets import missing
+    from roughnav.roughsets.preprocess import missing as missing
 
     assert rows["missing.MESSAGE_COLUMNS"] == f"{missing.MESSAGE_COLUMNS}"

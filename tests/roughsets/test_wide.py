@@ -11,10 +11,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets import DecisionTable, _kernels, all_reducts, core, greedy_reduct, is_reduct
-from roughnav.roughsets import discernibility as disc
-from roughnav.roughsets.discernibility import method_labels
-from roughnav.roughsets.reducts import (
+from roughnav.roughsets import DecisionTable, all_reducts, core, greedy_reduct, is_reduct
+from roughnav.roughsets._compiled import partition as _kernels
+from roughnav.roughsets.reducts import discernibility as disc
+from roughnav.roughsets.reducts.discernibility import method_labels
+from roughnav.roughsets.reducts.search import (
     ReductSearchStopped,
     _core_by_entries,
     _core_by_removal,
@@ -33,7 +34,7 @@ def _berge_reducts(t, method):
 
 def _greedy_today(t, method):
     """Earlier releases' greedy_reduct (serial), step by step on the same kernels."""
-    from roughnav.roughsets.reducts import _Scorer
+    from roughnav.roughsets.reducts.search import _Scorer
 
     sc = _Scorer(t, method)
     state = _kernels.start_state(sc.lab, sc.nlab, sc.mode)

@@ -8,8 +8,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import InputError
-from roughnav.roughsets import io as tio
-from roughnav.roughsets.table import select_columns
+from roughnav.roughsets.basic.table import select_columns
+from roughnav.roughsets.io import read as tio
 
 
 class Cells:

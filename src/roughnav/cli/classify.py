@@ -21,19 +21,19 @@ from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
 from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import atomic_open, is_stdout
-from roughnav.roughsets import io as tio
-from roughnav.roughsets.classifier import (
+from roughnav.roughsets.classify.classifier import (
     CANDIDATES,
     ClassifierParams,
     FittedClassifier,
     fit_classifier,
 )
-from roughnav.roughsets.classify import INDUCERS
-from roughnav.roughsets.discretize import METHODS
+from roughnav.roughsets.classify.select import INDUCERS
 from roughnav.roughsets.fuzzy.classify import METHODS as FUZZY_METHODS
 from roughnav.roughsets.fuzzy.classify import FittedNN
-from roughnav.roughsets.predict import VOTING
-from roughnav.roughsets.rules import Rule
+from roughnav.roughsets.io import read as tio
+from roughnav.roughsets.preprocess.discretize import METHODS
+from roughnav.roughsets.rules.rule import Rule
+from roughnav.roughsets.rules.voting import VOTING
 
 DEFAULTS = ClassifierParams()
 #: Rules listed in the text summary (the most supported first).

@@ -19,8 +19,8 @@ from roughnav.cli.reduce import (
 )
 from roughnav.errors import ConfigError
 from roughnav.fileio import is_stdout
-from roughnav.roughsets.discretize import Discretizer
-from roughnav.roughsets.table import fit_cuts
+from roughnav.roughsets.io.load import fit_cuts
+from roughnav.roughsets.preprocess.discretize import Discretizer
 
 #: Cuts listed per attribute in the text summary (all of them are in the file).
 TEXT_CUTS = 6

@@ -14,9 +14,9 @@ from roughnav.cli import OutPath
 from roughnav.cli.reduce import _Progress
 from roughnav.errors import InputError
 from roughnav.fileio import atomic_open, is_stdout
-from roughnav.roughsets import io as tio
-from roughnav.roughsets.predict import DEFAULT_VOTING, VOTING, decide, normalize_label, votes
-from roughnav.roughsets.rules import RuleSet
+from roughnav.roughsets.io import read as tio
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.voting import DEFAULT_VOTING, VOTING, decide, normalize_label, votes
 
 
 def truth_labels(src: tio.Source, decision: str, na: set[str]) -> list[Any] | None:

@@ -30,15 +30,17 @@ from roughnav.roughsets import (
     positive_region,
     search_reducts,
 )
-from roughnav.roughsets.discernibility import METHODS, entries_kept
-from roughnav.roughsets.discretize import METHODS as CUT_METHODS
-from roughnav.roughsets.discretize import Discretizer
+from roughnav.roughsets.basic.table import Loaded, load_table
 from roughnav.roughsets.fuzzy.select import MEASURES as FUZZY_MEASURES
 from roughnav.roughsets.fuzzy.select import quickreduct as fuzzy_quickreduct
-from roughnav.roughsets.io import LABEL_MODES
-from roughnav.roughsets.missing import MISSING_LABEL, R_NAMES, STRATEGIES, check_strategy
-from roughnav.roughsets.rules import KINDS, _label_key, write_json_list
-from roughnav.roughsets.table import Loaded, load_table
+from roughnav.roughsets.io.read import LABEL_MODES
+from roughnav.roughsets.labels import label_key as label_key
+from roughnav.roughsets.preprocess.discretize import METHODS as CUT_METHODS
+from roughnav.roughsets.preprocess.discretize import Discretizer
+from roughnav.roughsets.preprocess.missing import MISSING_LABEL, R_NAMES, STRATEGIES, check_strategy
+from roughnav.roughsets.reducts.discernibility import METHODS, entries_kept
+from roughnav.roughsets.rules.rule import KINDS
+from roughnav.roughsets.rules.rulefile import write_json_list
 
 #: Above this many objects rules are induced only when --rules names a kind.
 RULES_MAX_OBJECTS = 100_000
@@ -135,7 +137,7 @@ def _rule_rows(rules: RuleSet, limit: int) -> tuple[list[str], list[list[Any]]]:
     rows = []
     for k, r in enumerate(rules.rules[:limit], start=1):
         cond = r.condition_dict
-        ds = sorted(r.decisions, key=_label_key)
+        ds = sorted(r.decisions, key=label_key)
         rows.append(
             [k, *(cond.get(a, "_") for a in rules.attributes), ", ".join(map(str, ds)), r.support]
         )
@@ -185,8 +187,8 @@ def _core(dt: DecisionTable, method: str, reduct: list[str]) -> list[str]:
     """
     if dt.n_objects < CORE_FAST_MIN_OBJECTS or method == "skowron":
         return core(dt, method)
-    from roughnav.roughsets.discernibility import method_labels
-    from roughnav.roughsets.reducts import preserves
+    from roughnav.roughsets.reducts.discernibility import method_labels
+    from roughnav.roughsets.reducts.search import preserves
 
     codes = np.asarray(dt.codes)
     lab = np.asarray(method_labels(dt, method))
@@ -859,7 +861,7 @@ def reduce_cmd(
         f"{'yes' if check.complete else 'NO'}"
     )
     if rules.domain is not None:
-        dom = sorted(rules.domain, key=lambda t: [_label_key(v) for v in t])
+        dom = sorted(rules.domain, key=lambda t: [label_key(v) for v in t])
         more = f", … {len(dom) - TEXT_DOMAIN:,} more" if len(dom) > TEXT_DOMAIN else ""
         echo(
             f"  applies only where ({', '.join(rules.domain_attributes)}) ∈ {{"

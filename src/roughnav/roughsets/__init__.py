@@ -10,7 +10,7 @@ missing values (:mod:`.missing`, R's MV.*), prediction (:mod:`.predict`) and the
 
 from typing import Any
 
-from roughnav.roughsets.concepts import (
+from roughnav.roughsets.basic.concepts import (
     boundary,
     decision_classes,
     dependency,
@@ -21,18 +21,19 @@ from roughnav.roughsets.concepts import (
     positive_region,
     upper_approximation,
 )
-from roughnav.roughsets.discernibility import (
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.preprocess.discretize import METHODS as DISCRETIZE_METHODS
+from roughnav.roughsets.preprocess.discretize import Discretizer
+from roughnav.roughsets.preprocess.missing import STRATEGIES as MISSING_STRATEGIES
+from roughnav.roughsets.preprocess.missing import Completion, MissingValues, complete
+from roughnav.roughsets.reducts.discernibility import (
     DEFAULT_METHOD,
     METHODS,
     DiscernibilityFunction,
     discernibility_function,
     discernibility_matrix,
 )
-from roughnav.roughsets.discretize import METHODS as DISCRETIZE_METHODS
-from roughnav.roughsets.discretize import Discretizer
-from roughnav.roughsets.missing import STRATEGIES as MISSING_STRATEGIES
-from roughnav.roughsets.missing import Completion, MissingValues, complete
-from roughnav.roughsets.reducts import (
+from roughnav.roughsets.reducts.search import (
     QUALITIES,
     ReductSearch,
     ReductSearchStopped,
@@ -44,8 +45,10 @@ from roughnav.roughsets.reducts import (
     reducts,
     search_reducts,
 )
-from roughnav.roughsets.rules import KINDS, Rule, RuleCheck, RuleSet, check_rules, induce_rules
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets.rules.check import RuleCheck, check_rules
+from roughnav.roughsets.rules.minimal import induce_rules
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.rule import KINDS, Rule
 
 
 def __getattr__(name: str) -> Any:

@@ -12,9 +12,11 @@ from __future__ import annotations
 import csv
 from importlib import resources
 
-from roughnav.roughsets.reducts import all_reducts
-from roughnav.roughsets.rules import RuleSet, induce_rules, rules_from_rows
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.reducts.search import all_reducts
+from roughnav.roughsets.rules.check import rules_from_rows
+from roughnav.roughsets.rules.minimal import induce_rules
+from roughnav.roughsets.rules.model import RuleSet
 
 CONDITIONS = ("Disgoal", "Disleft", "Disright", "Disahead")
 DECISION = "D"
@@ -84,7 +86,7 @@ def paper_rules(method: str = "pos", kind: str = "possible", cover: str = "minim
 def table3_comparison(ours: RuleSet | None = None) -> list[dict[str, object]]:
     """Row by row: each Table 3 rule, whether it is sound on Table 1, which of our minimal rules
     state it, and why they differ."""
-    from roughnav.roughsets.rules import check_rules, subsumes
+    from roughnav.roughsets.rules.check import check_rules, subsumes
 
     table = paper_table()
     ours = paper_rules() if ours is None else ours

@@ -37,9 +37,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets.quality import measure_rules
-from roughnav.roughsets.rules import Rule, RuleSet, _patterns, sort_rules, table_domain
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets.basic.concepts import row_patterns
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.rules.minimal import sort_rules, table_domain
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.quality import measure_rules
+from roughnav.roughsets.rules.rule import Rule
 
 LEM2_KINDS = ("certain", "possible")
 
@@ -122,7 +125,7 @@ def lem2_rules(
     codes = np.asarray(table.codes, dtype=np.int64)[:, cols]
     nd = len(table.dlabels)
     if cols:
-        rows, _, _, inv = _patterns(codes)
+        rows, _, _, inv = row_patterns(codes)
     else:
         rows, inv = np.zeros((1, 0), dtype=np.int64), np.zeros(table.n_objects, dtype=np.int64)
     per = np.zeros((rows.shape[0], nd), dtype=np.int64)  # objects of each decision per row

@@ -55,14 +55,17 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets.cn2 import cn2_rules
-from roughnav.roughsets.concepts import row_keys
-from roughnav.roughsets.lem2 import lem2_rules
-from roughnav.roughsets.predict import DEFAULT_VOTING, predict
-from roughnav.roughsets.quality import majority, measure_rules, table_patterns
-from roughnav.roughsets.reducts import QUALITIES, greedy_reduct, search_reducts
-from roughnav.roughsets.rules import Rule, RuleSet, _label_key, induce_rules
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets.basic.concepts import row_keys
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.labels import label_key
+from roughnav.roughsets.reducts.search import QUALITIES, greedy_reduct, search_reducts
+from roughnav.roughsets.rules.cn2 import cn2_rules
+from roughnav.roughsets.rules.lem2 import lem2_rules
+from roughnav.roughsets.rules.minimal import induce_rules
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.quality import majority, measure_rules, table_patterns
+from roughnav.roughsets.rules.rule import Rule
+from roughnav.roughsets.rules.voting import DEFAULT_VOTING, predict
 
 INDUCERS: dict[str, str] = {
     "lem2": "LEM2 covering rules (Grzymala-Busse; R: RI.LEM2Rules.RST)",
@@ -114,7 +117,7 @@ def lookup_rules(table: DecisionTable, kind: str = "certain",
         if kind == "certain" and len(held) > 1:
             continue
         conditions = tuple((names[j], sub.labels[j][v]) for j, v in enumerate(row))
-        order = sorted(held, key=lambda d: _label_key(table.dlabels[d]))
+        order = sorted(held, key=lambda d: label_key(table.dlabels[d]))
         out.append(Rule(conditions, frozenset(table.dlabels[d] for d in held), sum(counts),
                         tuple(counts[d] for d in order)))
     sizes = np.bincount(np.asarray(table.dcodes), minlength=len(table.dlabels))
@@ -136,7 +139,7 @@ def lookup_classes(table: DecisionTable, codes: np.ndarray) -> np.ndarray:
     per = np.zeros((int(inv.max(initial=-1)) + 1, nd), dtype=np.int64)
     np.add.at(per, (inv[: train.shape[0]], np.asarray(table.dcodes)), 1)
     # decision codes in label order, so that argmax ties go to the first label
-    order = np.asarray(sorted(range(nd), key=lambda d: _label_key(table.dlabels[d])), dtype=np.int64)
+    order = np.asarray(sorted(range(nd), key=lambda d: label_key(table.dlabels[d])), dtype=np.int64)
     sizes = np.bincount(np.asarray(table.dcodes), minlength=nd)
     guess = order[np.argmax(per[:, order], axis=1)]
     guess[per.sum(axis=1) == 0] = order[int(np.argmax(sizes[order]))]

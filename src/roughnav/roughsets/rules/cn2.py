@@ -32,9 +32,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets.quality import measure_rules
-from roughnav.roughsets.rules import Rule, RuleSet
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.quality import measure_rules
+from roughnav.roughsets.rules.rule import Rule
 
 DEFAULT_BEAM = 10
 

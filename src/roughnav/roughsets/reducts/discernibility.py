@@ -36,9 +36,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets import _kernels
-from roughnav.roughsets.concepts import generalized_decision_ids, positive_region_mask
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets._compiled import partition as _kernels
+from roughnav.roughsets.basic.concepts import generalized_decision_ids, positive_region_mask
+from roughnav.roughsets.basic.table import DecisionTable
 
 METHODS: dict[str, str] = {
     "pos": "positive-region (improved) matrix, Ye & Chen 2002: preserves POS_C(D)",

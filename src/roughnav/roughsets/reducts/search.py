@@ -30,8 +30,9 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets import _kernels
-from roughnav.roughsets.discernibility import (
+from roughnav.roughsets._compiled import partition as _kernels
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.reducts.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
     DEFAULT_METHOD,
     EntriesTimeout,
@@ -45,7 +46,6 @@ from roughnav.roughsets.discernibility import (
     unique_labelled_rows,
     word_indices,
 )
-from roughnav.roughsets.table import DecisionTable
 
 
 class _Scorer:

@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import ConfigError
-from roughnav.roughsets.classify import (
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.classify.select import (
     ATTRIBUTE_CHOICES,
     INDUCERS,
     RULE_KINDS,
@@ -41,10 +42,9 @@ from roughnav.roughsets.classify import (
     subtable,
     subtable_rules,
 )
-from roughnav.roughsets.discretize import METHODS, Discretizer
-from roughnav.roughsets.predict import VOTING, encode_labels, predict_proba
-from roughnav.roughsets.rules import RuleSet
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets.preprocess.discretize import METHODS, Discretizer
+from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.voting import VOTING, encode_labels, predict_proba
 
 #: The configurations ``inducer="auto"`` chooses among, by name: the parameters each sets (the
 #: others are the classifier's own). "lookup" is the null model: it does not generalise.
