@@ -17,8 +17,8 @@ import numpy as np
 from roughnav.cli import OutPath
 from roughnav.cli._cells import Cells as _Data
 from roughnav.cli._cells import read_training
+from roughnav.cli.common import Progress, fmt_table, names_list
 from roughnav.cli.predict import accuracy_text, truth_labels, write_predictions
-from roughnav.cli.reduce import _fmt_table, _names_list, _Progress
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import atomic_open, is_stdout
 from roughnav.roughsets.classify.classifier import (
@@ -149,14 +149,14 @@ def classify_cmd(train: Path, test: Path | None, decision: str | None, condition
         raise ConfigError("--k is the neighbours of a fuzzy-rough classifier: add --method frnn "
                           "(or posnn, frnn-o)")
     params = ClassifierParams(
-        inducer=inducer, candidates=tuple(_names_list(candidates, "--candidates") or ()), cv=cv,
+        inducer=inducer, candidates=tuple(names_list(candidates, "--candidates") or ()), cv=cv,
         cv_repeats=cv_repeats, voting=voting, discretizer=discretizer, max_labels=max_labels,
         random_state=seed)
     params.check()
-    with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
+    with Progress(3 if test is None else 5, enabled=not quiet) as bar:
         bar.next("reading the training table")
         conds, dname, data, dcol, known = read_training(
-            train, decision, _names_list(conditions, "--conditions"), na_set, comment, "learn")
+            train, decision, names_list(conditions, "--conditions"), na_set, comment, "learn")
         classes = dcol.labels  # each one a known object's: the codes of those are 0..k-1
         bar.next("fitting")
         model = fit_classifier(data.x[known], np.asarray(dcol.codes)[known], params, conds,
@@ -199,10 +199,10 @@ def _fuzzy(train: Path, test: Path | None, decision: str | None, conditions: str
            proba: bool, quiet: bool) -> None:
     """``--method frnn|posnn|frnn-o``: :class:`~roughnav.roughsets.fuzzy.classify.FittedNN`,
     the scores of the fuzzy-rough estimators at their defaults (with ``k``)."""
-    with _Progress(3 if test is None else 5, enabled=not quiet) as bar:
+    with Progress(3 if test is None else 5, enabled=not quiet) as bar:
         bar.next("reading the training table")
         conds, dname, data, dcol, known = read_training(
-            train, decision, _names_list(conditions, "--conditions"), na_set, comment, "learn")
+            train, decision, names_list(conditions, "--conditions"), na_set, comment, "learn")
         classes = dcol.labels
         nominal = np.asarray([c not in data.numeric for c in conds])
         bar.next("fitting")
@@ -255,7 +255,7 @@ def _summary(train: Path, n: int, unlabelled: int, classes: tuple[Any, ...],
                      f"({model.cv_folds} folds, {reps}):")
         rows = [[c + (" ←" if c == model.chosen else ""), _pct(s).rjust(7)]
                 for c, s in model.cv_scores.items()]
-        lines.append(_fmt_table(["candidate", "accuracy"], rows, indent="    "))
+        lines.append(fmt_table(["candidate", "accuracy"], rows, indent="    "))
     elif params.inducer == "auto":
         lines.append(f"  {model.chosen} (too few objects per class for a {params.cv}-fold "
                      "cross-validation)")

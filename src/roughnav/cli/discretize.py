@@ -10,11 +10,11 @@ import click
 import numpy as np
 
 from roughnav.cli import OutPath, report_beside_stdout
-from roughnav.cli.reduce import (
+from roughnav.cli.common import (
     DISCRETIZE_METHODS,
-    _fmt_table,
-    _names_list,
     discretize_options,
+    fmt_table,
+    names_list,
     table_options,
 )
 from roughnav.errors import ConfigError
@@ -73,8 +73,8 @@ def discretize_cmd(
     # missing cells are left out of fitting and coded -1 (counted below)
     d = Discretizer(DISCRETIZE_METHODS[method], bins=bins, max_cuts=max_cuts, missing="keep")
     fitted = fit_cuts(
-        table, d, decision, _names_list(conditions, "--conditions"), na={"", *na},
-        comment=comment, nominal=_names_list(nominal, "--nominal") or (),
+        table, d, decision, names_list(conditions, "--conditions"), na={"", *na},
+        comment=comment, nominal=names_list(nominal, "--nominal") or (),
     )
     if out is not None:
         d.to_json(out)
@@ -99,7 +99,7 @@ def discretize_cmd(
         miss = int((codes[:, j] < 0).sum())
         rows.append([a, cuts.size, shown or "-", " / ".join(map(str, per.tolist()))
                      + (f" (+{miss} missing)" if miss else "")])
-    echo(_fmt_table(["attribute", "cuts", "at", "objects per interval"], rows))
+    echo(fmt_table(["attribute", "cuts", "at", "objects per interval"], rows))
     if fitted.labels:
         echo("  left as labels: " + ", ".join(f"{a} ({k} labels)" for a, k in fitted.labels.items()))
     if out is not None:

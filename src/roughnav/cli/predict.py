@@ -11,7 +11,7 @@ import click
 import numpy as np
 
 from roughnav.cli import OutPath
-from roughnav.cli.reduce import _Progress
+from roughnav.cli.common import Progress
 from roughnav.errors import InputError
 from roughnav.fileio import atomic_open, is_stdout
 from roughnav.roughsets.io import read as tio
@@ -101,7 +101,7 @@ def predict_cmd(rules_file: Path, data: Path, out: Path | None, voting: str, def
     if is_stdout(out):
         out = None  # standard output is the default: the summary goes to stderr
     na_set = {"", *na}
-    with _Progress(4, enabled=not quiet) as bar:
+    with Progress(4, enabled=not quiet) as bar:
         bar.next("reading rules")
         rules = RuleSet.from_json(rules_file)
         if not rules.class_labels:

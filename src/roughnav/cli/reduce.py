@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import sys
-import threading
 import time
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -16,11 +15,28 @@ import numpy as np
 
 from roughnav.cli import OutPath, report_beside_stdout, start_up
 from roughnav.cli._cells import read_training
+from roughnav.cli.common import (
+    DISCRETIZE_METHODS,
+    Progress,
+    ctx_source_is_commandline,
+    discretize_options,
+    fmt_table,
+    names_list,
+    table_options,
+)
+from roughnav.cli.paper import (
+    PaperTable3,
+    paper_table3_beside,
+    paper_table3_json,
+    paper_table3_lines,
+)
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import is_stdout
 from roughnav.roughsets import (
     QUALITIES,
     DecisionTable,
+    ReductSearch,
+    RuleCheck,
     RuleSet,
     check_rules,
     core,
@@ -33,9 +49,8 @@ from roughnav.roughsets import (
 from roughnav.roughsets.basic.table import Loaded, load_table
 from roughnav.roughsets.fuzzy.select import MEASURES as FUZZY_MEASURES
 from roughnav.roughsets.fuzzy.select import quickreduct as fuzzy_quickreduct
-from roughnav.roughsets.io.read import LABEL_MODES
-from roughnav.roughsets.labels import label_key as label_key
-from roughnav.roughsets.preprocess.discretize import METHODS as CUT_METHODS
+from roughnav.roughsets.labels import label_key
+from roughnav.roughsets.paper import DECISION, paper_table
 from roughnav.roughsets.preprocess.discretize import Discretizer
 from roughnav.roughsets.preprocess.missing import MISSING_LABEL, R_NAMES, STRATEGIES, check_strategy
 from roughnav.roughsets.reducts.discernibility import METHODS, entries_kept
@@ -51,81 +66,6 @@ TEXT_RULES = 100
 TEXT_DOMAIN = 20
 #: From this many objects the core is found by hashing (see _core); below, by the library.
 CORE_FAST_MIN_OBJECTS = 50_000
-#: A progress bar appears once a command has run this long.
-PROGRESS_AFTER_S = 1.0
-
-
-class _Progress:
-    """One bar on stderr over the command's stages, shown only on a terminal and only once the
-    command has run past a second (a background thread redraws it while a stage runs)."""
-
-    def __init__(self, stages: int, enabled: bool) -> None:
-        self.enabled = enabled and sys.stderr.isatty()
-        self.units = 1000
-        self.total = stages * self.units
-        self.stage, self.label, self.detail, self.frac = -1, "", "", 0.0
-        self.t0 = time.monotonic()
-        self.bar: Any = None
-        self.lock = threading.Lock()
-        self.done = threading.Event()
-        self.thread: threading.Thread | None = None
-
-    def __enter__(self) -> _Progress:
-        if self.enabled:
-            self.thread = threading.Thread(target=self._tick, daemon=True)
-            self.thread.start()
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.done.set()
-        if self.thread is not None:
-            self.thread.join()
-        with self.lock:
-            if self.bar is not None:
-                self.bar.render_finish()
-                self.bar = None
-
-    def _tick(self) -> None:
-        while not self.done.wait(0.25):
-            with self.lock:
-                self._draw()
-
-    def _draw(self) -> None:
-        if not self.enabled or time.monotonic() - self.t0 < PROGRESS_AFTER_S:
-            return
-        if self.bar is None:
-            self.bar = click.progressbar(
-                length=self.total, file=sys.stderr, show_eta=False, show_percent=True,
-                item_show_func=lambda _: f"{self.label}{self.detail}",
-            )
-            self.bar.render_progress()
-        target = int(max(self.stage, 0) * self.units + self.frac * self.units)
-        if target > self.bar.pos:
-            self.bar.update(target - self.bar.pos)
-        else:
-            self.bar.render_progress()
-
-    def next(self, label: str) -> None:
-        with self.lock:
-            self.stage, self.label, self.detail, self.frac = self.stage + 1, label, "", 0.0
-            self._draw()
-
-    def sub(self, done: int, total: int, what: str) -> None:
-        with self.lock:
-            self.frac = min(1.0, done / max(1, total))
-            self.detail = f" {done:,}/{total:,} {what}"
-            self._draw()
-
-
-def _fmt_table(header: list[str], rows: list[list[Any]], indent: str = "  ") -> str:
-    cells = [[str(c) for c in header]] + [[str(c) for c in r] for r in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = [
-        indent + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-        for r in cells
-    ]
-    lines.insert(1, indent + "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
 
 
 def _names(xs: list[str]) -> str:
@@ -336,7 +276,6 @@ def _search_summary(
 
 
 #: What --discretize accepts: the Discretizer's methods, and "md" for md_global.
-DISCRETIZE_METHODS: dict[str, str] = {"md": "md_global", **{m: m for m in CUT_METHODS}}
 _SEARCH_DEFAULTS = search_reducts.__kwdefaults__
 
 
@@ -352,28 +291,14 @@ class _MissingChoice(click.ParamType):
             self.fail(str(err), param, ctx)
 
 
-def _names_list(text: str | None, option: str) -> list[str] | None:
-    if text is None:
-        return None
-    names = [c.strip() for c in text.split(",")]
-    if any(not c for c in names):
-        raise ConfigError(f"{option} has an empty name")
-    return names
-
-
-def ctx_source_is_commandline(name: str) -> bool:
-    ctx = click.get_current_context()
-    return ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
-
-
 def _fuzzy_reduce(table: Path, decision: str | None, conditions: str | None, na: set[str],
                   comment: str | None, measure: str, epsilon: float, as_json: bool,
                   quiet: bool) -> None:
     """``--fuzzy quickreduct``: :func:`roughnav.roughsets.fuzzy.quickreduct` on the cells."""
-    with _Progress(3, enabled=not quiet) as bar:
+    with Progress(3, enabled=not quiet) as bar:
         bar.next("reading")
         conds, dname, data, dcol, known = read_training(
-            table, decision, _names_list(conditions, "--conditions"), na, comment, "reduce")
+            table, decision, names_list(conditions, "--conditions"), na, comment, "reduce")
         nominal = np.asarray([c not in data.numeric for c in conds])
         bar.next("QuickReduct")
         t0 = time.perf_counter()
@@ -407,58 +332,11 @@ def _fuzzy_reduce(table: Path, decision: str | None, conditions: str | None, na:
     echo(f"  measure of all {len(conds)} attributes: {res.full:.6g}")
     rows = [[k, a, f"{v:.6g}"] for k, (a, v) in enumerate(zip(res.names, res.measures,
                                                               strict=True), start=1)]
-    echo(_fmt_table(["step", "attribute added", measure], rows))
+    echo(fmt_table(["step", "attribute added", measure], rows))
     state = "reached" if res.reached else "not reached"
     echo(f"  fuzzy reduct ({len(res.names)} of {len(conds)}): {_names(res.names)}; the measure of "
          f"all attributes {state}" + (f" (within ε = {epsilon:g})" if epsilon else "")
          + f"; {seconds:.2f} s")
-
-
-def table_options(labels: bool = True) -> Any:
-    """The options that say how to read a table (shared by reduce and discretize; ``labels``:
-    with --labels, which a command that reads numbers has no use for)."""
-    options = [
-        click.option("--decision", "-d", metavar="COL",
-                     help="Decision column (default: the last column)."),
-        click.option("--conditions", "-c", metavar="A,B,...",
-                     help="Condition columns (default: all others)."),
-        click.option("--na", "na", multiple=True, metavar="TOKEN",
-                     help="A cell text that means 'missing' (repeatable; the empty cell always "
-                     "does). 'none', 'NA', 'null', '?' are ordinary labels unless listed here."),
-        click.option("--labels", type=click.Choice(list(LABEL_MODES)), default="strings",
-                     show_default=True,
-                     help="strings: labels are the file's text (01, 1 and 1.0 differ; a column of "
-                     "canonical integers is read as integers); numbers: read every all-numeric "
-                     "column as numbers."),
-        click.option("--comment", metavar="PREFIX",
-                     help="Lines starting with PREFIX are comments (default: no comment lines)."),
-    ]
-    if not labels:
-        del options[3]
-
-    def add(f: Any) -> Any:
-        for opt in reversed(options):
-            f = opt(f)
-        return f
-
-    return add
-
-
-def discretize_options(f: Any) -> Any:
-    """--bins, --max-cuts and --nominal (shared by reduce --discretize and discretize)."""
-    for opt in reversed([
-        click.option("--bins", type=click.IntRange(1, 1_000_000), default=4, show_default=True,
-                     help="Intervals per attribute for equal_width and quantiles."),
-        click.option("--max-cuts", type=click.IntRange(min=1), default=None,
-                     help="md/md_global: at most this many cuts in all (default: until the "
-                     "table is as consistent as the raw values); md_local: per attribute "
-                     "(default 2)."),
-        click.option("--nominal", metavar="A,B,...",
-                     help="Numeric condition columns to keep as labels (every other condition "
-                     "column whose cells are all numbers is discretised)."),
-    ]):
-        f = opt(f)
-    return f
 
 
 @click.command("reduce")
@@ -634,6 +512,45 @@ def reduce_cmd(
         return
     if ctx_source_is_commandline("measure"):
         raise ConfigError("--measure is the measure of --fuzzy quickreduct: add --fuzzy")
+    _check_options(table, paper, kind, out, as_json, search, time_limit, max_reducts, epsilon)
+    discretizer = _discretizer(discretize, cuts, bins, max_cuts, nominal)
+    with Progress(6, enabled=not quiet) as bar:
+        bar.next("reading")
+        if paper:
+            loaded, name = _paper_loaded(decision, conditions, count, discretizer, missing, na,
+                                         comment, labels), "paper Table 1"
+        else:
+            assert table is not None
+            loaded = load_table(
+                table,
+                decision=decision,
+                conditions=names_list(conditions, "--conditions"),
+                na={"", *na},
+                labels=labels,
+                comment=comment,
+                missing=missing,
+                discretizer=discretizer,
+                nominal=names_list(nominal, "--nominal") or (),
+                count=count,
+                progress=lambda d, t: bar.sub(d, t, "columns"),
+            )
+            name = str(table)
+        res = _reduce(loaded, bar, method=method, search=search, time_limit=time_limit,
+                      max_reducts=max_reducts, quality=quality, epsilon=epsilon, kind=kind,
+                      cover=cover, out=out, limit=JSON_TABLE_ROWS if as_json else TEXT_TABLE_ROWS)
+    t3 = paper_table3_beside(res.dt, res.rules, res.kind) if paper else None
+    if as_json:
+        _json_report(name, loaded, count, res, method, search, quality, epsilon, t3)
+    else:
+        _text_report(name, loaded, count, res, method, search, quality, epsilon, t3)
+        if out is not None and res.rules is not None:
+            click.echo(f"\nrules written to {'standard output' if is_stdout(out) else out}")
+
+
+def _check_options(table: Path | None, paper: bool, kind: str | None, out: Path | None,
+                   as_json: bool, search: str, time_limit: float | None,
+                   max_reducts: int | None, epsilon: float) -> None:
+    """Refuse the combinations of options that do not go together."""
     if paper == (table is not None):
         raise ConfigError("give either a TABLE file or --paper")
     if out is not None and kind == "none":
@@ -641,206 +558,224 @@ def reduce_cmd(
     if is_stdout(out) and as_json:
         raise ConfigError("--out - and --json would both print to standard output: give --out "
                           "a file name")
-    discretizer = _discretizer(discretize, cuts, bins, max_cuts, nominal)
     if search == "greedy" and (time_limit is not None or max_reducts is not None):
         raise ConfigError("--time-limit and --max-reducts bound the exact search: drop them with "
                           "--search greedy")
     if search == "exact" and epsilon > 0:
         raise ConfigError("--epsilon gives an approximate reduct of the greedy search: add "
                           "--search greedy")
-    stages = 6
-    with _Progress(stages, enabled=not quiet) as bar:
-        bar.next("reading")
-        if paper:
-            from roughnav.roughsets.paper import DECISION, paper_table
 
-            if decision not in (None, DECISION) or conditions is not None:
-                raise ConfigError("--paper uses the packaged table; drop --decision/--conditions")
-            if (count or discretizer is not None or missing != "raise" or na or comment
-                    or labels != "strings"):
-                raise ConfigError("--paper uses the packaged table; drop the options that say "
-                                  "how to read a table")
-            loaded = Loaded(paper_table(), None, None, (), None)
-            name = "paper Table 1"
-        else:
-            loaded = load_table(
-                table,  # type: ignore[arg-type]
-                decision=decision,
-                conditions=_names_list(conditions, "--conditions"),
-                na={"", *na},
-                labels=labels,
-                comment=comment,
-                missing=missing,
-                discretizer=discretizer,
-                nominal=_names_list(nominal, "--nominal") or (),
-                count=count,
-                progress=lambda d, t: bar.sub(d, t, "columns"),
+
+def _paper_loaded(decision: str | None, conditions: str | None, count: str | None,
+                  discretizer: Discretizer | None, missing: str, na: tuple[str, ...],
+                  comment: str | None, labels: str) -> Loaded:
+    """--paper: the packaged Table 1, refusing the options that say how to read a file."""
+    if decision not in (None, DECISION) or conditions is not None:
+        raise ConfigError("--paper uses the packaged table; drop --decision/--conditions")
+    if (count or discretizer is not None or missing != "raise" or na or comment
+            or labels != "strings"):
+        raise ConfigError("--paper uses the packaged table; drop the options that say "
+                          "how to read a table")
+    return Loaded(paper_table(), None, None, (), None)
+
+
+@dataclasses.dataclass
+class Reduced:
+    """What ``reduce`` finds on a table, in the order it finds it."""
+
+    dt: DecisionTable
+    weights: np.ndarray | None
+    n_objects: int
+    consistent: bool
+    pos_size: int
+    gamma: float
+    outcome: ReductSearch | None
+    reds: list[list[str]]
+    greedy: list[str] | None
+    chosen: list[str]
+    dfun: str | None
+    core: list[str]
+    kind: str
+    skipped: str | None
+    rules: RuleSet | None
+    check: RuleCheck | None
+    merged: list[tuple[dict[str, Any], int]]
+    n_merged: int
+
+
+def _reduce(loaded: Loaded, bar: Progress, *, method: str, search: str, time_limit: float | None,
+            max_reducts: int | None, quality: str, epsilon: float, kind: str | None, cover: str,
+            out: Path | None, limit: int) -> Reduced:
+    """Positive region, reducts, core, rules and the reduced table, a stage of the bar each."""
+    dt, weights = loaded.table, loaded.counts
+    n_objects = dt.n_objects if weights is None else int(weights.sum())
+    skipped = None
+    if kind is None:
+        if dt.n_objects > RULES_MAX_OBJECTS:
+            skipped = (
+                f"the table has {dt.n_objects:,} objects, over {RULES_MAX_OBJECTS:,}: rules "
+                "were skipped (ask for them with --rules possible, certain or generalized)"
             )
-            name = str(table)
-        dt, weights = loaded.table, loaded.counts
-        n_objects = dt.n_objects if weights is None else int(weights.sum())
-        skipped = None
-        if kind is None:
-            if dt.n_objects > RULES_MAX_OBJECTS:
-                skipped = (
-                    f"the table has {dt.n_objects:,} objects, over {RULES_MAX_OBJECTS:,}: rules "
-                    "were skipped (ask for them with --rules possible, certain or generalized)"
-                )
-                kind = "none"
-            else:
-                kind = "possible"
-        bar.next("positive region")
-        with start_up("compiled kernels"):  # the first compiled call: numba loads
-            pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
-        cons = bool(pos.size == dt.n_objects)
-        pos_size = int(pos.size) if weights is None else int(weights[pos].sum())
-        gamma = pos_size / n_objects
-        bar.next("reducts")
-        outcome = None
-        if search == "exact":
-            with entries_kept():  # the search and the discernibility function read them once
-                outcome = search_reducts(
-                    dt, method,
-                    max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
-                    time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
-                )
-                dfun = str(discernibility_function(dt, method)) if outcome.complete else None
-            reds = outcome.reducts
-            greedy = outcome.greedy
-            if not outcome.complete and quality != "dependency":
-                greedy = greedy_reduct(dt, method, quality=quality)
-            # rules on the shortest reduct known (the first listed, else the greedy one)
-            chosen = reds[0] if reds and (greedy is None or len(reds[0]) <= len(greedy)) \
-                else greedy  # type: ignore[assignment]
+            kind = "none"
         else:
-            reds = [greedy_reduct(dt, method, quality=quality, epsilon=epsilon)]
-            chosen, greedy, dfun = reds[0], None, None
-        bar.next("core")
-        if outcome is not None:
-            the_core = outcome.core
-        else:  # an ε-approximate reduct need not hold the core: then test every attribute
-            the_core = _core(dt, method, chosen if epsilon == 0 else list(dt.conditions))
-        rules = check = None
-        bar.next("rules")
-        if kind != "none":
-            rules = induce_rules(
-                dt, kind, chosen, cover=cover, progress=lambda d, t: bar.sub(d, t, "facts")
+            kind = "possible"
+    bar.next("positive region")
+    with start_up("compiled kernels"):  # the first compiled call: numba loads
+        pos = positive_region(dt)  # consistency and γ follow from it (one pass, not three)
+    cons = bool(pos.size == dt.n_objects)
+    pos_size = int(pos.size) if weights is None else int(weights[pos].sum())
+    gamma = pos_size / n_objects
+    bar.next("reducts")
+    outcome = None
+    chosen: list[str]
+    if search == "exact":
+        with entries_kept():  # the search and the discernibility function read them once
+            outcome = search_reducts(
+                dt, method,
+                max_reducts=_SEARCH_DEFAULTS["max_reducts"] if max_reducts is None else max_reducts,
+                time_limit=_SEARCH_DEFAULTS["time_limit"] if time_limit is None else time_limit,
             )
-            check = check_rules(rules, dt)
-            if weights is not None:
-                rules = _weighted_supports(dt, rules, weights)
-        bar.next("writing")
-        if out is not None and rules is not None:
-            rules.to_json(out)
-        limit = JSON_TABLE_ROWS if as_json else TEXT_TABLE_ROWS
-        merged, n_merged = _reduced_table(dt, chosen, limit, weights)
-    comparison = t3 = t3check = None
-    if paper:
-        from roughnav.roughsets.paper import paper_table3, table3_comparison
+            dfun = str(discernibility_function(dt, method)) if outcome.complete else None
+        reds = outcome.reducts
+        greedy = outcome.greedy
+        if not outcome.complete and quality != "dependency":
+            greedy = greedy_reduct(dt, method, quality=quality)
+        # rules on the shortest reduct known (the first listed, else the greedy one)
+        if reds and (greedy is None or len(reds[0]) <= len(greedy)):
+            chosen = reds[0]
+        else:
+            assert greedy is not None  # a stopped search always gives its greedy reduct
+            chosen = greedy
+    else:
+        reds = [greedy_reduct(dt, method, quality=quality, epsilon=epsilon)]
+        chosen, greedy, dfun = reds[0], None, None
+    bar.next("core")
+    if outcome is not None:
+        the_core = outcome.core
+    else:  # an ε-approximate reduct need not hold the core: then test every attribute
+        the_core = _core(dt, method, chosen if epsilon == 0 else list(dt.conditions))
+    rules = check = None
+    bar.next("rules")
+    if kind != "none":
+        rules = induce_rules(
+            dt, kind, chosen, cover=cover, progress=lambda d, t: bar.sub(d, t, "facts")
+        )
+        check = check_rules(rules, dt)
+        if weights is not None:
+            rules = _weighted_supports(dt, rules, weights)
+    bar.next("writing")
+    if out is not None and rules is not None:
+        rules.to_json(out)
+    merged, n_merged = _reduced_table(dt, chosen, limit, weights)
+    return Reduced(dt, weights, n_objects, cons, pos_size, gamma, outcome, reds, greedy, chosen,
+                   dfun, the_core, kind, skipped, rules, check, merged, n_merged)
 
-        t3 = paper_table3()
-        t3check = check_rules(t3, dt)
-        comparison = table3_comparison(rules) if kind == "possible" else None
 
-    reading = _reading_summary(loaded, count)
-    search_info = _search_summary(outcome, greedy, quality, epsilon, search)
-    if as_json:
-        items: list[tuple[str, Any]] = [
-            ("table", name),
-            ("objects", n_objects),
-            ("conditions", list(dt.conditions)),
-            ("decision", dt.decision),
-            *reading.items(),
-            ("consistent", cons),
-            ("positive_region_size", pos_size),
-            ("dependency", gamma),
-            ("method", method),
-            ("search", search),
-            *search_info.items(),
-            ("core", sorted(the_core)),
-            ("reducts", sorted(sorted(r) for r in reds)),
-            ("discernibility_function", dfun),
-            ("reduced_table_size", n_merged),
-            ("reduced_table", iter(dict(r, count=c) for r, c in merged)),
-            ("reduced_table_truncated", n_merged > len(merged)),
-            ("rule_kind", None if rules is None else kind),
-            ("rules_reduct", None if rules is None else list(chosen)),
-            ("rule_attributes", None if rules is None else list(rules.attributes)),
-            ("rules", None if rules is None else rules.rule_dicts()),
-            ("rules_sound", None if check is None else check.sound),
-            ("rules_complete", None if check is None else check.complete),
-        ]
-        if skipped is not None:
-            items.append(("rules_skipped", skipped))
-        if paper:
-            assert t3 is not None and t3check is not None
-            p3: dict[str, Any] = {
-                "rules": list(t3.rule_dicts()),
-                "sound": t3check.sound,
-                "complete": t3check.complete,
-            }
-            if comparison is not None:
-                p3["comparison"] = [
-                    {"row": c["row"], "sound": c["sound"], "stated_by": c["ours"], "why": c["why"]}
-                    for c in comparison
-                ]
-            items.append(("paper_table3", p3))
-        _json_out(sys.stdout, items)
-        return
+def _json_report(name: str, loaded: Loaded, count: str | None, res: Reduced, method: str,
+                 search: str, quality: str, epsilon: float, t3: PaperTable3 | None) -> None:
+    """The one JSON object of --json, written as it is produced."""
+    dt, rules, check, chosen = res.dt, res.rules, res.check, res.chosen
+    items: list[tuple[str, Any]] = [
+        ("table", name),
+        ("objects", res.n_objects),
+        ("conditions", list(dt.conditions)),
+        ("decision", dt.decision),
+        *_reading_summary(loaded, count).items(),
+        ("consistent", res.consistent),
+        ("positive_region_size", res.pos_size),
+        ("dependency", res.gamma),
+        ("method", method),
+        ("search", search),
+        *_search_summary(res.outcome, res.greedy, quality, epsilon, search).items(),
+        ("core", sorted(res.core)),
+        ("reducts", sorted(sorted(r) for r in res.reds)),
+        ("discernibility_function", res.dfun),
+        ("reduced_table_size", res.n_merged),
+        ("reduced_table", iter(dict(r, count=c) for r, c in res.merged)),
+        ("reduced_table_truncated", res.n_merged > len(res.merged)),
+        ("rule_kind", None if rules is None else res.kind),
+        ("rules_reduct", None if rules is None else list(chosen)),
+        ("rule_attributes", None if rules is None else list(rules.attributes)),
+        ("rules", None if rules is None else rules.rule_dicts()),
+        ("rules_sound", None if check is None else check.sound),
+        ("rules_complete", None if check is None else check.complete),
+    ]
+    if res.skipped is not None:
+        items.append(("rules_skipped", res.skipped))
+    if t3 is not None:
+        items.append(("paper_table3", paper_table3_json(t3)))
+    _json_out(sys.stdout, items)
 
+
+def _text_report(name: str, loaded: Loaded, count: str | None, res: Reduced, method: str,
+                 search: str, quality: str, epsilon: float, t3: PaperTable3 | None) -> None:
+    """The text report: the table, the reduction, the reduced table, the rules."""
+    dt, rules, check, chosen, outcome = res.dt, res.rules, res.check, res.chosen, res.outcome
     echo = click.echo
     echo(click.style(f"Decision table: {name}", bold=True))
-    rows_note = "" if weights is None else f" in {dt.n_objects:,} rows (column {count!r} counts them)"
-    echo(f"  {n_objects} objects{rows_note}; conditions {', '.join(dt.conditions)}; "
+    rows_note = "" if res.weights is None else (
+        f" in {dt.n_objects:,} rows (column {count!r} counts them)")
+    echo(f"  {res.n_objects} objects{rows_note}; conditions {', '.join(dt.conditions)}; "
          f"decision {dt.decision}")
     for line in _reading_lines(loaded):
         echo(f"  {line}")
-    echo(f"  consistent (Definition 2): {'yes' if cons else 'no'}")
-    echo(f"  positive region POS_C(D): {pos_size} objects; dependency γ_C(D) = {gamma:.3f}")
+    echo(f"  consistent (Definition 2): {'yes' if res.consistent else 'no'}")
+    echo(f"  positive region POS_C(D): {res.pos_size} objects; dependency γ_C(D) = {res.gamma:.3f}")
     echo("")
     echo(click.style(f"Attribute reduction — method {method}: {METHODS[method]}", bold=True))
     if outcome is not None and not outcome.complete:
         echo(click.style(f"  stopped early: {outcome.message}", bold=True))
-    if dfun is not None:
-        echo(f"  discernibility function: {dfun}")
-    echo(f"  core: {_names(the_core)}")
+    if res.dfun is not None:
+        echo(f"  discernibility function: {res.dfun}")
+    echo(f"  core: {_names(res.core)}")
     if search == "exact":
         label = "reducts" if outcome is not None and outcome.complete else "reducts found"
     else:
         label = "greedy reduct" if epsilon == 0 else f"greedy ε-approximate reduct (ε = {epsilon:g})"
         label += "" if quality == "dependency" else f", quality {quality}"
+    reds = res.reds
     echo(
         f"  {label} ({len(reds)}): "
         + "; ".join(_names(r) for r in reds[:20])
         + (" …" if len(reds) > 20 else "")
     )
-    if greedy is not None:
+    if res.greedy is not None:
         q = "" if quality == "dependency" else f", quality {quality}"
-        echo(f"  greedy reduct{q}: {_names(greedy)}" + (" (the rules use it)" if chosen is greedy else ""))
+        echo(f"  greedy reduct{q}: {_names(res.greedy)}"
+             + (" (the rules use it)" if chosen is res.greedy else ""))
     removed = [a for a in dt.conditions if a not in chosen]
     echo(f"  removed attributes: {_names(removed)}")
     echo("")
     echo(
         click.style(
-            f"Reduced table on {_names(chosen)}: {n_merged} objects after merging duplicates",
+            f"Reduced table on {_names(chosen)}: {res.n_merged} objects after merging duplicates",
             bold=True,
         )
     )
     echo(
-        _fmt_table(
+        fmt_table(
             ["U", *chosen, dt.decision, "count"],
             [
                 [k, *(r[a] for a in chosen), r[dt.decision], c]
-                for k, (r, c) in enumerate(merged, start=1)
+                for k, (r, c) in enumerate(res.merged, start=1)
             ],
         )
     )
-    if n_merged > len(merged):
-        echo(f"  … {n_merged - len(merged):,} more rows (--json lists {JSON_TABLE_ROWS:,})")
+    if res.n_merged > len(res.merged):
+        echo(f"  … {res.n_merged - len(res.merged):,} more rows (--json lists {JSON_TABLE_ROWS:,})")
     echo("")
     if rules is None or check is None:
-        echo(click.style("Minimal rules: " + (skipped or "not asked for (--rules none)"), bold=True))
+        echo(click.style("Minimal rules: " + (res.skipped or "not asked for (--rules none)"),
+                         bold=True))
         return
+    _text_rules(rules, check, chosen, res.kind)
+    if t3 is not None:
+        for line in paper_table3_lines(t3, rules):
+            echo(line)
+
+
+def _text_rules(rules: RuleSet, check: RuleCheck, chosen: list[str], kind: str) -> None:
+    echo = click.echo
     meaning = {
         "possible": "each listed decision occurs in every matching state (for the paper: is forbidden)",
         "certain": "every matching object has this decision",
@@ -853,7 +788,7 @@ def reduce_cmd(
         )
     )
     header, rows = _rule_rows(rules, TEXT_RULES)
-    echo(_fmt_table(header, rows))
+    echo(fmt_table(header, rows))
     if len(rules) > TEXT_RULES:
         echo(f"  … {len(rules) - TEXT_RULES:,} more rules ({len(rules):,} in all; --out FILE saves them)")
     echo(
@@ -869,36 +804,3 @@ def reduce_cmd(
             + more
             + "}"
         )
-    if paper:
-        assert t3 is not None and t3check is not None
-        echo("")
-        echo(click.style("The paper's Table 3 beside our rules", bold=True))
-        echo(
-            f"  Table 3 sound: {'yes' if t3check.sound else 'NO'}; covers every fact: "
-            f"{'yes' if t3check.complete else 'NO'}; {len(t3.rules)} rules vs our {len(rules.rules)}"
-        )
-        if comparison is not None:
-            rows3 = []
-            for c in comparison:
-                r = c["rule"]
-                cond = r.condition_dict
-                rows3.append(
-                    [
-                        c["row"],
-                        *(cond.get(a, "_") for a in t3.attributes),
-                        next(iter(r.decisions)),
-                        "yes" if c["sound"] else "NO",
-                        ", ".join(f"#{j}" for j in c["ours"]) or "-",
-                        c["why"],
-                    ]
-                )
-            echo(_fmt_table(["row", *t3.attributes, "D", "sound", "ours", "difference"], rows3))
-            for line in (
-                "Table 3 is sound and complete but neither minimal nor symmetric: it merges the",
-                "left-20° rules into Disleft=1 and the right-20° rules into Disright=1, yet keeps the",
-                "45° ones split, and splits 'forward is forbidden' over three rules that one empty",
-                "condition states.",
-            ):
-                echo("  " + line)
-    if out is not None:
-        echo(f"\nrules written to {'standard output' if is_stdout(out) else out}")
