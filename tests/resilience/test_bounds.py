@@ -52,8 +52,8 @@ def test_an_endless_input_is_refused_at_once(option: str, tmp_path: Path, capsys
 def test_an_endless_rule_or_cuts_file_is_refused(what: str, tmp_path: Path, capsys, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """`predict /dev/zero` once read until the kernel killed it at 22 GB (limits made small here
     so that the test reads little)."""
-    from roughnav.roughsets.rules import rulefile as rules
     from roughnav.roughsets.preprocess import discretize
+    from roughnav.roughsets.rules import rulefile as rules
 
     monkeypatch.setattr(rules, "MAX_RULE_FILE_BYTES", 2**20)
     monkeypatch.setattr(discretize, "MAX_JSON_BYTES", 2**20)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from roughnav.errors import SearchLimitError
 from roughnav.roughsets import DecisionTable, all_reducts, greedy_reduct, induce_rules
-from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets._compiled import hitting as H
 from roughnav.roughsets.paper import paper_table
 from tests.roughsets.reference_rules import reference_induce_rules
 from tests.roughsets.test_properties import tables
@@ -73,8 +73,8 @@ def test_mmcs_and_bitmap_find_the_same_hitting_sets(masks):
     r = 18
     sub = np.zeros(1 << (r - 6), dtype=np.uint64)
     hits = np.zeros_like(sub)
-    bitmap = K._bitmap_minimal_sets(clauses, clauses.size, r, sub, hits)
-    mmcs = K._mmcs_minimal_sets(K._absorbed(clauses))
+    bitmap = H.bitmap_minimal_sets(clauses, clauses.size, r, sub, hits)
+    mmcs = H.mmcs_minimal_sets(H.absorb_masks(clauses))
     assert bitmap.tolist() == mmcs.tolist()
     # brute force on the smallest cases
     if max(masks) < 1 << 10:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
 from roughnav._numba import numba
@@ -195,32 +193,9 @@ PARALLEL_MIN_OBJECTS = 200_000
 
 
 # ---------------------------------------------------------------- multi-word bitsets
+_ONE = np.uint64(1)
 # Attribute sets beyond 63 attributes are rows of uint64 words (bit j of word w = attribute
 # 64 w + j). Every constant below is uint64: numba turns int64/uint64 mixes into floats.
-_ONE = np.uint64(1)
-_M1 = np.uint64(0x5555555555555555)
-_M2 = np.uint64(0x3333333333333333)
-_M4 = np.uint64(0x0F0F0F0F0F0F0F0F)
-_H01 = np.uint64(0x0101010101010101)
-
-
-@numba.njit(cache=True, inline="always")
-def popcount64(x):
-    x = x - ((x >> _ONE) & _M1)
-    x = (x & _M2) + ((x >> np.uint64(2)) & _M2)
-    x = (x + (x >> np.uint64(4))) & _M4
-    return np.int64((x * _H01) >> np.uint64(56))
-
-
-@numba.njit(cache=True)
-def popcount_rows(words):
-    out = np.zeros(words.shape[0], dtype=np.int64)
-    for i in range(words.shape[0]):
-        for w in range(words.shape[1]):
-            out[i] += popcount64(words[i, w])
-    return out
-
-
 @numba.njit(cache=True)
 def _hash_row(row):
     h = np.uint64(1469598103934665603)
@@ -280,33 +255,6 @@ def pair_words(x, lab, nw, lo=0, hi=-1):
 
 
 @numba.njit(cache=True)
-def absorb_words(words):
-    """The inclusion-minimal rows of a set of distinct bitsets (absorption law), smallest first."""
-    pc = popcount_rows(words)
-    order = np.argsort(pc, kind="mergesort")
-    kept = np.empty(words.shape[0], dtype=np.int64)
-    nk = 0
-    nw = words.shape[1]
-    for t in range(order.shape[0]):
-        i = order[t]
-        absorbed = False
-        for s in range(nk):
-            k = kept[s]
-            sub = True
-            for w in range(nw):
-                if words[k, w] & ~words[i, w]:
-                    sub = False
-                    break
-            if sub:
-                absorbed = True
-                break
-        if not absorbed:
-            kept[nk] = i
-            nk += 1
-    return words[kept[:nk]].copy()
-
-
-@numba.njit(cache=True)
 def single_differences(x, lab):
     """in_core[a]: two unique rows of different labels differ on attribute a alone.
 
@@ -331,141 +279,6 @@ def single_differences(x, lab):
             if count == 1:
                 out[first] = True
     return out
-
-
-# ---------------------------------------------------------------- minimal hitting sets (MMCS)
-class HittingState(NamedTuple):
-    """The explicit search stack of :func:`mmcs_run`, so a search can run in slices (the caller
-    checks its clock between slices) and resume where it stopped.
-
-    Level l holds the set S = chosen[:l]; per level: the candidate vertices ``cand``, the edges
-    S leaves uncovered ``uncov``, the critical edges ``crit[l, j]`` of chosen[j] (edges S meets
-    only in chosen[j]), the branching vertices ``cbits`` still to try, from bit ``cpos`` on.
-    """
-
-    edges_of: np.ndarray  # (m, we) uint64: per vertex (attribute), the edges that contain it
-    edge_verts: np.ndarray  # (E, wv) uint64: the edges as vertex sets
-    cand: np.ndarray  # (D, wv)
-    uncov: np.ndarray  # (D, we)
-    crit: np.ndarray  # (D, D, we)
-    cbits: np.ndarray  # (D, wv)
-    cpos: np.ndarray  # (D,) int64
-    chosen: np.ndarray  # (D,) int64
-    depth: np.ndarray  # (1,) int64: the current level; -1 once the search is complete
-    out: np.ndarray  # (cap, wv) uint64: minimal hitting sets found, not yet collected
-    nout: np.ndarray  # (1,) int64
-    nodes: np.ndarray  # (1,) int64: search nodes visited so far
-
-
-MMCS_DONE, MMCS_BUDGET, MMCS_FULL, MMCS_DEEPER = 0, 1, 2, 3
-
-
-@numba.njit(cache=True)
-def mmcs_open_level(st, lv):
-    """Branch on the uncovered edge with fewest candidate vertices (MMCS's choice)."""
-    best = -1
-    best_n = 1 << 62
-    we = st.uncov.shape[1]
-    wv = st.cand.shape[1]
-    for w in range(we):
-        bits = st.uncov[lv, w]
-        while bits:
-            low = bits & (~bits + _ONE)
-            f = w * 64 + popcount64(low - _ONE)
-            bits ^= low
-            c = 0
-            for q in range(wv):
-                c += popcount64(st.edge_verts[f, q] & st.cand[lv, q])
-            if c < best_n:
-                best_n = c
-                best = f
-                if c == 0:
-                    break
-        if best_n == 0:
-            break
-    for q in range(wv):
-        b = st.edge_verts[best, q] & st.cand[lv, q]
-        st.cbits[lv, q] = b
-        st.cand[lv, q] &= ~b
-    st.cpos[lv] = 0
-
-
-@numba.njit(cache=True)
-def mmcs_run(st, budget):
-    """Run the MMCS search of Murakami & Uno (2014) for up to ``budget`` nodes.
-
-    Enumerates every minimal hitting set (minimal transversal) of the edges exactly once,
-    depth first: at each level branch on one uncovered edge F, trying its candidate vertices v
-    in turn; S ∪ {v} is kept only if every member still has a critical edge (minimality); after
-    v's branch, v becomes a candidate again for the later branches of the level. Found sets go to
-    ``st.out``. Returns MMCS_DONE, MMCS_BUDGET (slice used up), MMCS_FULL (collect ``out``) or
-    MMCS_DEEPER (grow the per-level arrays: the next level does not fit).
-    """
-    we = st.uncov.shape[1]
-    wv = st.cand.shape[1]
-    dcap = st.cand.shape[0]
-    spent = 0
-    while st.depth[0] >= 0:
-        lv = st.depth[0]
-        if st.nout[0] == st.out.shape[0]:
-            return MMCS_FULL
-        if spent >= budget:
-            return MMCS_BUDGET
-        # the next branching vertex of this level
-        v = -1
-        p = st.cpos[lv]
-        w = p >> 6
-        while w < wv:
-            bits = st.cbits[lv, w]
-            if w == (p >> 6):
-                bits &= ~((_ONE << np.uint64(p & 63)) - _ONE)
-            if bits:
-                low = bits & (~bits + _ONE)
-                v = w * 64 + popcount64(low - _ONE)
-                break
-            w += 1
-        if v < 0:
-            st.depth[0] = lv - 1
-            continue
-        if lv + 1 >= dcap:
-            return MMCS_DEEPER
-        st.cpos[lv] = v + 1
-        spent += 1
-        st.nodes[0] += 1
-        ok = True
-        for j in range(lv):
-            nonempty = False
-            for q in range(we):
-                c = st.crit[lv, j, q] & ~st.edges_of[v, q]
-                st.crit[lv + 1, j, q] = c
-                if c:
-                    nonempty = True
-            if not nonempty:
-                ok = False
-                break
-        if ok:
-            covered = True
-            for q in range(we):
-                st.crit[lv + 1, lv, q] = st.uncov[lv, q] & st.edges_of[v, q]
-                u = st.uncov[lv, q] & ~st.edges_of[v, q]
-                st.uncov[lv + 1, q] = u
-                if u:
-                    covered = False
-            st.chosen[lv] = v
-            if covered:
-                k = st.nout[0]
-                st.out[k, :] = 0
-                for j in range(lv + 1):
-                    c = st.chosen[j]
-                    st.out[k, c >> 6] |= _ONE << np.uint64(c & 63)
-                st.nout[0] = k + 1
-            else:
-                for q in range(wv):
-                    st.cand[lv + 1, q] = st.cand[lv, q]
-                mmcs_open_level(st, lv + 1)
-                st.depth[0] = lv + 1
-        st.cand[lv, v >> 6] |= _ONE << np.uint64(v & 63)
-    return MMCS_DONE
 
 
 # ---------------------------------------------------------------- impurity of a partition

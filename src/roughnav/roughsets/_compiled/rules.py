@@ -19,6 +19,14 @@ from typing import NamedTuple
 import numpy as np
 
 from roughnav._numba import numba
+from roughnav.roughsets._compiled.hitting import (
+    absorb_masks,
+    bitmap_minimal_sets,
+    mmcs_minimal_sets,
+    popcount64,
+)
+
+_U1 = np.uint64(1)
 
 # Up to this many attributes the hitting sets of a fact are found on a 2^m bitmap (cheap, bounded
 # work); beyond it from the absorbed bitsets by MMCS (fast when, as in real data, a few short
@@ -26,8 +34,6 @@ from roughnav._numba import numba
 BITMAP_MAX_POSITIONS = 16
 # Up to this many attributes distinct bitsets are found through a 2^m-bit map, beyond by sorting.
 DEDUP_MAX_POSITIONS = 26
-# Rule induction works on int64 bitsets of attribute positions.
-MAX_POSITIONS = 63
 
 
 class FactBlock(NamedTuple):
@@ -37,240 +43,6 @@ class FactBlock(NamedTuple):
 
     violators: np.ndarray  # (r, n_violators) integer codes
     rows: np.ndarray  # (n_facts, r) integer codes
-
-
-@numba.njit(cache=True, nogil=True)
-def _popcount(v: np.int64) -> int:
-    c = 0
-    while v:
-        v &= v - 1
-        c += 1
-    return c
-
-
-_U1 = np.uint64(1)
-# word masks of the bit positions whose bit i is 0, i = 0..5
-_LOW = np.array(
-    [
-        0x5555555555555555,
-        0x3333333333333333,
-        0x0F0F0F0F0F0F0F0F,
-        0x00FF00FF00FF00FF,
-        0x0000FFFF0000FFFF,
-        0x00000000FFFFFFFF,
-    ],
-    dtype=np.uint64,
-)
-
-
-@numba.njit(cache=True, nogil=True)
-def _bitrev(x: np.uint64) -> np.uint64:
-    for i in range(6):
-        sh = np.uint64(1 << i)
-        x = ((x >> sh) & _LOW[i]) | ((x & _LOW[i]) << sh)
-    return x
-
-
-@numba.njit(cache=True, nogil=True)
-def _popcount64(x: np.uint64) -> int:
-    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
-    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
-    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
-    return int((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
-
-
-@numba.njit(cache=True, nogil=True)
-def _bitmap_minimal_sets(viol: np.ndarray, nv: int, r: int, sub: np.ndarray, hits: np.ndarray):
-    """All minimal B meeting every bitset ``viol[:nv]``, ascending, on a packed 2^r-bit map
-    (``sub``, ``hits``: scratch words). None when a bitset is empty (nothing separates).
-
-    closure[S] = some bitset fits in S (zeta transform over subsets); B meets every bitset iff
-    none fits in its complement; B is minimal iff no B − {i} does.
-    """
-    nw = 1 if r <= 6 else 1 << (r - 6)
-    sub[:nw] = 0
-    for t in range(nv):
-        m = viol[t]
-        sub[m >> 6] |= _U1 << np.uint64(m & 63)
-    if sub[0] & _U1:
-        return None
-    for i in range(min(r, 6)):
-        sh = np.uint64(1 << i)
-        for w in range(nw):
-            x = sub[w]
-            sub[w] = x | ((x & _LOW[i]) << sh)
-    for i in range(6, r):
-        step = 1 << (i - 6)
-        for base in range(0, nw, 2 * step):
-            for j in range(base, base + step):
-                sub[j + step] |= sub[j]
-    # hits[s] = not closure[full ^ s]: complementing the index reverses the map
-    if r >= 6:
-        for w in range(nw):
-            hits[w] = ~_bitrev(sub[nw - 1 - w])
-    else:
-        size = 1 << r
-        hits[0] = (~(_bitrev(sub[0]) >> np.uint64(64 - size))) & ((_U1 << np.uint64(size)) - _U1)
-    # minimal: hits, and no hits one attribute below (sub is reused)
-    for w in range(nw):
-        sub[w] = hits[w]
-    for i in range(min(r, 6)):
-        sh = np.uint64(1 << i)
-        for w in range(nw):
-            sub[w] &= ~((hits[w] & _LOW[i]) << sh)
-    for i in range(6, r):
-        step = 1 << (i - 6)
-        for base in range(0, nw, 2 * step):
-            for j in range(base, base + step):
-                sub[j + step] &= ~hits[j]
-    n = 0
-    for w in range(nw):
-        n += _popcount64(sub[w])
-    out = np.empty(n, dtype=np.int64)
-    k = 0
-    for w in range(nw):
-        x = sub[w]
-        while x:
-            low = x & (~x + _U1)
-            out[k] = w * 64 + _popcount64(low - _U1)
-            k += 1
-            x ^= low
-    return out
-
-
-@numba.njit(cache=True, nogil=True)
-def _absorbed(masks: np.ndarray) -> np.ndarray:
-    """The inclusion-minimal bitsets of distinct ``masks`` (in order of size)."""
-    n = masks.shape[0]
-    start = np.zeros(MAX_POSITIONS + 2, dtype=np.int64)  # counting sort by size
-    for i in range(n):
-        start[_popcount(masks[i]) + 1] += 1
-    for b in range(MAX_POSITIONS + 1):
-        start[b + 1] += start[b]
-    v = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        p = _popcount(masks[i])
-        v[start[p]] = masks[i]
-        start[p] += 1
-    kept = np.empty(n, dtype=np.int64)
-    nk = 0
-    for t in range(n):
-        x = v[t]
-        absorbed = False
-        for j in range(nk):
-            if kept[j] & x == kept[j]:
-                absorbed = True
-                break
-        if not absorbed:
-            kept[nk] = x
-            nk += 1
-    return kept[:nk]
-
-
-@numba.njit(cache=True, nogil=True)
-def _mmcs_minimal_sets(clauses: np.ndarray) -> np.ndarray:
-    """Minimal hitting sets of ``clauses`` (bitsets, at most 63 elements), ascending.
-
-    MMCS (Murakami & Uno 2014, "Efficient algorithms for dualizing large-scale hypergraphs"):
-    depth-first, each step branching on the elements of the uncovered clause with the fewest
-    candidates; a set is extended only while each of its elements still has a clause that it
-    alone hits (so every set reached is minimal, and each is reached once). Iterative, with
-    the per-depth state in arrays.
-    """
-    n_c = clauses.shape[0]
-    W = (n_c + 63) // 64
-    R = MAX_POSITIONS + 1
-    occ = np.zeros((R, W), dtype=np.uint64)
-    allel = np.int64(0)
-    for j in range(n_c):
-        c = clauses[j]
-        allel |= c
-        for e in range(R - 1):
-            if c >> e & 1:
-                occ[e, j >> 6] |= np.uint64(1) << np.uint64(j & 63)
-    maxd = _popcount(allel) + 1
-    U = np.zeros((maxd + 1, W), dtype=np.uint64)
-    CR = np.zeros((maxd + 1, maxd + 1, W), dtype=np.uint64)
-    S = np.zeros(maxd + 1, dtype=np.int64)
-    CAND = np.zeros(maxd + 1, dtype=np.int64)
-    Crem = np.zeros(maxd + 1, dtype=np.int64)
-    cloc = np.zeros(maxd + 1, dtype=np.int64)
-    out = np.empty(64, dtype=np.int64)
-    no = 0
-    for j in range(n_c):
-        U[0, j >> 6] |= np.uint64(1) << np.uint64(j & 63)
-    CAND[0] = allel
-    d = 0
-    cur = np.int64(0)  # S as a bitset
-    entering = True
-    while True:
-        if entering:
-            empty = True
-            for w in range(W):
-                if U[d, w]:
-                    empty = False
-                    break
-            if empty:
-                if no == out.shape[0]:
-                    grown = np.empty(2 * no, dtype=np.int64)
-                    grown[:no] = out
-                    out = grown
-                out[no] = cur
-                no += 1
-                Crem[d] = 0
-            else:
-                best = 1 << 30
-                bc = np.int64(0)
-                cand = CAND[d]
-                for w in range(W):
-                    x = U[d, w]
-                    while x:
-                        low = x & (~x + np.uint64(1))
-                        j = w * 64 + _popcount(np.int64(low - np.uint64(1)))
-                        x ^= low
-                        p = _popcount(clauses[j] & cand)
-                        if p < best:
-                            best = p
-                            bc = clauses[j] & cand
-                Crem[d] = bc
-                cloc[d] = cand & ~bc
-            entering = False
-        if Crem[d] == 0:
-            if d == 0:
-                break
-            d -= 1
-            e = S[d]
-            cur ^= np.int64(1) << e
-            cloc[d] |= np.int64(1) << e
-            continue
-        low = Crem[d] & -Crem[d]
-        e = _popcount(low - 1)
-        Crem[d] ^= low
-        # state for d + 1
-        ok = True
-        for w in range(W):
-            U[d + 1, w] = U[d, w] & ~occ[e, w]
-        for i in range(d):
-            nz = False
-            for w in range(W):
-                v = CR[d, i, w] & ~occ[e, w]
-                CR[d + 1, i, w] = v
-                if v:
-                    nz = True
-            if not nz:
-                ok = False
-                break
-        if not ok:
-            cloc[d] |= low
-            continue
-        for w in range(W):
-            CR[d + 1, d, w] = U[d, w] & occ[e, w]
-        S[d] = e
-        cur |= low
-        CAND[d + 1] = cloc[d]
-        d += 1
-        entering = True
-    return np.sort(out[:no])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -322,7 +94,7 @@ def local_rules(block: FactBlock, masks_only: bool):
                 continue
             found = np.zeros(1, dtype=np.int64)
         elif small:
-            res = _bitmap_minimal_sets(viol, nv, r, sub, hits)
+            res = bitmap_minimal_sets(viol, nv, r, sub, hits)
             if res is None:
                 separable[i] = 0
                 continue
@@ -351,7 +123,7 @@ def local_rules(block: FactBlock, masks_only: bool):
             if inseparable:
                 separable[i] = 0
                 continue
-            found = distinct if masks_only else _mmcs_minimal_sets(_absorbed(distinct))
+            found = distinct if masks_only else mmcs_minimal_sets(absorb_masks(distinct))
         nn = found.shape[0]
         if used + nn > cap:
             while used + nn > cap:
@@ -550,7 +322,7 @@ def condition_keys(uniq, pattern, sets, regime, cols0, cols1, word, shift):
         p = pattern[j]
         while s:  # the set bits only
             low = s & -s
-            c = cols[_popcount(low - 1)]
+            c = cols[popcount64(np.uint64(low - 1))]
             s ^= low
             keys[j, word[c]] |= np.uint64(uniq[p, c] + 1) << np.uint64(shift[c])
     return keys
@@ -577,7 +349,7 @@ def popcounts(sets: np.ndarray) -> np.ndarray:
     """The number of attributes in each bitset."""
     out = np.empty(sets.shape[0], dtype=np.int64)
     for i in range(sets.shape[0]):
-        out[i] = _popcount(sets[i])
+        out[i] = popcount64(np.uint64(sets[i]))
     return out
 
 

@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import csv
 import functools
-import math
 import os
-import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -23,59 +21,16 @@ import numpy as np
 from roughnav.errors import InputError
 from roughnav.roughsets.io import read as tio
 from roughnav.roughsets.io.load import MissingReport, complete_columns, load_columns, select_columns
-from roughnav.roughsets.labels import Label, label_key
+from roughnav.roughsets.labels import Label, cell_label, label_key
 
 if TYPE_CHECKING:
     from roughnav.roughsets.preprocess.discretize import Discretizer
 
-_DECIMAL = re.compile(tio._DECIMAL)
-
-
-def _clean_cell(value: Any, column: str, row: int, where: str, na: set[str], labels: str) -> Label | None:
-    """One Python cell of a column that mixes types: a label, or None for a missing value."""
-
-    def bad(problem: str) -> InputError:
-        return InputError(f"{where}row {row}, column {column!r}: {problem}")
-
-    discretise = "attribute values must be discrete labels; discretise the column first"
-    if value is None:
-        return None
-    kind = type(value)
-    if kind.__module__.startswith("pandas"):  # (pandas is not a dependency: known by name)
-        if kind.__name__ in ("NAType", "NaTType"):
-            return None
-        if kind.__name__ == "Interval":
-            return str(value)
-    if isinstance(value, bool | np.bool_):
-        return int(value)
-    if isinstance(value, int | np.integer):
-        return int(value)
-    if isinstance(value, float | np.floating):
-        f = float(value)
-        if math.isnan(f):
-            return None
-        if math.isinf(f) or not f.is_integer():
-            raise bad(f"continuous value {f!r}: {discretise}")
-        return int(f)
-    if isinstance(value, str):
-        text = value.strip(" \t\r")
-        if text in na:
-            return None
-        if _DECIMAL.match(text):
-            if labels == "numbers":
-                f = float(text)
-                if not f.is_integer():
-                    raise bad(f"continuous value {text!r}: {discretise}")
-                return int(f) if ("." in text or "e" in text.lower()) else int(text)
-            if re.fullmatch(r"-?\d+", text) and str(int(text)) == text:  # canonical: lossless
-                return int(text)
-        return text
-    raise bad(f"unsupported value type {type(value).__name__}")
 
 
 def _python_column(col: list[Any], column: str, where: str, na: set[str], labels: str) -> tio.Column:
     """A column of mixed Python values, cell by cell (ints before strings in the label order)."""
-    cells = [_clean_cell(v, column, r, where, na, labels) for r, v in enumerate(col, start=1)]
+    cells = [cell_label(v, column, r, where, na, labels) for r, v in enumerate(col, start=1)]
     present = sorted({c for c in cells if c is not None}, key=label_key)
     lookup = {lab: k for k, lab in enumerate(present)}
     codes = np.fromiter((-1 if c is None else lookup[c] for c in cells), dtype=np.int64, count=len(cells))

@@ -193,7 +193,7 @@ class FuzzyRoughSet:
         return self.upper - self.lower
 
 
-def _classes(y: Any) -> tuple[Array, Array]:
+def class_codes(y: Any) -> tuple[Array, Array]:
     y = np.asarray(y)
     if y.ndim != 1:
         y = y.reshape(-1)
@@ -218,7 +218,7 @@ def approximations(X: Any, y: Any, attributes: Sequence[int] | None = None, *,
     p = LUParams(type_LU, t_implicator, t_tnorm, tuple(q_some), tuple(q_most), m_owa, w_owa,
                  alpha).check()
     rel, _, Z = fit_relation(X, type_relation, type_aggregation, nominal)
-    classes, codes = _classes(y)
+    classes, codes = class_codes(y)
     if codes.size != Z.shape[0]:
         raise InputError(f"X has {Z.shape[0]} rows and y {codes.size}")
     return approximate(rel, Z, codes, classes, p, attributes, block)

@@ -46,9 +46,9 @@ import numpy as np
 from roughnav.errors import ConfigError, InputError, SearchLimitError
 from roughnav.roughsets.fuzzy.approximations import (
     LUParams,
-    _classes,
     approximate,
     check_pair,
+    class_codes,
     owa_weights,
     quantifier,
 )
@@ -311,7 +311,7 @@ def quickreduct(X: Any, y: Any, measure: str = "fuzzy.dependency", *,
         raise ConfigError("QuickReduct needs a relation aggregated by a t-norm "
                           "(type_aggregation=('t.tnorm', ...) or 'crisp'), not "
                           f"{rel.spec.aggregation!r} with {rel.spec.relation!r}")
-    _, codes = _classes(y)
+    _, codes = class_codes(y)
     n, m = Z.shape
     if codes.size != n:
         raise InputError(f"X has {n} rows and y {codes.size}")
@@ -432,7 +432,7 @@ def fris(X: Any, y: Any, *, threshold_tau: float = 0.95, alpha: float = 1.0,
     rel, _, Z = fit_relation(X, ("tolerance", "eq.1"), type_aggregation, nominal)
     rel.range = rel.range / alpha
     rel.high = rel.low + rel.range  # the clip of distance_based must not cut the scaled values
-    _, codes = _classes(y)
+    _, codes = class_codes(y)
     if codes.size != Z.shape[0]:
         raise InputError(f"X has {Z.shape[0]} rows and y {codes.size}")
     return _pos_own(rel, Z, codes, t_implicator) >= threshold_tau - 1e-12
@@ -451,7 +451,7 @@ def frps(X: Any, y: Any, *, type_relation: Any = ("tolerance", "eq.1"),
     if not isinstance(max_thresholds, int) or max_thresholds < 1:
         raise ConfigError(f"max_thresholds must be an integer ≥ 1, not {max_thresholds!r}")
     rel, _, Z = fit_relation(X, type_relation, type_aggregation, nominal)
-    _, codes = _classes(y)
+    _, codes = class_codes(y)
     n = Z.shape[0]
     if codes.size != n:
         raise InputError(f"X has {n} rows and y {codes.size}")

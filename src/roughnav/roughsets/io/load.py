@@ -4,7 +4,6 @@ encode; the pipeline behind ``DecisionTable.from_file`` and the commands."""
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Callable, Iterable, Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -12,12 +11,11 @@ import numpy as np
 
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets.io import read as tio
-from roughnav.roughsets.labels import label_key
+from roughnav.roughsets.labels import DECIMAL_RE, label_key
 
 if TYPE_CHECKING:
     from roughnav.roughsets.preprocess.discretize import Discretizer
 
-_DECIMAL = re.compile(tio._DECIMAL)
 
 
 def select_columns(
@@ -29,7 +27,7 @@ def select_columns(
 ) -> tuple[list[str], str]:
     """Validate the column names and the choice of decision and conditions (the ``count``
     column, if any, is neither)."""
-    tio._check_names(columns, where)
+    tio.check_names(columns, where)
     seen = set(columns)
     if count is not None:
         if count not in seen:
@@ -286,7 +284,7 @@ def _counts(src: tio.Source, name: str, where: str, na: set[str]) -> np.ndarray:
     col = tio.numbers(arr, name, na=na, where=where, place=src.place)
     if col is None:  # text: name the first cell that is no number
         text = tio.encode(arr, name, na=na, where=where, place=src.place)
-        bad = [k for k, lab in enumerate(text.labels) if not tio._DECIMAL_RE.fullmatch(str(lab))]
+        bad = [k for k, lab in enumerate(text.labels) if not DECIMAL_RE.fullmatch(str(lab))]
         i = int(np.argmax(np.isin(text.codes, bad) | (text.codes < 0)))
         value = "missing value" if text.codes[i] < 0 else f"{text.labels[int(text.codes[i])]!r}"
         raise InputError(f"{where}{src.place(i)}, column {name!r} (the count): {value} is not a "

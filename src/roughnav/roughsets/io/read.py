@@ -30,13 +30,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import InputError
+from roughnav.roughsets.labels import DECIMAL, DECIMAL_RE
 
 #: Cells that mean "missing" unless the caller says otherwise: the empty cell only.
 DEFAULT_NA: frozenset[str] = frozenset({""})
 LABEL_MODES = ("strings", "numbers")
 #: Files larger than this are refused before reading (a CSV this size would not fit in memory).
 MAX_BYTES = 8 << 30
-_DECIMAL = r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$"
 _PARQUET_SUFFIXES = (".parquet", ".pq")
 _ARROW_SUFFIXES = (".feather", ".arrow", ".ipc", ".arrows")
 
@@ -209,7 +209,7 @@ def _read_csv(name: str, raw: bytes, comment: str | None) -> Source:
         data_start = len(raw) if nxt < 0 else nxt + 1
     header_line = line + header_lines - 1  # the header's last physical line (before comments)
     names = [c.strip() for c in header]
-    _check_names(names, f"{name}: ")
+    check_names(names, f"{name}: ")
     data = pa.py_buffer(raw).slice(data_start)  # no copy of the file
 
     def physical(kept_line: int) -> int:
@@ -322,7 +322,7 @@ def _line_of_row(data: bytes, i: int, delimiter: str) -> int:
 _CONTROL_RE = re.compile(r"[\x00-\x1f\x7f]")
 
 
-def _check_names(names: Sequence[str], where: str) -> None:
+def check_names(names: Sequence[str], where: str) -> None:
     if not names:
         raise InputError(f"{where}the table has no columns")
     # the usual case checked in C, once over all names (a header of 10^6 names took 14 s
@@ -358,7 +358,7 @@ def frame_source(df: Any, name: str = "DataFrame") -> Source | None:
     else:
         return None
     cols = [str(c).strip() for c in table.column_names]
-    _check_names(cols, f"{name}: ")
+    check_names(cols, f"{name}: ")
     return Source(name, cols, [table.column(i) for i in range(table.num_columns)],
                   lambda i: f"row {i + 1}")
 
@@ -609,7 +609,6 @@ def _code_type(k: int) -> type:
 
 
 # ---------------------------------------------------------------------------------- text
-_DECIMAL_RE = re.compile(_DECIMAL, re.ASCII)
 
 
 class _Texts(NamedTuple):
@@ -660,7 +659,7 @@ def _entry_numbers(tx: _Texts) -> np.ndarray | None:
     if isinstance(tx.texts, list):
         for e in keep.tolist():
             s = tx.texts[e]
-            if not _DECIMAL_RE.fullmatch(s):
+            if not DECIMAL_RE.fullmatch(s):
                 return None
             out[e] = float(s)
         return out
@@ -668,7 +667,7 @@ def _entry_numbers(tx: _Texts) -> np.ndarray | None:
     import pyarrow.compute as pc
 
     vals = tx.texts.take(_arrow_numbers(keep))
-    if not pc.all(pc.match_substring_regex(vals, _DECIMAL)).as_py():
+    if not pc.all(pc.match_substring_regex(vals, DECIMAL)).as_py():
         return None
     out[keep] = _values(pc.cast(vals, pa.float64()))
     return out

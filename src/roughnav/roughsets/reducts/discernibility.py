@@ -36,6 +36,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
+from roughnav.roughsets._compiled import hitting
 from roughnav.roughsets._compiled import partition as _kernels
 from roughnav.roughsets.basic.concepts import generalized_decision_ids, positive_region_mask
 from roughnav.roughsets.basic.table import DecisionTable
@@ -217,7 +218,7 @@ def _entry_words(table: DecisionTable, method: str, deadline: float | None) -> n
 
 def absorb_words(words: np.ndarray) -> np.ndarray:
     """The inclusion-minimal rows (absorption law) of distinct uint64-word bitsets."""
-    return _kernels.absorb_words(np.ascontiguousarray(words, dtype=np.uint64))
+    return hitting.absorb_words(np.ascontiguousarray(words, dtype=np.uint64))
 
 
 def word_indices(row: np.ndarray) -> list[int]:
@@ -319,14 +320,14 @@ class HittingSets(NamedTuple):
     nodes: int  # search nodes visited
 
 
-def _hitting_state(edges: np.ndarray, m: int, depth: int) -> _kernels.HittingState:
+def _hitting_state(edges: np.ndarray, m: int, depth: int) -> hitting.HittingState:
     n_edges = edges.shape[0]
     we, wv = n_words(n_edges), edges.shape[1]
     edges_of = np.zeros((m, we), dtype=np.uint64)
     for f in range(n_edges):
         for v in word_indices(edges[f]):
             edges_of[v, f >> 6] |= np.uint64(1) << np.uint64(f & 63)
-    st = _kernels.HittingState(
+    st = hitting.HittingState(
         edges_of=edges_of,
         edge_verts=np.ascontiguousarray(edges, dtype=np.uint64),
         cand=np.zeros((depth, wv), dtype=np.uint64),
@@ -346,11 +347,11 @@ def _hitting_state(edges: np.ndarray, m: int, depth: int) -> _kernels.HittingSta
     vbits = np.zeros(wv * 64, dtype=bool)
     vbits[:m] = True
     st.cand[0] = np.packbits(vbits, bitorder="little").view("<u8")
-    _kernels.mmcs_open_level(st, 0)
+    hitting.mmcs_open_level(st, 0)
     return st
 
 
-def _deeper(st: _kernels.HittingState, depth: int) -> _kernels.HittingState:
+def _deeper(st: hitting.HittingState, depth: int) -> hitting.HittingState:
     """The same search state with room for ``depth`` levels."""
     d0 = st.cand.shape[0]
 
@@ -401,23 +402,23 @@ def minimal_hitting_sets_words(
 
     while True:
         t0 = time.monotonic()
-        status = _kernels.mmcs_run(st, budget)
+        status = hitting.mmcs_run(st, budget)
         k = int(st.nout[0])
         if k:
             found.append(st.out[:k].copy())
             n_found += k
             st.nout[0] = 0
         nodes = int(st.nodes[0])
-        if status == _kernels.MMCS_DONE:
+        if status == hitting.MMCS_DONE:
             return HittingSets(sets(), True, None, nodes)
         if max_sets is not None and n_found > max_sets:
             return HittingSets(sets(), False, "max_sets", nodes)
         now = time.monotonic()
         if deadline is not None and now > deadline:
             return HittingSets(sets(), False, "time_limit", nodes)
-        if status == _kernels.MMCS_DEEPER:
+        if status == hitting.MMCS_DEEPER:
             st = _deeper(st, min(limit, 2 * st.cand.shape[0]))
-        elif status == _kernels.MMCS_BUDGET and now - t0 < 0.02:
+        elif status == hitting.MMCS_BUDGET and now - t0 < 0.02:
             budget = min(budget * 2, 1 << 24)  # keep slices around 10-50 ms
 
 

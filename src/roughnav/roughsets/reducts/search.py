@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
+from roughnav.roughsets._compiled import hitting
 from roughnav.roughsets._compiled import partition as _kernels
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.reducts.discernibility import (
@@ -273,7 +274,7 @@ def _exact(
         core_cols = [a for a in range(m) if bitmap[1 << a]]  # type: ignore[index]
         return found, core_cols, True, None
     words = entry_words(table, method, deadline)
-    singles = np.flatnonzero(_kernels.popcount_rows(words) == 1)
+    singles = np.flatnonzero(hitting.popcount_rows(words) == 1)
     core_cols = sorted({word_indices(words[i])[0] for i in singles})
     hs = minimal_hitting_sets_words(absorb_words(words), m, max_sets=max_reducts, deadline=deadline)
     cut = "max_reducts" if hs.cut == "max_sets" else hs.cut

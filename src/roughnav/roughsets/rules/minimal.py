@@ -10,6 +10,7 @@ import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
 from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets._compiled.hitting import MAX_POSITIONS
 from roughnav.roughsets.basic.concepts import pattern_gd, row_patterns
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.labels import Label, label_key
@@ -49,9 +50,9 @@ def _search(
     BITMAP_MAX_ATTRIBUTES positions they come, as always, from Berge's algorithm on the absorbed
     bitsets, in its order. ``violates(c)`` is the mask of patterns violating a class-c fact."""
     r = len(cols)
-    if r > K.MAX_POSITIONS:
+    if r > MAX_POSITIONS:
         raise SearchLimitError(
-            f"rule induction handles at most {K.MAX_POSITIONS} attributes at once, the rules "
+            f"rule induction handles at most {MAX_POSITIONS} attributes at once, the rules "
             f"need {r}; induce them on a reduct"
         )
     python_berge = r > BITMAP_MAX_ATTRIBUTES

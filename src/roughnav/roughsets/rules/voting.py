@@ -36,8 +36,6 @@ rules do not use are ignored; a column they use must be there.
 
 from __future__ import annotations
 
-import math
-import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -47,7 +45,7 @@ import numpy as np
 from roughnav.errors import ConfigError, InputError
 from roughnav.roughsets._compiled import rules as K
 from roughnav.roughsets.basic.table import DecisionTable
-from roughnav.roughsets.labels import Label, label_key
+from roughnav.roughsets.labels import Label, encode_labels, label_key, labels_array, normalize_label
 from roughnav.roughsets.preprocess.missing import MISSING_LABEL
 from roughnav.roughsets.rules.measures import rule_quality
 
@@ -66,28 +64,6 @@ VOTING: dict[str, str] = {
 DEFAULT_VOTING = "support"
 #: Rows are matched in blocks of this many, in threads (the kernel releases the GIL).
 BLOCK_ROWS = 20_000
-_CANONICAL_INT = re.compile(r"-?\d+")
-
-
-def normalize_label(value: Any) -> Label | None:
-    """The label a cell stands for (see the module docstring); None for a missing value."""
-    if value is None:
-        return None
-    if isinstance(value, bool | np.bool_ | int | np.integer):
-        return int(value)
-    if isinstance(value, float | np.floating):
-        f = float(value)
-        if math.isnan(f):
-            return None
-        return int(f) if f.is_integer() else f
-    if isinstance(value, str):
-        text = value.strip(" \t\r")
-        if text == "":
-            return None
-        if _CANONICAL_INT.fullmatch(text) and str(int(text)) == text:
-            return int(text)
-        return text
-    return str(value)
 
 
 class Votes(NamedTuple):
@@ -166,53 +142,6 @@ def _need(index: Mapping[str, int], a: str) -> int:
     if a not in index:
         raise InputError(f"the data lack column {a!r}, which the rules use")
     return index[a]
-
-
-def encode_labels(values: np.ndarray) -> tuple[np.ndarray, list[Any]]:
-    """One column of cells as (codes, normalised labels): ``labels[codes[i]]`` is cell i's label,
-    code −1 a missing cell. Distinct cells are found first (by numpy where it can sort them),
-    and only they are normalised; cells that normalise alike ("1" and 1) share a code."""
-    col = np.asarray(values).reshape(-1)
-    try:
-        if col.dtype.kind == "O":
-            # objects may mix types that do not sort: hash them below; so too text with NUL,
-            # whose trailing NULs numpy's text arrays drop
-            cells = col.tolist()
-            if set(map(type, cells)) != {str} or "\x00" in "".join(cells):
-                raise TypeError
-            col = col.astype(str)  # text only (pandas' columns of str): numpy sorts it in C
-        distinct, inv = np.unique(col, return_inverse=True)
-        raw = distinct.tolist()
-        inv = inv.reshape(-1)
-    except TypeError:
-        seen: dict[Any, int] = {}
-        raw = []
-        inv = np.empty(col.shape[0], dtype=np.int64)
-        try:
-            for i, v in enumerate(col.tolist()):
-                k = seen.get(v)
-                if k is None:
-                    k = seen[v] = len(raw)
-                    raw.append(v)
-                inv[i] = k
-        except TypeError:  # an unhashable cell (a dict, a list): normalise cell by cell
-            raw = col.tolist()
-            inv = np.arange(col.shape[0], dtype=np.int64)
-    labels: list[Any] = []
-    number: dict[Any, int] = {}
-    remap = np.empty(len(raw) + 1, dtype=np.int64)
-    remap[-1] = -1
-    for k, v in enumerate(raw):
-        lab = normalize_label(v)
-        if lab is None:
-            remap[k] = -1
-            continue
-        code = number.get(lab)
-        if code is None:
-            code = number[lab] = len(labels)
-            labels.append(lab)
-        remap[k] = code
-    return remap[np.asarray(inv, dtype=np.int64)], labels
 
 
 def _lookup(codes: np.ndarray, labels: Sequence[Any], index: Mapping[Any, int]) -> np.ndarray:
@@ -443,15 +372,6 @@ def decide(rules: RuleSet, v: Votes, default: Label | None = None) -> tuple[np.n
     """(class number of each row in ``rules.class_labels``, probabilities) from its votes."""
     proba = _proba(rules, v, default)
     return np.argmax(proba, axis=1), proba
-
-
-def labels_array(labels: Sequence[Label]) -> np.ndarray:
-    """Labels as a numpy array: int64 or str when they share a type, else object."""
-    if labels and all(isinstance(v, int) and -(2**63) <= v < 2**63 for v in labels):
-        return np.asarray(labels, dtype=np.int64)  # (a label of 10^30 stays a Python int)
-    if labels and all(isinstance(v, str) for v in labels):
-        return np.asarray(labels, dtype=str)
-    return np.asarray(list(labels), dtype=object)
 
 
 __all__ = [
