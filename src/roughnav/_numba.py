@@ -37,6 +37,7 @@ if cachedirs.CACHE_OFF:
     # (numba would refuse them: "cannot cache function ...: no locator available")
     from numba.core.dispatcher import Dispatcher
 
+    # (a method replaced on purpose, see above)
     Dispatcher.enable_caching = lambda self: None  # type: ignore[method-assign]
 
 if "numba.np.arraymath" not in sys.modules and "scipy.linalg" not in sys.modules:

@@ -88,7 +88,7 @@ def configure() -> None:
         os.environ["NUMBA_CACHE_DIR"] = folder
         config = sys.modules.get("numba.core.config")
         if config is not None:  # numba was imported first: its setting is read already
-            config.CACHE_DIR = folder  # type: ignore[attr-defined]
+            config.CACHE_DIR = folder  # type: ignore[attr-defined]  # numba's untyped config module
     if "MPLCONFIGDIR" not in os.environ and "matplotlib" not in sys.modules \
             and not _writable(_home_cache("config")):
         with contextlib.suppress(OSError):  # nowhere at all: matplotlib manages without

@@ -220,7 +220,7 @@ def _stdout_open(mode: str, **kwargs: Any) -> Iterator[IO[Any]]:
         raise _stdout_refused(None)
     try:
         out.flush()
-        buffer = out.buffer  # type: ignore[union-attr]
+        buffer = out.buffer  # type: ignore[union-attr]  # sys.stdout: a text stream over a buffer
         fh: IO[Any] = buffer if "b" in mode else _Unclosed(
             buffer, encoding=kwargs.get("encoding") or "utf-8", newline=kwargs.get("newline"),
             write_through=True)
@@ -312,19 +312,19 @@ def atomic_path(path: str | os.PathLike[str], *, hold: bool = True) -> Iterator[
         return
     with signals.held() if hold else contextlib.nullcontext():
         try:
-            fd, tmp = _new_temporary(target, target.suffix)
+            fd, tmp_name = _new_temporary(target, target.suffix)
             os.close(fd)
         except OSError as err:
             raise _refused(err, target) from None
         try:
-            yield Path(tmp)
-            fd = os.open(tmp, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+            yield Path(tmp_name)
+            fd = os.open(tmp_name, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
             try:
-                _commit(fd, tmp, target)
+                _commit(fd, tmp_name, target)
             finally:
                 os.close(fd)
         except BaseException as err:
-            _abandon(err, tmp, target)
+            _abandon(err, tmp_name, target)
             raise
 
 

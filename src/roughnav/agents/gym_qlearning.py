@@ -121,7 +121,8 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     collision_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
     visit_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
     audit = np.zeros(len(AUDIT_FIELDS), dtype=np.int64)
-    audited = env.unwrapped.shield_mode in ("table", "sonar")
+    nav: Any = env.unwrapped  # a NavEnv (the env ids are ours)
+    audited = nav.shield_mode in ("table", "sonar")
     paths: dict[int, np.ndarray] = {}
 
     for c in range(n_cycles):
@@ -135,14 +136,14 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
             a = 0 if info["forced"] else choose(Q[s].tolist(), info["action_mask"], explore[c],
                                                rng)
             if audited:  # the shield's verdict here against the geometry (false alarms)
-                n_forbidden, n_free = env.unwrapped.shield_audit()
+                n_forbidden, n_free = nav.shield_audit()
                 audit += (n_forbidden == N_ACTIONS, n_forbidden == N_ACTIONS and n_free > 0,
                           n_forbidden, n_free)
             # 2(4): move, sense the new state, reward of eq. (6)
             s_next, r, terminated, truncated, info = env.step(a)
             taken = info["action_taken"]  # the back move when it was forced
             t += 1
-            ret += r
+            ret += float(r)
             dist += info["moved"]
             interventions += info["intervention"]
             back_moves += taken == ACTION_BACK

@@ -41,7 +41,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, cast
 
 import numpy as np
 
@@ -298,7 +298,8 @@ class DecisionLog(NamedTuple):
     keys: np.ndarray  # int64 (capacity,)
     moves: np.ndarray  # int8 (capacity,)
     collided: np.ndarray  # bool (capacity,)
-    count: np.ndarray  # int64 (1,): decisions seen
+    # (a field named like tuple.count, which it hides; the kernels read it by this name)
+    count: np.ndarray  # type: ignore[assignment]  # int64 (1,): decisions seen
 
     @classmethod
     def empty(cls, capacity: int = 0) -> DecisionLog:
@@ -516,8 +517,8 @@ class QLearner:
         self.config = config or QLearningConfig()
         if method == "hybrid-learned":  # run as the learned shield says (fallback, online)
             self.config = replace(self.config,
-                                  on_all_forbidden=getattr(shield, "fallback", None)
-                                  or LEARNED_FALLBACK,
+                                  on_all_forbidden=cast(C.OnAllForbidden, getattr(shield, "fallback", None)
+                                                        or LEARNED_FALLBACK),
                                   online=bool(getattr(shield, "online", False)),
                                   dead_ends=bool(getattr(shield, "dead_ends", False)))
         self.random_policy = random_policy or method == "random"

@@ -81,7 +81,7 @@ def report_beside_stdout(command: F) -> F:
         with report_to_stderr():
             return command(*args, **kwargs)
 
-    return run  # type: ignore[return-value]
+    return run  # type: ignore[return-value]  # functools.wraps keeps the command's signature
 
 
 _STARTED: set[str] = set()

@@ -9,7 +9,7 @@ pandas or scikit-learn.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import click
 import numpy as np
@@ -46,12 +46,12 @@ def describe_rule(model: FittedClassifier, rule: Rule, classes: tuple[Any, ...],
     parts = []
     for a, code in rule.conditions:
         j = model.names.index(a)
-        what = model.coder.describe(j, int(code))
+        what = model.coder.describe(j, int(cast(int, code)))  # the model's rules are on codes
         parts.append(f"{a}={what}" if model.coder.categories_[j] is not None or what == "missing"
                      else f"{a} ∈ {what}")
     lhs = " ∧ ".join(parts) or "TRUE"
     if len(rule.decisions) == 1 or rule.counts is None:
-        ds = ", ".join(str(classes[int(d)]) for d in rule.sorted_decisions)
+        ds = ", ".join(str(classes[int(cast(int, d))]) for d in rule.sorted_decisions)
         return f"{lhs} ⇒ {decision}={ds}   (support {rule.support:,})"
     # a rule of several classes (a decision list's, a possible rule): its objects per class
     per = ", ".join(f"{classes[k]} {c:,}" for k, c in enumerate(rule.counts) if c)

@@ -86,7 +86,7 @@ def _rule_rows(rules: RuleSet, limit: int) -> tuple[list[str], list[list[Any]]]:
 
 def _reduced_table(
     dt: DecisionTable, chosen: list[str], limit: int, weights: np.ndarray | None = None
-) -> tuple[list[dict], int]:
+) -> tuple[list[tuple[dict[str, Any], int]], int]:
     """The table on ``chosen`` with duplicates merged: (the first ``limit`` rows with their
     counts — each object counted ``weights[i]`` times when given — ordered by decision then the
     chosen attributes' labels; the number of rows)."""
@@ -276,7 +276,8 @@ def _search_summary(
 
 
 #: What --discretize accepts: the Discretizer's methods, and "md" for md_global.
-_SEARCH_DEFAULTS = search_reducts.__kwdefaults__
+# the library's own defaults, shown in --help and used when an option is not given
+_SEARCH_DEFAULTS: dict[str, Any] = search_reducts.__kwdefaults__ or {}
 
 
 class _MissingChoice(click.ParamType):

@@ -189,7 +189,7 @@ class LocalBackend:
                 raise RuntimeError("waiting for a run that was never started")
             sentinels = {self._procs[i].sentinel: i for i in self._busy}
             for ready in mp_wait([*busy, *sentinels]):
-                i = busy.get(ready) if ready in busy else sentinels[ready]  # type: ignore[index]
+                i = busy.get(ready) if ready in busy else sentinels[ready]
                 if i not in self._busy:  # its result was read in this round already
                     continue
                 if ready not in busy and not self._conns[i].poll():
@@ -208,7 +208,7 @@ class LocalBackend:
     def result(self, handle: _Job) -> RunResult:
         if not handle.ok:
             raise handle.value
-        return handle.value  # type: ignore[no-any-return]
+        return handle.value
 
     def cancel(self, handles: list[_Job]) -> None:
         drop = {id(h) for h in handles}

@@ -83,7 +83,8 @@ def build_context(cfg: ExperimentConfig, progress: bool = False
               "complex": load_world(cfg.complex_world, robot_radius=sim.robot_radius)}
     shields: dict[str, Shield] = {}
     if "hybrid" in cfg.methods:
-        shields["hybrid"] = Shield.from_source(cfg.rules, cfg.shield_domain)
+        # (shield_domain is checked in ExperimentConfig: one of DOMAINS)
+        shields["hybrid"] = Shield.from_source(cfg.rules, cfg.shield_domain)  # type: ignore[arg-type]
     learned = None
     if "hybrid-learned" in cfg.methods:
         learned = _learn_rules(cfg, sim, progress)

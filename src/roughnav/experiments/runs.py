@@ -107,6 +107,7 @@ def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None
                 progress: Callable[[int], None] | None = None) -> RunResult:
     """Run one learning run (pure: the same arguments give the same numbers anywhere);
     ``progress(cycles done)`` is called as the run goes."""
+    # (spec.method and ctx.engine are checked against METHODS and ENGINES where they are set)
     learner = QLearner(ctx.learner, spec.method, ctx.shields.get(spec.method),  # type: ignore[arg-type]
                        ctx.sim, ctx.engine, random_policy=spec.start == WALK)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
@@ -143,6 +144,7 @@ def save_result(path: Path, result: RunResult, folder_id: str = "") -> None:
     for name, col in result.metrics.as_dict().items():
         arrays[f"m_{name}"] = col
     with atomic_path(path) as tmp:
+        # (numpy's stub types **kwds as its own options; they are the arrays to save)
         np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
 
 

@@ -49,7 +49,8 @@ def train(world: str, method: str, cycles: int, seed: int, out: str | Path, *,
     learned = None
     shield = None
     if method == "hybrid":
-        shield = Shield.from_source(cfg.rules, cfg.shield_domain)
+        # (shield_domain is checked in ExperimentConfig: one of DOMAINS)
+        shield = Shield.from_source(cfg.rules, cfg.shield_domain)  # type: ignore[arg-type]
     elif method == "hybrid-learned":  # learned here, from the configuration's seed
         from roughnav.agents.rule_learning import learn_rules
 

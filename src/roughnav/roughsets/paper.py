@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 from importlib import resources
+from importlib.resources.abc import Traversable
 
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.reducts.search import all_reducts
@@ -24,7 +25,7 @@ ACTIONS = {0: "forward (0°)", 1: "left 20°", 2: "left 45°", 3: "right 20°", 
 CODES = {0: "out of range", 1: "near", 2: "middle", 3: "far"}
 
 
-def _data(name: str):  # type: ignore[no-untyped-def]
+def _data(name: str) -> Traversable:
     return resources.files("roughnav.data").joinpath(name)
 
 

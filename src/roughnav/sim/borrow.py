@@ -38,7 +38,7 @@ def _borrowed(context: Any, builder: Any, ty: Any, value: Any) -> Any:
         return view._getvalue()
     if isinstance(ty, types.BaseTuple):  # NamedTuples too: each field borrowed
         fields = [_borrowed(context, builder, t, builder.extract_value(value, i))
-                  for i, t in enumerate(ty.types)]
+                  for i, t in enumerate(ty.types)]  # type: ignore[attr-defined]  # (numba's tuple types all define .types; its stub of the base does not)
         return context.make_tuple(builder, ty, fields)
     return value
 

@@ -129,7 +129,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, ClassVar, SupportsFloat
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -225,7 +225,8 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
     """The paper's navigation task. See the module docstring for spaces, controller, rewards and
     info."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    # gymnasium declares metadata an instance attribute
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # noqa: RUF012
     _spec: Any = None
 
     def __init__(
@@ -261,7 +262,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         self._n_choices = self.controller.n_choices
         self._allowed = np.ones(self._n_choices, dtype=np.bool_)
         self._noisy = self.config.noise_std > 0 or self.config.dropout > 0
-        self.action_space = spaces.Discrete(self.controller.n_choices)
+        self.action_space: spaces.Discrete = spaces.Discrete(self.controller.n_choices)
         self.observation_space = spaces.MultiDiscrete([4, 4, 4, 4], dtype=np.int64)
         self._ready = False
         self._forced = False
@@ -427,7 +428,7 @@ class NavEnv(gym.Env[np.ndarray, np.int64]):
         self.__dict__.update(state)
         self._bind()
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> Any:
         return self._spec
 
@@ -472,4 +473,5 @@ class FlatObservation(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
         return np.int64(flat_index(observation))
 
     def action_masks(self) -> np.ndarray:
+        # (a NavEnv underneath, which the typed Env does not know)
         return self.env.unwrapped.action_masks()  # type: ignore[attr-defined]

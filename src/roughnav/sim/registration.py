@@ -73,6 +73,7 @@ class _AfterGymnasium:
                 sys.meta_path.remove(self)
             register_envs()
 
+        # (the loader's method wrapped on purpose: see the class docstring)
         loader.exec_module = exec_module  # type: ignore[method-assign]
         return spec
 

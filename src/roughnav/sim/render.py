@@ -125,7 +125,7 @@ def _update_robot(
     world: World,
     trail_xy: np.ndarray,
     pose: Sequence[float],
-    sonar: Sequence[float] | None,
+    sonar: Sequence[float] | np.ndarray | None,
 ) -> None:
     body, nose, cones, trail = artists
     x, y, th = pose
@@ -227,7 +227,8 @@ class EnvRenderer:
         if self.human and self._interactive:
             canvas.flush_events()
             self._plt.pause(0.001)
-        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        # the figure's canvas is an Agg canvas (made with the Agg backend or a GUI one built on it)
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()  # type: ignore[attr-defined]
 
     def close(self) -> None:
         if self.human:

@@ -68,7 +68,8 @@ class SB3VecEnv(VecEnv):
         if any(o != options for o in self._options):
             raise ConfigError("the vector env takes one options dict for all envs",
                               where="set_options")
-        obs, info = self.envs.reset(seed=seeds, options=options or None)
+        # (one seed per env, as gymnasium's vector envs take; its stub says int)
+        obs, info = self.envs.reset(seed=seeds, options=options or None)  # type: ignore[arg-type]
         self.reset_infos = unbatch(info, self.num_envs)
         self._reset_seeds()
         self._reset_options()

@@ -72,7 +72,7 @@ def flat(f: int, le: int, ri: int, g: int) -> int:
     return ((f * N_LEVELS + le) * N_LEVELS + ri) * N_LEVELS + g
 
 
-def flat_index(obs: Sequence[int]) -> int:
+def flat_index(obs: Sequence[int] | np.ndarray) -> int:
     """s = ((F*4 + L)*4 + R)*4 + G of an observation [F, L, R, G]; ValueError if a level is not
     0..3."""
     f, le, ri, g = (int(v) for v in obs)
@@ -90,7 +90,7 @@ def unflatten(s: int) -> np.ndarray:
     return np.array([(s >> 6) & 3, (s >> 4) & 3, (s >> 2) & 3, s & 3], dtype=np.int64)
 
 
-def table_codes(obs: Sequence[int]) -> dict[str, int]:
+def table_codes(obs: Sequence[int] | np.ndarray) -> dict[str, int]:
     """The decision table's condition values (section 4.4: 0 out of range, 1 near, 2 middle,
     3 far) for an observation [F, L, R, G]."""
     f, le, ri, g = (int(v) for v in obs)
@@ -102,7 +102,7 @@ def table_codes(obs: Sequence[int]) -> dict[str, int]:
     }
 
 
-def describe(obs: Sequence[int]) -> str:
+def describe(obs: Sequence[int] | np.ndarray) -> str:
     """e.g. 'F=md L=rf R=da G=vf'."""
     f, le, ri, g = (int(v) for v in obs)
     return f"F={ZONE_LEVELS[f]} L={ZONE_LEVELS[le]} R={ZONE_LEVELS[ri]} G={GOAL_LEVELS[g]}"

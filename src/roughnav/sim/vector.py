@@ -65,7 +65,7 @@ observations instead (read-only, overwritten by the next ``reset`` or ``step``),
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -299,6 +299,7 @@ STEP_INFO_KEYS: tuple[str, ...] = ("action_taken", "collision", "cost", "collisi
 
 #: x, y and theta of a ROBOT row (its first three fields, float64 one after the other) as one
 #: float64 (3,) field: the robots viewed through it are the (N, 3) poses, without a copy
+assert ROBOT.fields is not None  # a structured dtype
 _POSE = np.dtype({"names": ["pose"], "formats": [(np.float64, 3)],
                   "offsets": [ROBOT.fields["x"][1]], "itemsize": ROBOT.itemsize})
 
@@ -358,8 +359,9 @@ class NavVectorEnv(VectorEnv):
         **kwargs: the single env's keyword arguments (``gym.make``'s), the same for all envs.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [],
-                                          "autoreset_mode": AutoresetMode.NEXT_STEP}
+    # gymnasium declares metadata an instance attribute (each env copies it with its mode)
+    metadata: dict[str, Any] = {"render_modes": [],  # noqa: RUF012
+                                "autoreset_mode": AutoresetMode.NEXT_STEP}
     #: the single env each sub-env is (it resolves and checks the keyword arguments)
     single_env_class: ClassVar[type[NavEnv]] = NavEnv
     _spec: Any = None
@@ -396,7 +398,7 @@ class NavVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         n = self.num_envs
-        self._n_choices = int(self.single_action_space.n)
+        self._n_choices = int(self.env.action_space.n)
         self._shape = (n,)  # of the actions
         self._next_step = self.autoreset_mode is AutoresetMode.NEXT_STEP
         self._batch = Batch.zeros(n, self._n_choices)
@@ -431,7 +433,7 @@ class NavVectorEnv(VectorEnv):
         self._masks_source = sources["action_mask"]
         self._forced_view = sources["forced"]
         if self.copy:
-            self._observe = b.levels.copy
+            self._observe: Callable[[], np.ndarray] = b.levels.copy
         else:
             levels = b.levels.view()
             levels.flags.writeable = False  # the env's own: nothing the user does may change it
@@ -469,21 +471,25 @@ class NavVectorEnv(VectorEnv):
         return self.env.forbidden
 
     # ---- seeds ----
-    @property
+    # a tuple, one per sub-env, and read-only (reset(seed=...) sets them); VectorEnv's is one
+    # Generator, settable
+    @property  # type: ignore[misc]
     def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]
         """Each sub-env's generator (made with a random seed on first use, as gym.Env's)."""
         return tuple(self._rng(i) for i in range(self.num_envs))
 
     @property
-    def np_random_seed(self) -> tuple[int, ...]:  # type: ignore[override]
+    def np_random_seed(self) -> tuple[int, ...]:  # type: ignore[override]  # one seed per sub-env
         for i in range(self.num_envs):
             self._rng(i)
-        return tuple(self._seeds)  # type: ignore[arg-type]
+        return tuple(self._seeds)  # type: ignore[arg-type]  # every seed is set by _rng above
 
     def _rng(self, i: int) -> np.random.Generator:
         if self._rngs[i] is None:
             self._set_rng(i, *seeding.np_random())
-        return self._rngs[i]  # type: ignore[return-value]
+        rng = self._rngs[i]
+        assert rng is not None  # set just above
+        return rng
 
     def _set_rng(self, i: int, rng: np.random.Generator, seed: int | None) -> None:
         self._rngs[i], self._seeds[i] = rng, seed
@@ -504,7 +510,7 @@ class NavVectorEnv(VectorEnv):
         """A Generator for each env in ``mask`` (the compiled reset draws from it)."""
         if self._noisy:
             for i in np.flatnonzero(mask):
-                self._rng(i)
+                self._rng(int(i))
 
     # ---- gymnasium API ----
     def reset(
@@ -525,7 +531,7 @@ class NavVectorEnv(VectorEnv):
         fresh = {i: seeding.np_random(seeds[i]) for i in np.flatnonzero(mask)
                  if seeds[i] is not None}
         for i, (rng, used) in fresh.items():
-            self._set_rng(i, rng, used)
+            self._set_rng(int(i), rng, used)
         self._ensure_rngs(mask)
         self._reset_fn(self._records, mask, x, y, heading)
         self._unreset &= ~mask
@@ -631,6 +637,7 @@ class NavVectorEnv(VectorEnv):
         step_mask = self._all if stepped is None else stepped
         values_mask = stepped if mask_steps else None
         for key, mask_key, values in self._step_sources:
+            # (stepped is an array here: False returned above, True is not passed by the callers)
             info[key] = _masked(values, values_mask)  # type: ignore[arg-type]
             info[mask_key] = step_mask.copy()  # type: ignore[union-attr]
         return info
@@ -676,7 +683,7 @@ class NavVectorEnv(VectorEnv):
                 self._generators[i] = addresses(rng)
         self._bind()
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> Any:
         return self._spec
 

@@ -245,6 +245,7 @@ def _parse(data: Any, source: str, robot_radius: float) -> World:
         height=height,
         start=(sx, sy, start[2]),
         goal=(gx, gy, gh),
+        # (each circle and wall has 3 and 4 numbers: checked when they were read)
         circles=tuple(circles),  # type: ignore[arg-type]
         walls=tuple(walls),  # type: ignore[arg-type]
         name=name,

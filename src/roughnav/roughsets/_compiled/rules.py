@@ -109,9 +109,9 @@ def local_rules(block: FactBlock, masks_only: bool):
                         inseparable = True
                         break
                     w = m >> 6
-                    bit = _U1 << np.uint64(m & 63)
-                    if not dedup[w] & bit:
-                        dedup[w] |= bit
+                    wbit = _U1 << np.uint64(m & 63)
+                    if not dedup[w] & wbit:
+                        dedup[w] |= wbit
                         viol[nd_] = m
                         nd_ += 1
                 for t in range(nd_):

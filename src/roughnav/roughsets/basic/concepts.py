@@ -149,10 +149,8 @@ def generalized_decision_ids(
     class_gd = np.array(
         [numbering.setdefault(s, len(numbering)) for s in sets_of_class], dtype=np.int64
     )
-    sets = [None] * len(numbering)
-    for s, i in numbering.items():
-        sets[i] = s
-    return class_gd[ids], sets  # type: ignore[return-value]
+    sets = sorted(numbering, key=numbering.__getitem__)  # in the order of their numbers
+    return class_gd[ids], sets
 
 
 def generalized_decision(
@@ -184,7 +182,9 @@ def row_patterns(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     return uniq, first, counts, inv.reshape(-1)
 
 
-def pattern_gd(inv: np.ndarray, dcodes: np.ndarray, n_pat: int, nd: int):  # type: ignore[no-untyped-def]
+def pattern_gd(
+    inv: np.ndarray, dcodes: np.ndarray, n_pat: int, nd: int
+) -> tuple[np.ndarray, list[frozenset[int]]]:
     """Per pattern the number of its generalized decision ∂_C, and the distinct ∂ sets."""
     if nd <= 62:
         bits = np.zeros(n_pat, dtype=np.int64)

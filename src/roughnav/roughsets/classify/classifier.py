@@ -115,6 +115,11 @@ class Coder:
     code k + 1 a label not seen in training (which no rule names). ``discretizer``: a method
     name or a :class:`Discretizer` (its settings are used)."""
 
+    # set by fit
+    labels_: np.ndarray
+    discretizer_: Discretizer | None
+    categories_: list[dict[Any, int] | None]
+
     def __init__(self, discretizer: Any, categorical: Any, max_labels: int) -> None:
         self.discretizer = discretizer
         self.categorical = categorical
@@ -145,7 +150,7 @@ class Coder:
             d = Discretizer(d.method, bins=d.bins, max_cuts=d.max_cuts, missing="keep")
             self.discretizer_ = d.fit(x[:, cont].astype(np.float64), y,
                                       [names[j] for j in cont.tolist()])
-        self.categories_: list[dict[Any, int] | None] = []
+        self.categories_ = []
         for j in range(x.shape[1]):
             if self.labels_[j]:
                 _, labels = encode_labels(x[:, j])
@@ -161,8 +166,8 @@ class Coder:
         if cont.size:
             assert self.discretizer_ is not None
             codes = self.discretizer_.transform(x[:, cont].astype(np.float64))
-            k = np.asarray([c.size + 1 for c in self.discretizer_.cuts_], dtype=np.int64)
-            out[:, cont] = np.where(codes < 0, k, codes)  # NaN: "missing", code k
+            missing = np.asarray([c.size + 1 for c in self.discretizer_.cuts_], dtype=np.int64)
+            out[:, cont] = np.where(codes < 0, missing, codes)  # NaN: "missing", code k
         for j, cats in enumerate(self.categories_):
             if cats is not None:
                 codes, labels = encode_labels(x[:, j])
@@ -260,7 +265,7 @@ class ClassifierParams:
         out = []
         for item in items:
             if isinstance(item, numbers.Integral) and not isinstance(item, bool):
-                if not 0 <= item < len(names):
+                if not 0 <= int(item) < len(names):
                     raise ConfigError(f"attribute index {item} is out of range")
                 out.append(names[int(item)])
             elif str(item) in names:

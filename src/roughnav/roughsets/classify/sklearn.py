@@ -158,7 +158,7 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
         self.max_labels = max_labels
         self.random_state = random_state
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+    def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.input_tags.string = True
         tags.input_tags.categorical = True
@@ -233,7 +233,7 @@ class ReductSelector(SelectorMixin, BaseEstimator):
         self.categorical = categorical
         self.max_labels = max_labels
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+    def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.input_tags.string = True
         tags.input_tags.categorical = True
@@ -285,7 +285,7 @@ class RoughSetDiscretizer(TransformerMixin, BaseEstimator):
         self.bins = bins
         self.max_cuts = max_cuts
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+    def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.target_tags.required = isinstance(self.method, str) and self.method.startswith("md")
         tags.transformer_tags.preserves_dtype = []

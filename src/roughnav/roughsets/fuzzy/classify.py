@@ -243,7 +243,7 @@ def training_positive_region(nb: Neighbours, t_implicator: str = "lukasiewicz") 
         sims[np.arange(own.size), own, :] = -np.inf
         best = sims.max(axis=(1, 2))
         pos[a:a + rows] = np.where(np.isfinite(best), imp(np.where(np.isfinite(best), best, 0),
-                                                          0.0), 1.0)
+                                                          np.asarray(0.0)), 1.0)
     return pos
 
 

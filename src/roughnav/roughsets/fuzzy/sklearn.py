@@ -56,7 +56,7 @@ def _tags(est: BaseEstimator, tags: Any) -> Any:
 class _Fuzzy(BaseEstimator):
     """Shared data handling: validate, encode the nominal columns, fit the relation."""
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+    def __sklearn_tags__(self) -> Any:
         return _tags(self, super().__sklearn_tags__())
 
     def _fit_data(self, X: Any, y: Any, type_relation: Any, type_aggregation: Any) -> Any:
@@ -256,7 +256,7 @@ class FuzzyRoughSelector(SelectorMixin, _Fuzzy):
         self.max_attributes = max_attributes
         self.nominal = nominal
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+    def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.target_tags.required = True
         return tags
@@ -307,7 +307,7 @@ class FuzzyRoughInstanceSelector(_Fuzzy):
         self.w_owa = w_owa
         self.nominal = nominal
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
+    def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.target_tags.required = True
         return tags

@@ -157,7 +157,8 @@ def load_columns(
                      for c, v in numeric.items()}
             _missing_count([{**cols, **probe}[c] for c in conds] + [dcol], where, src.place,
                            na_set, missing, keep)
-        cols.update(_discretise(discretizer, numeric, dcol, keep))  # type: ignore[arg-type]
+        assert discretizer is not None  # numeric columns are found only with one
+        cols.update(_discretise(discretizer, numeric, dcol, keep))
     ordered = [cols[c] for c in conds] + [dcol]
     done_ = complete_columns(ordered, where, src.place, na_set, missing, keep)
     if counts is not None:
@@ -190,6 +191,7 @@ def _missing_count(
     if not any(m.any() for m in mask):
         return None
     count = mv.count_missing(np.column_stack(mask), [c.name for c in cols])
+    assert count is not None  # some cell is missing (checked above)
 
     def at(i: int) -> str:
         return place(int(rows[i]))

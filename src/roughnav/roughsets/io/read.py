@@ -61,7 +61,7 @@ class Source(NamedTuple):
     place: Callable[[int], str]
 
 
-def _pa():  # type: ignore[no-untyped-def]
+def _pa() -> Any:
     import pyarrow as pa
 
     return pa
@@ -279,7 +279,7 @@ def _wide_rows(name: str, data: bytes, names: Sequence[str], delimiter: str,
                place: Callable[[int], str]) -> list[Any]:
     """The text columns of a very wide CSV's data rows (blank lines skipped, as pyarrow does)."""
     reader = csv.reader(io.StringIO(data.decode("utf-8"), newline=""), delimiter=delimiter)
-    rows = []
+    rows: list[list[str]] = []
     try:
         for rec in reader:
             if not rec or rec == [""]:
@@ -545,8 +545,9 @@ def encode(
     if pa.types.is_uint64(t):  # above 2^63 - 1 the cast to int64 would wrap (2^64 - 1 -> -1)
         raw = _values(arr)
         big = raw > np.uint64(2**63 - 1)
-        if _valid(arr) is not None:
-            big &= _valid(arr)  # type: ignore[operator]
+        valid = _valid(arr)
+        if valid is not None:
+            big &= valid
         if big.any():
             i = int(np.argmax(big))
             raise bad(i, f"value {int(raw[i])} is beyond the 64-bit signed integers labels are "
@@ -594,7 +595,7 @@ def _rank(values: np.ndarray, known: np.ndarray) -> tuple[np.ndarray, np.ndarray
         present[kv - lo] = True
         uniq = np.flatnonzero(present) + lo
         rank = np.cumsum(present) - 1
-        codes = np.full(values.shape[0], -1, dtype=_code_type(uniq.size))
+        codes: np.ndarray = np.full(values.shape[0], -1, dtype=_code_type(uniq.size))
         codes[known] = rank[kv - lo]
         return uniq, codes
     uniq, inv = np.unique(kv, return_inverse=True)
@@ -612,11 +613,11 @@ def _code_type(k: int) -> type:
 
 
 class _Texts(NamedTuple):
-    """A text column as entries: ``index[i]`` is cell i's entry (−1: null), ``texts`` the
+    """A text column as entries: ``cell_entry[i]`` is cell i's entry (−1: null), ``texts`` the
     entries' stripped texts (a list; an Arrow array above PY_TEXTS_MAX), ``na[e]`` whether
     entry e is a missing-value token, ``raw(e)`` its text as written."""
 
-    index: np.ndarray
+    cell_entry: np.ndarray
     texts: Any
     na: np.ndarray
     raw: Callable[[int], Any]
@@ -628,7 +629,9 @@ def _texts(arr: Any, na: set[str]) -> _Texts:
         entries = arr.to_pylist()
         index = np.arange(n, dtype=np.int64)
         if arr.null_count:
-            index[~_valid(arr)] = -1  # type: ignore[operator]
+            valid = _valid(arr)
+            assert valid is not None  # the array has nulls
+            index[~valid] = -1
         texts = ["" if s is None else s.strip(" \t\r") for s in entries]
         # a null cell is no entry of its own (its index is −1): flagged, so it makes no label
         flags = np.fromiter((s is None or t in na for s, t in zip(entries, texts, strict=True)),
@@ -677,10 +680,10 @@ def _encode_text(tx: _Texts, name: str, labels: str, bad: Callable[[int, str], I
     n_entries = len(tx.na)
     keep = np.flatnonzero(~tx.na)
     numbers = _entry_numbers(tx)
-    entry_code = np.full(n_entries, -1, dtype=_code_type(n_entries))
+    entry_code: np.ndarray = np.full(n_entries, -1, dtype=_code_type(n_entries))
 
     def first_cell(e: int) -> int:
-        return int(np.argmax(tx.index == e))
+        return int(np.argmax(tx.cell_entry == e))
 
     as_int: list[int] | None = None
     if numbers is not None:
@@ -690,7 +693,7 @@ def _encode_text(tx: _Texts, name: str, labels: str, bad: Callable[[int, str], I
             # the first cell holding a non-integral entry
             cells = [first_cell(int(e)) for e in keep[frac]]
             i = min(cells)
-            e = int(tx.index[i])
+            e = int(tx.cell_entry[i])
             text = str(tx.raw(e)).strip(" \t\r")
             raise bad(i, f"continuous value {text!r}: attribute values must be discrete labels; "
                          "discretise the column first")
@@ -703,7 +706,7 @@ def _encode_text(tx: _Texts, name: str, labels: str, bad: Callable[[int, str], I
             ints = [int(s) if "." not in s and "e" not in s.lower() else None for s in strs]
             if all(v is not None and str(v) == s and -(2**63) <= v < 2**63
                    for v, s in zip(ints, strs, strict=True)):
-                as_int = ints  # type: ignore[assignment]
+                as_int = ints  # type: ignore[assignment]  # no None: every v is an int (checked)
     label_values: tuple[Any, ...]
     if as_int is not None:
         distinct = sorted(set(as_int))
@@ -726,7 +729,7 @@ def _encode_text(tx: _Texts, name: str, labels: str, bad: Callable[[int, str], I
         rank[order] = np.arange(order.size)
         entry_code[keep] = rank[_ints(enc.indices)]
         label_values = tuple(uniq.take(_arrow_numbers(order)).to_pylist())
-    idx = tx.index
+    idx = tx.cell_entry
     codes = np.append(entry_code, -1)[idx]  # a null cell (index −1) takes the appended −1
     missing = None
     if codes.size and (codes < 0).any():
@@ -774,7 +777,7 @@ def numbers(
         per_entry = _entry_numbers(tx)
         if per_entry is None:
             return None
-        idx = tx.index
+        idx = tx.cell_entry
         values = np.where(idx >= 0, per_entry[np.maximum(idx, 0)], np.nan)
         missing = None
         if np.isnan(values).any():

@@ -257,7 +257,7 @@ def interval_labels(cuts: Sequence[float]) -> list[str]:
 
 # ---------------------------------------------------------------------- the fitted object
 def _positive_int(v: Any) -> bool:
-    return isinstance(v, int | np.integer) and not isinstance(v, bool) and v >= 1
+    return isinstance(v, int | np.integer) and not isinstance(v, bool) and bool(v >= 1)
 
 
 class Discretizer:
@@ -346,7 +346,8 @@ class Discretizer:
         cols = [x[:, j] for j in range(x.shape[1])]
         seen = [~np.isnan(c) for c in cols]
         if self.method == "md_global":
-            cuts = self._md_by_observed(cols, seen, codes)  # type: ignore[arg-type]
+            assert codes is not None  # md_global needs y (checked above)
+            cuts = self._md_by_observed(cols, seen, codes)
         else:
             cuts = [
                 self._one(c[s], None if codes is None else codes[s])
@@ -364,7 +365,8 @@ class Discretizer:
             return equal_width_cuts(x, self.bins)
         if self.method == "quantiles":
             return quantile_cuts(x, self.bins)
-        return md_local_cuts(x, y, 2 if self.max_cuts is None else int(self.max_cuts))  # type: ignore[arg-type]
+        assert y is not None  # md_local needs y (checked in fit)
+        return md_local_cuts(x, y, 2 if self.max_cuts is None else int(self.max_cuts))
 
     def _md_by_observed(
         self, cols: list[np.ndarray], seen: list[np.ndarray], y: np.ndarray

@@ -450,7 +450,8 @@ def absorbed_clauses(table: DecisionTable, method: str = DEFAULT_METHOD) -> list
     m = len(table.conditions)
     if m <= BITMAP_MAX_ATTRIBUTES:
         bitmap, _ = entry_bitsets(table, method)
-        return [int(v) for v in absorb_bitmap(bitmap, m)]  # type: ignore[arg-type]
+        assert bitmap is not None  # a bitmap up to BITMAP_MAX_ATTRIBUTES
+        return [int(v) for v in absorb_bitmap(bitmap, m)]
     return [word_int(r) for r in absorb_words(entry_words(table, method))]
 
 

@@ -66,10 +66,10 @@ class _Scorer:
         # pos and gd labels are pure on every C-class by construction
         self.target = self.of(range(self.m)) if self.mode == 1 else (int(self.lab.shape[0]), 0)
 
-    def of(self, cols: Sequence[int]) -> tuple[int, int]:
+    def of(self, cols: Sequence[int] | np.ndarray) -> tuple[int, int]:
         return self.state(cols)[:2]
 
-    def state(self, cols: Sequence[int]) -> tuple:  # type: ignore[type-arg]
+    def state(self, cols: Sequence[int] | np.ndarray) -> tuple:
         """(retired, pairs, cls, obj, alab, k) of U/IND(cols), from scratch."""
         cols_ = np.asarray(list(cols), dtype=np.int64)
         retired, pairs, *rest = _kernels.final_state(
@@ -77,7 +77,7 @@ class _Scorer:
         )
         return (int(retired), int(pairs), *rest)
 
-    def preserves(self, cols: Sequence[int]) -> bool:
+    def preserves(self, cols: Sequence[int] | np.ndarray) -> bool:
         return self.of(cols) == self.target
 
 
@@ -269,9 +269,10 @@ def _exact(
     m = len(table.conditions)
     if m <= BITMAP_MAX_ATTRIBUTES:
         bitmap, _ = entry_bitsets(table, method, deadline)
-        hits = minimal_hitting_sets_bitmap(bitmap, m)  # type: ignore[arg-type]
+        assert bitmap is not None  # a bitmap up to BITMAP_MAX_ATTRIBUTES
+        hits = minimal_hitting_sets_bitmap(bitmap, m)
         found = hits.astype(np.int64).view(np.uint64)[:, None]
-        core_cols = [a for a in range(m) if bitmap[1 << a]]  # type: ignore[index]
+        core_cols = [a for a in range(m) if bitmap[1 << a]]
         return found, core_cols, True, None
     words = entry_words(table, method, deadline)
     singles = np.flatnonzero(hitting.popcount_rows(words) == 1)
@@ -393,7 +394,7 @@ def greedy_reduct(
     n = int(sc.lab.shape[0])
     measure = _MEASURE.get(quality, 0)
 
-    def impurity(st: tuple) -> float:  # type: ignore[type-arg]
+    def impurity(st: tuple) -> float:
         retired, pairs, cls, obj, alab, k = st
         if measure == 0:
             return float(pairs if sc.mode == 1 else n - retired)
@@ -409,7 +410,7 @@ def greedy_reduct(
     retired, pairs = states[0][:2]
     if epsilon == 0.0:
 
-        def enough(st: tuple) -> bool:  # type: ignore[type-arg]
+        def enough(st: tuple) -> bool:
             return (int(st[0]), int(st[1])) == sc.target
     else:
         full = sc.state(range(sc.m))
@@ -417,7 +418,7 @@ def greedy_reduct(
         q_full = h_empty - impurity(full)
         floor = (1.0 - epsilon) * q_full - 1e-9 * abs(q_full)
 
-        def enough(st: tuple) -> bool:  # type: ignore[type-arg]
+        def enough(st: tuple) -> bool:
             return h_empty - impurity(st) >= floor
 
     chosen: list[int] = []

@@ -43,7 +43,7 @@ def _search(
     fact_c: np.ndarray,
     budget: list[int],
     progress: Callable[[int], None] | None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Local reducts of ``facts`` on ``cols``: (fact of each set, the sets, the facts that
     ``cols`` cannot separate from a violator). Sets are bitsets over positions in ``cols``, in
     fact order and, per fact, ascending (the order of the hitting-set bitmap); beyond
@@ -64,8 +64,9 @@ def _search(
     for c in np.unique(fact_c[facts]).tolist():
         mine = facts[fact_c[facts] == c]
         viol = np.flatnonzero(violates(c))
-        vt = np.ascontiguousarray(uniq[np.ix_(viol, list(cols))].T, dtype=small)
-        rows = np.ascontiguousarray(uniq[np.ix_(fact_p[mine], list(cols))], dtype=small)
+        at = np.asarray(cols, dtype=np.intp)
+        vt = np.ascontiguousarray(uniq[np.ix_(viol, at)].T, dtype=small)
+        rows = np.ascontiguousarray(uniq[np.ix_(fact_p[mine], at)], dtype=small)
         step = int(min(8192, max(16, 20_000_000 // max(1, viol.size * r))))
         for lo in range(0, mine.size, step):
             tasks.append((K.FactBlock(vt, rows[lo : lo + step]), mine[lo : lo + step]))
@@ -80,7 +81,7 @@ def _search(
         for (_, who), (cnt, found, sep) in zip(tasks, pool.map(run, tasks), strict=True):
             if python_berge:  # today's order of Berge's sets, fact by fact
                 starts = np.concatenate(([0], np.cumsum(cnt)))
-                per = []
+                per: list[list[int]] = []
                 for i in range(who.size):
                     masks = found[starts[i] : starts[i + 1]]
                     if not sep[i]:
@@ -194,8 +195,8 @@ def induce_rules(
         )
     pat_g, gsets = pattern_gd(inv, np.asarray(table.dcodes), n_pat, nd)
     has = np.zeros((len(gsets), nd), dtype=bool)  # has[g, a]: a ∈ gsets[g]
-    for g, members in enumerate(gsets):
-        has[g, list(members)] = True
+    for g, in_g in enumerate(gsets):
+        has[g, list(in_g)] = True
     singleton = has.sum(axis=1) == 1
     if kind == "possible":
         fact_p, fact_a = np.nonzero(has[pat_g])

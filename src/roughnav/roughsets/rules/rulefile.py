@@ -284,6 +284,7 @@ def _parse_measures(
         want = measures(support, counts[j], sizes[v], len(sizes))
         for key, w in zip(("confidence", "coverage", "laplace"), want, strict=True):
             x = got[key][j]
+            assert w is not None  # the class sizes are known here
             if isinstance(x, bool) or not isinstance(x, int | float) or not abs(x - w) <= 1e-9:
                 raise bad(f"{where}.{key} must be {w!r} (from the counts), got {x!r}")
     order = sorted(range(len(values)), key=lambda j: label_key(values[j]))

@@ -88,7 +88,7 @@ def _columns(rows: Any, names: Sequence[str], columns: Sequence[str] | None,
 
     if isinstance(rows, DecisionTable):
         have = {a: j for j, a in enumerate(rows.conditions)}
-        out = []
+        out: list[tuple[np.ndarray, Sequence[Any]]] = []
         for a in names:
             if a in have:
                 out.append((np.asarray(rows.codes[:, have[a]]), rows.labels[have[a]]))
