@@ -106,10 +106,11 @@ def boundary(
 
 def positive_region_mask(table: DecisionTable, cols: Sequence[int]) -> np.ndarray:
     """Boolean mask of POS_B(D): objects whose B-class carries a single decision."""
-    from roughnav.roughsets._compiled import partition as _kernels
+    # (imported here: numba loads on the first compiled call, not with the package)
+    from roughnav.roughsets._compiled import partition as kernels
 
     d = np.ascontiguousarray(table.dcodes, dtype=np.int32)
-    st = _kernels.final_state(
+    st = kernels.final_state(
         table.columns_t,
         table.cards,
         np.asarray(list(cols), dtype=np.int64),

@@ -36,8 +36,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets._compiled import hitting
-from roughnav.roughsets._compiled import partition as _kernels
+from roughnav.roughsets._compiled import hitting, partition
 from roughnav.roughsets.basic.concepts import generalized_decision_ids, positive_region_mask
 from roughnav.roughsets.basic.table import DecisionTable
 
@@ -76,7 +75,7 @@ def method_labels(table: DecisionTable, method: str) -> np.ndarray:
         pos = positive_region_mask(table, all_cols)
         return np.where(pos, table.dcodes, len(table.dlabels)).astype(np.int64)
     if len(table.dlabels) <= 62:
-        masks = _kernels.decision_masks(
+        masks = partition.decision_masks(
             table.columns_t,
             table.cards,
             np.asarray(table.dcodes, dtype=np.int32),
@@ -181,11 +180,11 @@ def _entry_bitsets(
     xu, lu = unique_labelled_rows(table, method)
     u = xu.shape[0]
     if m <= BITMAP_MAX_ATTRIBUTES:
-        parts = _in_slices(u, deadline, lambda lo, hi: _kernels.pair_bitmap(xu, lu, m, lo, hi))
+        parts = _in_slices(u, deadline, lambda lo, hi: partition.pair_bitmap(xu, lu, m, lo, hi))
         bitmap = np.logical_or.reduce(parts) if len(parts) > 1 else parts[0]
         bitmap[0] = False  # pairs C cannot discern (skowron on inconsistent tables) are dropped
         return bitmap, None
-    parts = _in_slices(u, deadline, lambda lo, hi: _kernels.pair_set(xu, lu, m, lo, hi))
+    parts = _in_slices(u, deadline, lambda lo, hi: partition.pair_set(xu, lu, m, lo, hi))
     masks = np.unique(np.concatenate(parts)) if len(parts) > 1 else parts[0]
     return None, masks[masks != 0]
 
@@ -211,7 +210,7 @@ def _entry_words(table: DecisionTable, method: str, deadline: float | None) -> n
     xu, lu = unique_labelled_rows(table, method)
     nw = n_words(m)
     parts = _in_slices(
-        xu.shape[0], deadline, lambda lo, hi: _kernels.pair_words(xu, lu, nw, lo, hi)
+        xu.shape[0], deadline, lambda lo, hi: partition.pair_words(xu, lu, nw, lo, hi)
     )
     return np.unique(np.concatenate(parts), axis=0) if len(parts) > 1 else parts[0]
 

@@ -30,8 +30,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets._compiled import hitting
-from roughnav.roughsets._compiled import partition as _kernels
+from roughnav.roughsets._compiled import hitting, partition
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.reducts.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
@@ -72,7 +71,7 @@ class _Scorer:
     def state(self, cols: Sequence[int] | np.ndarray) -> tuple:
         """(retired, pairs, cls, obj, alab, k) of U/IND(cols), from scratch."""
         cols_ = np.asarray(list(cols), dtype=np.int64)
-        retired, pairs, *rest = _kernels.final_state(
+        retired, pairs, *rest = partition.final_state(
             self.codes_t, self.cards, cols_, self.lab, self.nlab, self.mode
         )
         return (int(retired), int(pairs), *rest)
@@ -321,7 +320,7 @@ def _core_by_entries(table: DecisionTable, method: str) -> list[str]:
     entries come from pairs of unique labelled rows that differ on one attribute alone.
     """
     xu, lu = unique_labelled_rows(table, method)
-    return _sorted_names(table, np.flatnonzero(_kernels.single_differences(xu, lu)).tolist())
+    return _sorted_names(table, np.flatnonzero(partition.single_differences(xu, lu)).tolist())
 
 
 def core(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
@@ -345,7 +344,7 @@ QUALITIES: dict[str, str] = {
     "gini": "Gini impurity of the labels over the classes, weighted by class size",
     "entropy": "entropy (bits) of the labels over the classes, weighted by class size",
 }
-_MEASURE = {"gini": _kernels.MEASURE_GINI, "entropy": _kernels.MEASURE_ENTROPY}
+_MEASURE = {"gini": partition.MEASURE_GINI, "entropy": partition.MEASURE_ENTROPY}
 
 
 def greedy_reduct(
@@ -400,7 +399,7 @@ def greedy_reduct(
             return float(pairs if sc.mode == 1 else n - retired)
         if obj.shape[0] == 0:
             return 0.0
-        return float(_kernels.state_impurity(cls, k, alab, sc.nlab, measure))
+        return float(partition.state_impurity(cls, k, alab, sc.nlab, measure))
 
     # The steps below call only the kernels final_state, score_candidates and refine_all (and
     # positive_region calls final_state too): each kernel a command calls costs it a load from
@@ -426,20 +425,20 @@ def greedy_reduct(
     while not enough(states[-1]) and remaining.any():
         _, _, cls, obj, alab, k = states[-1]
         candidates = np.flatnonzero(remaining).astype(np.int64)
-        big = obj.shape[0] >= _kernels.PARALLEL_MIN_OBJECTS
+        big = obj.shape[0] >= partition.PARALLEL_MIN_OBJECTS
         if measure == 0:
-            scorer = _kernels.score_candidates_parallel if big else _kernels.score_candidates
+            scorer = partition.score_candidates_parallel if big else partition.score_candidates
             scores = scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, sc.mode, candidates)
             best = np.argmin(scores) if sc.mode == 1 else np.argmax(scores)
         else:
             scorer = (
-                _kernels.impurity_candidates_parallel if big else _kernels.impurity_candidates
+                partition.impurity_candidates_parallel if big else partition.impurity_candidates
             )
             best = np.argmin(
                 scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, measure, candidates)
             )
         a = int(candidates[int(best)])
-        r, p, *rest = _kernels.refine_all(
+        r, p, *rest = partition.refine_all(
             cls, k, obj, alab, pairs, sc.codes_t, sc.cards, np.asarray([a], dtype=np.int64),
             sc.nlab, sc.mode,
         )
@@ -456,13 +455,13 @@ def greedy_reduct(
     def removable(i: int) -> bool:
         retired, pairs, cls, obj, alab, k = states[i]
         rest = np.asarray(chosen[i + 1 :], dtype=np.int64)
-        r, p, *st = _kernels.refine_all(
+        r, p, *st = partition.refine_all(
             cls, k, obj, alab, pairs, sc.codes_t, sc.cards, rest, sc.nlab, sc.mode
         )
         return enough((retired + int(r), int(p), *st))
 
     top = len(chosen) - 1
-    if len(sc.lab) >= _kernels.PARALLEL_MIN_OBJECTS and top > 0:
+    if len(sc.lab) >= partition.PARALLEL_MIN_OBJECTS and top > 0:
         with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
             while top >= 0:
                 order = list(range(top, -1, -1))

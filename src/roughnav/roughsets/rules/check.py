@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import InputError
-from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets._compiled import rules as rule_kernels
 from roughnav.roughsets.basic.concepts import pattern_gd, row_patterns
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.labels import Label
@@ -77,7 +77,7 @@ def check_rules(rules: RuleSet, table: DecisionTable) -> RuleCheck:
         cond = codes_of(r.conditions)
         if cond is None:
             continue  # matches no row of the table
-        q = K.matching_patterns(uniq, cond[0], cond[1])
+        q = rule_kernels.matching_patterns(uniq, cond[0], cond[1])
         q = q[inside[q]]
         if q.size == 0:
             continue

@@ -9,7 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets._compiled import rules as rule_kernels
 from roughnav.roughsets._compiled.hitting import MAX_POSITIONS
 from roughnav.roughsets.basic.concepts import pattern_gd, row_patterns
 from roughnav.roughsets.basic.table import DecisionTable
@@ -60,7 +60,7 @@ def _search(
     n = facts.shape[0]
     # Facts of one class share their violators: one block per class, cut into chunks of about
     # 2·10^7 cell comparisons; progress and the budget are checked between chunks.
-    tasks: list[tuple[K.FactBlock, np.ndarray]] = []
+    tasks: list[tuple[rule_kernels.FactBlock, np.ndarray]] = []
     for c in np.unique(fact_c[facts]).tolist():
         mine = facts[fact_c[facts] == c]
         viol = np.flatnonzero(violates(c))
@@ -69,10 +69,10 @@ def _search(
         rows = np.ascontiguousarray(uniq[np.ix_(fact_p[mine], at)], dtype=small)
         step = int(min(8192, max(16, 20_000_000 // max(1, viol.size * r))))
         for lo in range(0, mine.size, step):
-            tasks.append((K.FactBlock(vt, rows[lo : lo + step]), mine[lo : lo + step]))
+            tasks.append((rule_kernels.FactBlock(vt, rows[lo : lo + step]), mine[lo : lo + step]))
 
-    def run(task: tuple[K.FactBlock, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return K.local_rules(task[0], python_berge)
+    def run(task: tuple[rule_kernels.FactBlock, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return rule_kernels.local_rules(task[0], python_berge)
 
     owners, sets, lost = [], [], []
     done = 0
@@ -249,7 +249,7 @@ def induce_rules(
     rule_p = fact_p[rule_fact]
     group, rep = _group_conditions(uniq, rule_p, sets, regime, cols0, cols1)
     group_fallback = regime[rep] == 1
-    length = K.popcounts(np.ascontiguousarray(sets[rep]))
+    length = rule_kernels.popcounts(np.ascontiguousarray(sets[rep]))
 
     def phi(g: int) -> tuple[np.ndarray, np.ndarray]:
         """Condition columns (ascending) and codes of candidate g."""
@@ -276,7 +276,7 @@ def induce_rules(
         rule_opt = rule_opt.reshape(-1)
     opt_group = opt_keys // (nd + 1)
     opt_a = opt_keys % (nd + 1) - 1
-    start, by_opt = K.counting_order(rule_opt.astype(np.int64), opt_keys.shape[0])
+    start, by_opt = rule_kernels.counting_order(rule_opt.astype(np.int64), opt_keys.shape[0])
     members = rule_fact[by_opt]
     if group_fallback.any():
         start, members = _match_fallback_covers(
@@ -285,7 +285,7 @@ def induce_rules(
     if cover == "all":
         chosen = np.arange(opt_keys.shape[0])
     else:
-        chosen = K.greedy_cover(start, members, length[opt_group], n_facts)
+        chosen = rule_kernels.greedy_cover(start, members, length[opt_group], n_facts)
 
     merged: dict[int, set[int]] = {}
     support_of: dict[int, int] = {}
@@ -376,12 +376,12 @@ def _group_conditions(
         shift.append(used[k])
         used[k] += w
     if used[1] <= 64:
-        keys = K.condition_keys(
+        keys = rule_kernels.condition_keys(
             uniq, rule_p, sets, regime, cols0, cols1,
             np.asarray(word, dtype=np.int64), np.asarray(shift, dtype=np.int64),
         )
-        return K.group_keys(keys)
-    group, ng = K.group_rows(K.condition_rows(uniq, rule_p, sets, regime, cols0, cols1))
+        return rule_kernels.group_keys(keys)
+    group, ng = rule_kernels.group_rows(rule_kernels.condition_rows(uniq, rule_p, sets, regime, cols0, cols1))
     rep = np.full(ng, -1, dtype=np.int64)
     rep[group[::-1]] = np.arange(n)[::-1]
     return group, rep
@@ -405,7 +405,7 @@ def _match_fallback_covers(
     explicit: dict[int, np.ndarray] = {}
     for k in np.flatnonzero(group_fallback[opt_group]).tolist():
         cc, cv = phi(int(opt_group[k]))
-        q = K.matching_patterns(uniq, cc.astype(np.int64), cv.astype(np.int64))
+        q = rule_kernels.matching_patterns(uniq, cc.astype(np.int64), cv.astype(np.int64))
         want = q * (nd + 1) + (opt_a[k] + 1)
         pos = np.searchsorted(fact_key, want)
         pos = pos[(pos < fact_key.shape[0]) & (fact_key[np.minimum(pos, fact_key.shape[0] - 1)] == want)]

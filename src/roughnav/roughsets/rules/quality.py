@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from roughnav.errors import InputError
-from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets._compiled import rules as rule_kernels
 from roughnav.roughsets.basic.concepts import row_patterns
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.labels import Label, label_key
@@ -45,7 +45,7 @@ def measure_rules(rules: RuleSet, table: DecisionTable) -> RuleSet:
             cc.append(col[a])
             cv.append(code)
         if matched is None:
-            matched = K.matching_patterns(uniq, np.asarray(cc, dtype=np.int64),
+            matched = rule_kernels.matching_patterns(uniq, np.asarray(cc, dtype=np.int64),
                                           np.asarray(cv, dtype=np.int64))
         by_decision = per[matched].sum(axis=0)
         if rules.ordered:

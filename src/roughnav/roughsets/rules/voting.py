@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError, InputError
-from roughnav.roughsets._compiled import rules as K
+from roughnav.roughsets._compiled import rules as rule_kernels
 from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.labels import Label, encode_labels, label_key, labels_array, normalize_label
 from roughnav.roughsets.preprocess.missing import MISSING_LABEL
@@ -252,11 +252,11 @@ def votes(
 
     def run(block: tuple[int, int]) -> tuple[int, int]:
         lo, hi = block
-        s, f = K.rule_votes(codes[lo:hi], start, cattr, cval, vstart, vcls, vw, len(classes),
+        s, f = rule_kernels.rule_votes(codes[lo:hi], start, cattr, cval, vstart, vcls, vw, len(classes),
                             rules.ordered)
         if partial and not rules.ordered and (f == 0).any():
             rows = np.flatnonzero(f == 0).astype(np.int64)
-            ps, pf = K.partial_votes(codes[lo:hi], rows, start, cattr, cval, vstart, vcls, vw,
+            ps, pf = rule_kernels.partial_votes(codes[lo:hi], rows, start, cattr, cval, vstart, vcls, vw,
                                      len(classes))
             s[rows] = ps
             partly[lo + rows] = pf
