@@ -56,6 +56,11 @@ def _discretizer(d: Any) -> Any:
     return d
 
 
+#: the one declaration of the classifier's parameters (names, defaults, checks) that this
+#: estimator and `roughnav classify` both read
+_DEFAULTS = ClassifierParams()
+
+
 class RoughSetClassifier(ClassifierMixin, BaseEstimator):
     """Rough-set rule classifier: discretise continuous columns, choose the attributes, induce
     rules, classify by their votes.
@@ -124,22 +129,22 @@ class RoughSetClassifier(ClassifierMixin, BaseEstimator):
 
     def __init__(
         self,
-        inducer: str = "auto",
-        candidates: Sequence[str] = AUTO,
-        cv: int = 5,
-        cv_repeats: int = 3,
-        kind: str = "certain",
-        voting: str = "laplace",
-        partial: bool = True,
-        attributes: Any = "all",
-        n_reducts: int = 5,
-        validation: float = 0.3,
-        n_subtables: int = 0,
-        subtable_fraction: float = 0.5,
-        discretizer: Any = "md_local",
-        categorical: Any = "auto",
-        max_labels: int = 10,
-        random_state: int = 0,
+        inducer: str = _DEFAULTS.inducer,
+        candidates: Sequence[str] = _DEFAULTS.candidates,
+        cv: int = _DEFAULTS.cv,
+        cv_repeats: int = _DEFAULTS.cv_repeats,
+        kind: str = _DEFAULTS.kind,
+        voting: str = _DEFAULTS.voting,
+        partial: bool = _DEFAULTS.partial,
+        attributes: Any = _DEFAULTS.attributes,
+        n_reducts: int = _DEFAULTS.n_reducts,
+        validation: float = _DEFAULTS.validation,
+        n_subtables: int = _DEFAULTS.n_subtables,
+        subtable_fraction: float = _DEFAULTS.subtable_fraction,
+        discretizer: Any = _DEFAULTS.discretizer,
+        categorical: Any = _DEFAULTS.categorical,
+        max_labels: int = _DEFAULTS.max_labels,
+        random_state: int = _DEFAULTS.random_state,
     ) -> None:
         self.inducer = inducer
         self.candidates = candidates
