@@ -49,6 +49,7 @@ from roughnav.roughsets import (
 from roughnav.roughsets.basic.table import Loaded, load_table
 from roughnav.roughsets.fuzzy.select import MEASURES as FUZZY_MEASURES
 from roughnav.roughsets.fuzzy.select import quickreduct as fuzzy_quickreduct
+from roughnav.roughsets.io.load import ReadReport
 from roughnav.roughsets.labels import label_key
 from roughnav.roughsets.paper import DECISION, paper_table
 from roughnav.roughsets.preprocess.discretize import Discretizer
@@ -225,14 +226,14 @@ def _reading_summary(loaded: Loaded, count: str | None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if count is not None:
         out.update(count_column=count, rows=loaded.table.n_objects,
-                   rows_with_count_0=loaded.zero_counts)
-    d = loaded.discretizer
+                   rows_with_count_0=loaded.report.zero_counts)
+    d = loaded.report.discretizer
     out["discretized"] = None if d is None else {
         "method": d.method,
         "attributes": [{"name": a, "cuts": c.tolist()} for a, c in zip(d.attributes_, d.cuts_,
                                                                         strict=True)],
     }
-    m = loaded.missing
+    m = loaded.report.missing
     out["missing"] = None if m is None else {
         "strategy": m.strategy, "cells": m.cells, "columns": m.per_column,
         "objects_dropped": m.dropped, "cells_filled": m.filled,
@@ -242,14 +243,14 @@ def _reading_summary(loaded: Loaded, count: str | None) -> dict[str, Any]:
 
 def _reading_lines(loaded: Loaded) -> list[str]:
     lines = []
-    d = loaded.discretizer
+    d = loaded.report.discretizer
     if d is not None:
         parts = [f"{a} {c.size} cut{'' if c.size == 1 else 's'}"
                  for a, c in zip(d.attributes_, d.cuts_, strict=True)]
         lines.append(f"discretised ({d.method}): " + ", ".join(parts))
-    if loaded.zero_counts:
-        lines.append(f"{loaded.zero_counts:,} rows with count 0 left out")
-    m = loaded.missing
+    if loaded.report.zero_counts:
+        lines.append(f"{loaded.report.zero_counts:,} rows with count 0 left out")
+    m = loaded.report.missing
     if m is not None:
         cols = ", ".join(f"{a}: {k:,}" for a, k in m.per_column.items())
         did = {"keep": f"kept as the value '{MISSING_LABEL}'",
@@ -577,7 +578,7 @@ def _paper_loaded(decision: str | None, conditions: str | None, count: str | Non
             or labels != "strings"):
         raise ConfigError("--paper uses the packaged table; drop the options that say "
                           "how to read a table")
-    return Loaded(paper_table(), None, None, (), None)
+    return Loaded(paper_table(), ReadReport(None, None, (), None))
 
 
 @dataclasses.dataclass
@@ -608,7 +609,7 @@ def _reduce(loaded: Loaded, bar: Progress, *, method: str, search: str, time_lim
             max_reducts: int | None, quality: str, epsilon: float, kind: str | None, cover: str,
             out: Path | None, limit: int) -> Reduced:
     """Positive region, reducts, core, rules and the reduced table, a stage of the bar each."""
-    dt, weights = loaded.table, loaded.counts
+    dt, weights = loaded.table, loaded.report.counts
     n_objects = dt.n_objects if weights is None else int(weights.sum())
     skipped = None
     if kind is None:

@@ -20,7 +20,7 @@ import numpy as np
 
 from roughnav.errors import InputError
 from roughnav.roughsets.io import read as tio
-from roughnav.roughsets.io.load import MissingReport, complete_columns, load_columns, select_columns
+from roughnav.roughsets.io.load import ReadReport, complete_columns, load_columns, select_columns
 from roughnav.roughsets.labels import Label, cell_label, label_key
 
 if TYPE_CHECKING:
@@ -396,17 +396,10 @@ class DecisionTable:
 
 
 class Loaded(NamedTuple):
-    """A table as read: the table; what the missing-value strategy did (None when nothing was
-    missing); the discretiser used (None if none) and the columns it discretised; each object's
-    count (a ``count`` column's values; None without one); the rows left out because their count
-    is 0."""
+    """A table as read, and what reading did to it."""
 
     table: DecisionTable
-    missing: MissingReport | None
-    discretizer: Discretizer | None
-    discretized: tuple[str, ...]
-    counts: np.ndarray | None
-    zero_counts: int = 0
+    report: ReadReport
 
 
 def load_table(
@@ -419,5 +412,4 @@ def load_table(
     as :meth:`DecisionTable.from_file` does and say what was done to it; the options are
     :func:`roughnav.roughsets.io.load.load_columns`'s."""
     got = load_columns(source, decision, conditions, **options)
-    return Loaded(DecisionTable._from_complete(got.columns, got.source), got.missing,
-                  got.discretizer, got.discretized, got.counts, got.zero_counts)
+    return Loaded(DecisionTable._from_complete(got.columns, got.source), got.report)

@@ -76,19 +76,26 @@ class MissingReport(NamedTuple):
     filled: int
 
 
-class LoadedColumns(NamedTuple):
-    """A table file as read, before it is a table: the encoded columns (decision last), the
-    source's name, what the missing-value strategy did (None when nothing was missing), the
-    discretiser used (None if none) and the columns it discretised, each object's count (None
-    without a count column) and the rows left out because their count is 0."""
+class ReadReport(NamedTuple):
+    """What reading did to a table: what the missing-value strategy did (None when nothing was
+    missing); the discretiser used (None if none) and the columns it discretised; each object's
+    count (a ``count`` column's values; None without one); the rows left out because their count
+    is 0."""
 
-    columns: list[tio.Column]
-    source: str
     missing: MissingReport | None
     discretizer: Discretizer | None
     discretized: tuple[str, ...]
     counts: np.ndarray | None
     zero_counts: int = 0
+
+
+class LoadedColumns(NamedTuple):
+    """A table file as read, before it is a table: the encoded columns (decision last), the
+    source's name and what reading did."""
+
+    columns: list[tio.Column]
+    source: str
+    report: ReadReport
 
 
 def load_columns(
@@ -163,8 +170,9 @@ def load_columns(
     done_ = complete_columns(ordered, where, src.place, na_set, missing, keep)
     if counts is not None:
         counts = counts[done_.rows]
-    return LoadedColumns(done_.columns, src.name, done_.report, discretizer if numeric else None,
-                         tuple(c for c in conds if c in numeric), counts, zero)
+    return LoadedColumns(done_.columns, src.name, ReadReport(
+        done_.report, discretizer if numeric else None, tuple(c for c in conds if c in numeric),
+        counts, zero))
 
 
 class Completed(NamedTuple):
