@@ -55,7 +55,7 @@ _TOLERANCE = 1e-4
 _LAST_ATTR = SHIELD_ATTRIBUTES.index(LAST_MOVE_ATTRIBUTE)
 
 
-def level_labels(levels: int | Sequence[float], d_r: float) -> tuple[str, ...]:
+def level_labels(levels: int | Sequence[float] | np.ndarray, d_r: float) -> tuple[str, ...]:
     """The labels of a sonar's levels over [0, d_r]: ``levels`` equal-width levels (an int), or
     the levels whose upper ends are ``levels`` (:func:`roughnav.sim.state.level_edges`), e.g.
     ``"0-0.0625"``, ``"0.0625-0.125"``, ..., ``"1-2"``."""
@@ -90,7 +90,7 @@ def _close(a: float, b: float) -> bool:
     return abs(a - b) <= _TOLERANCE * max(abs(a), abs(b), 1e-3)
 
 
-def level_cells(attribute: str, label: Any, edges: Sequence[float], d_r: float) -> range:
+def level_cells(attribute: str, label: Any, edges: Sequence[float] | np.ndarray, d_r: float) -> range:
     """The levels (indices over ``edges``, :func:`roughnav.sim.state.sonar_level`) that a sonar
     condition's label ``"low-high"`` covers: its ends must be ends of levels."""
     lo, hi = _parse_level(label, attribute)
