@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 import roughnav  # noqa: F401  (registers the env ids)
+from roughnav.agents.metrics import AUDIT_FIELDS, CycleMetrics
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.env import FlatObservation
 from roughnav.sim.state import N_STATES
@@ -97,8 +98,6 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     ``sim``: the SimConfig; ``cfg``: the QLearningConfig; ``shield``: None, ``"oracle"`` or the
     hybrid's table (any ``shield=`` of the env); ``explore``: T (or ε) per cycle; ``record``:
     the cycles whose paths to keep."""
-    from roughnav.agents.qlearning import AUDIT_FIELDS, CycleMetrics
-
     # ---- the environment: the robot behind the report, the run's one random stream ----
     env = FlatObservation(gym.make(
         "roughnav:Nav-simple-v0", world=world, config=sim, shield=shield,

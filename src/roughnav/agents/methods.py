@@ -19,3 +19,7 @@ METHOD_LABELS: dict[str, str] = {
     "oracle": "oracle one-step shield",
     "random": "random policy",
 }
+#: the fallback of the method that uses learned rules when its shield names none (issue 9: one
+#: retreat, then the shield yields if the robot is in an all-forbidden state again within the
+#: retreat window); the learned shields name theirs (``RuleLearningConfig.fallback``)
+LEARNED_FALLBACK = "retreat_yield"

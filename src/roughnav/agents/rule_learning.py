@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from roughnav.agents.methods import LEARNED_FALLBACK  # noqa: F401  (defined there now; named here too)
 from roughnav.errors import ConfigError, check_keys
 from roughnav.sim.config import N_ACTIONS
 from roughnav.sim.state import (
@@ -68,10 +69,6 @@ SUPPORT = "support"
 #: the generator stream of the training worlds: SeedSequence([TRAINING_STREAM, seed, i]) draws
 #: training world i, never equal to the plain-integer streams of the evaluation worlds
 TRAINING_STREAM = zlib.crc32(b"roughnav training worlds")
-#: the fallback of the method that uses learned rules when its shield names none (issue 9: one
-#: retreat, then the shield yields if the robot is in an all-forbidden state again within the
-#: retreat window); the learned shields name theirs (``RuleLearningConfig.fallback``)
-LEARNED_FALLBACK = "retreat_yield"
 CONDITIONS: tuple[str, ...] = ("zones", "sonars")
 #: the labels of a sonar table's decision
 BLOCKED, FREE = "blocked", "free"

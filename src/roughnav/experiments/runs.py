@@ -21,14 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from roughnav.agents.qlearning import (
-    AUDIT_FIELDS,
-    METRIC_NAMES,
-    CycleMetrics,
-    QLearner,
-    QLearningConfig,
-    check_q_table,
-)
+from roughnav.agents.metrics import AUDIT_FIELDS, METRIC_NAMES, CycleMetrics
+from roughnav.agents.qlearning import QLearner, QLearningConfig, check_q_table
 from roughnav.errors import InputError, RoughnavError
 from roughnav.fileio import atomic_path
 from roughnav.sim.config import N_ACTIONS, N_MOVES
