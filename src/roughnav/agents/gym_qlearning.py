@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 import roughnav  # noqa: F401  (registers the env ids)
+from roughnav.agents.metrics import AUDIT_FIELDS, CycleMetrics
 from roughnav.sim import kernels as K
 from roughnav.sim.config import ACTION_BACK, N_ACTIONS, N_MOVES
 from roughnav.sim.env import FlatObservation
@@ -98,8 +99,6 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     ``sim``: the SimConfig; ``cfg``: the QLearningConfig; ``shield``: None, ``"oracle"`` or the
     hybrid's table (any ``shield=`` of the env); ``explore``: T (or ε) per cycle; ``record``:
     the cycles whose paths to keep."""
-    from roughnav.agents.qlearning import AUDIT_FIELDS, CycleMetrics
-
     # ---- the environment: the robot behind the report, the run's one random stream ----
     env = FlatObservation(gym.make(
         "roughnav:Nav-simple-v0", world=world, config=sim, shield=shield,
@@ -122,7 +121,8 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
     collision_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
     visit_table = np.zeros((N_STATES, N_MOVES), dtype=np.int64)
     audit = np.zeros(len(AUDIT_FIELDS), dtype=np.int64)
-    audited = env.unwrapped.shield_mode in ("table", "sonar")
+    nav: Any = env.unwrapped  # a NavEnv (the env ids are ours)
+    audited = nav.shield_mode in ("table", "sonar")
     paths: dict[int, np.ndarray] = {}
     wrec = world.pack()
 
@@ -141,14 +141,14 @@ def q_learning(world: Any, sim: Any, cfg: Any, shield: Any, random_policy: bool,
             a = 0 if info["forced"] else choose(Q[s].tolist(), info["action_mask"], explore[c],
                                                rng)
             if audited:  # the shield's verdict here against the geometry (false alarms)
-                n_forbidden, n_free = env.unwrapped.shield_audit()
+                n_forbidden, n_free = nav.shield_audit()
                 audit += (n_forbidden == N_ACTIONS, n_forbidden == N_ACTIONS and n_free > 0,
                           n_forbidden, n_free)
             # 2(4): move, sense the new state, reward of eq. (6)
             s_next, r, terminated, truncated, info = env.step(a)
             taken = info["action_taken"]  # the back move when it was forced
             t += 1
-            ret += r
+            ret += float(r)
             dist += info["moved"]
             interventions += info["intervention"]
             back_moves += taken == ACTION_BACK

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from roughnav.agents.methods import LEARNED_FALLBACK  # noqa: F401  (defined there now; named here too)
 from roughnav.errors import ConfigError, check_keys
 from roughnav.sim.config import N_ACTIONS
 from roughnav.sim.state import (
@@ -68,10 +69,6 @@ SUPPORT = "support"
 #: the generator stream of the training worlds: SeedSequence([TRAINING_STREAM, seed, i]) draws
 #: training world i, never equal to the plain-integer streams of the evaluation worlds
 TRAINING_STREAM = zlib.crc32(b"roughnav training worlds")
-#: the fallback of the method that uses learned rules when its shield names none (issue 9: one
-#: retreat, then the shield yields if the robot is in an all-forbidden state again within the
-#: retreat window); the learned shields name theirs (``RuleLearningConfig.fallback``)
-LEARNED_FALLBACK = "retreat_yield"
 CONDITIONS: tuple[str, ...] = ("zones", "sonars")
 #: the labels of a sonar table's decision
 BLOCKED, FREE = "blocked", "free"
@@ -388,8 +385,9 @@ class LearnedRules:
         """The shield the rules make, with the learned fallback and online refinement."""
         from roughnav.sim.shield import Shield
 
-        how = {"fallback": self.config.fallback, "online": self.config.online,
-               "dead_ends": self.config.dead_ends, "loop_breaker": self.config.loop_breaker}
+        how: dict[str, Any] = {"fallback": self.config.fallback, "online": self.config.online,
+                               "dead_ends": self.config.dead_ends,
+                               "loop_breaker": self.config.loop_breaker}
         if self.sonar is not None:
             return Shield.from_sonar_rules(self.sonar, "learned", **how)
         return Shield(self.forbidden, "learned", **how)
@@ -552,8 +550,9 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
         ptable = DecisionTable.from_arrays(proj, p_blocked.astype(np.int64), reduct, DECISION)
         induced = induce_rules(ptable, "certain", domain=None, decisions=[1])
         for rule in induced.rules:  # the compiled values back to the files' labels
-            conds = tuple((attr, labels[v] if attr in SONAR_ATTRIBUTES else v
-                           if attr == "Disgoal" else LAST_MOVE_LABELS[v])
+            # the induced values are the table's int64 codes
+            conds = tuple((attr, labels[int(v)] if attr in SONAR_ATTRIBUTES else v  # type: ignore[call-overload]
+                           if attr == "Disgoal" else LAST_MOVE_LABELS[int(v)])  # type: ignore[call-overload]
                           for attr, v in rule.conditions)
             kept.append(Rule(conds, frozenset({a}), rule.support))
     rules = RuleSet(kept, tuple(names), DECISION, "possible", None)

@@ -92,7 +92,7 @@ def from_folder(folder: str | Path) -> Setup:
               for k, v in worlds_data.items()}
     shields: dict[str, Shield] = {}
     if "hybrid" in cfg.methods:
-        shields["hybrid"] = Shield.from_source(cfg.rules, cfg.shield_domain)
+        shields["hybrid"] = Shield.from_source(cfg.rules, cfg.shield_domain)  # type: ignore[arg-type]  # checked by ExperimentConfig
     if "hybrid-learned" in cfg.methods:
         rules = own_path(folder, Path(LEARNED_FOLDER) / "rules.json")
         if rules is None:
@@ -260,6 +260,7 @@ def replay(setup: Setup, spec: RunSpec, cycles: Sequence[int]) -> Replay:
         return Replay(result, False, f"re-simulated ({where}: nothing stored to compare)")
     bad = differences(stored, result)
     if bad:
+        assert setup.folder is not None  # a stored run comes from a folder
         raise ReplayMismatch(f"the replay of {spec.key} differs from the stored run in: "
                              f"{', '.join(bad[:5])}", where=str(setup.folder / spec.relpath()))
     return Replay(result, True, f"reproduces {spec.relpath()} bit for bit (every per-cycle "

@@ -21,14 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from roughnav.agents.qlearning import (
-    AUDIT_FIELDS,
-    METRIC_NAMES,
-    CycleMetrics,
-    QLearner,
-    QLearningConfig,
-    check_q_table,
-)
+from roughnav.agents.metrics import AUDIT_FIELDS, METRIC_NAMES, CycleMetrics
+from roughnav.agents.qlearning import QLearner, QLearningConfig, check_q_table
 from roughnav.errors import InputError, RoughnavError
 from roughnav.fileio import atomic_path
 from roughnav.sim.config import N_ACTIONS, N_MOVES
@@ -113,6 +107,7 @@ def execute_run(spec: RunSpec, ctx: RunContext, q_init: np.ndarray | None = None
     """Run one learning run (pure: the same arguments give the same numbers anywhere);
     ``progress(cycles done)`` is called as the run goes. ``trace``: cycles to keep decision by
     decision too (``RunResult.traces``; a replay's), which changes no number."""
+    # (spec.method and ctx.engine are checked against METHODS and ENGINES where they are set)
     learner = QLearner(ctx.learner, spec.method, ctx.shields.get(spec.method),  # type: ignore[arg-type]
                        ctx.sim, ctx.engine, random_policy=spec.start == WALK)  # type: ignore[arg-type]
     learner.fit(ctx.worlds[spec.world], spec.cycles, spec.rng(), q_init=q_init,
@@ -153,6 +148,7 @@ def save_result(path: Path, result: RunResult, folder_id: str = "") -> None:
     for name, col in result.metrics.as_dict().items():
         arrays[f"m_{name}"] = col
     with atomic_path(path) as tmp:
+        # (numpy's stub types **kwds as its own options; they are the arrays to save)
         np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
 
 

@@ -264,7 +264,8 @@ class FrameDrawer:
 
     def draw(self, state: FrameState, trail_xy: np.ndarray) -> np.ndarray:
         """The frame as an (h, w, 3) uint8 array."""
-        canvas = self.fig.canvas
+        # an Agg canvas (the Figure is drawn by Agg), whose blitting API the base class lacks
+        canvas: Any = self.fig.canvas
         if self._background is None:
             for a in self.dynamic:
                 a.set_visible(False)
@@ -339,7 +340,8 @@ def save_mp4(frames: Sequence[np.ndarray], out: str | os.PathLike[str], fps: int
     # even sizes for yuv420p; macro_block_size 2 pads at most one pixel
     with atomic_path(out, hold=False) as tmp, imageio.get_writer(
             str(tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
-            macro_block_size=2, ffmpeg_log_level="error", output_params=["-f", "mp4"]) as wr:
+            macro_block_size=2, ffmpeg_log_level="error", output_params=["-f", "mp4"]) as writer:
+        wr: Any = writer  # imageio's writers are typed by their base class, without append_data
         for f in frames:
             wr.append_data(f)
 

@@ -36,9 +36,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets import _kernels
-from roughnav.roughsets.concepts import generalized_decision_ids, positive_region_mask
-from roughnav.roughsets.table import DecisionTable
+from roughnav.roughsets._compiled import hitting, partition
+from roughnav.roughsets.basic.concepts import generalized_decision_ids, positive_region_mask
+from roughnav.roughsets.basic.table import DecisionTable
 
 METHODS: dict[str, str] = {
     "pos": "positive-region (improved) matrix, Ye & Chen 2002: preserves POS_C(D)",
@@ -75,7 +75,7 @@ def method_labels(table: DecisionTable, method: str) -> np.ndarray:
         pos = positive_region_mask(table, all_cols)
         return np.where(pos, table.dcodes, len(table.dlabels)).astype(np.int64)
     if len(table.dlabels) <= 62:
-        masks = _kernels.decision_masks(
+        masks = partition.decision_masks(
             table.columns_t,
             table.cards,
             np.asarray(table.dcodes, dtype=np.int32),
@@ -180,11 +180,11 @@ def _entry_bitsets(
     xu, lu = unique_labelled_rows(table, method)
     u = xu.shape[0]
     if m <= BITMAP_MAX_ATTRIBUTES:
-        parts = _in_slices(u, deadline, lambda lo, hi: _kernels.pair_bitmap(xu, lu, m, lo, hi))
+        parts = _in_slices(u, deadline, lambda lo, hi: partition.pair_bitmap(xu, lu, m, lo, hi))
         bitmap = np.logical_or.reduce(parts) if len(parts) > 1 else parts[0]
         bitmap[0] = False  # pairs C cannot discern (skowron on inconsistent tables) are dropped
         return bitmap, None
-    parts = _in_slices(u, deadline, lambda lo, hi: _kernels.pair_set(xu, lu, m, lo, hi))
+    parts = _in_slices(u, deadline, lambda lo, hi: partition.pair_set(xu, lu, m, lo, hi))
     masks = np.unique(np.concatenate(parts)) if len(parts) > 1 else parts[0]
     return None, masks[masks != 0]
 
@@ -210,14 +210,14 @@ def _entry_words(table: DecisionTable, method: str, deadline: float | None) -> n
     xu, lu = unique_labelled_rows(table, method)
     nw = n_words(m)
     parts = _in_slices(
-        xu.shape[0], deadline, lambda lo, hi: _kernels.pair_words(xu, lu, nw, lo, hi)
+        xu.shape[0], deadline, lambda lo, hi: partition.pair_words(xu, lu, nw, lo, hi)
     )
     return np.unique(np.concatenate(parts), axis=0) if len(parts) > 1 else parts[0]
 
 
 def absorb_words(words: np.ndarray) -> np.ndarray:
     """The inclusion-minimal rows (absorption law) of distinct uint64-word bitsets."""
-    return _kernels.absorb_words(np.ascontiguousarray(words, dtype=np.uint64))
+    return hitting.absorb_words(np.ascontiguousarray(words, dtype=np.uint64))
 
 
 def word_indices(row: np.ndarray) -> list[int]:
@@ -319,14 +319,14 @@ class HittingSets(NamedTuple):
     nodes: int  # search nodes visited
 
 
-def _hitting_state(edges: np.ndarray, m: int, depth: int) -> _kernels.HittingState:
+def _hitting_state(edges: np.ndarray, m: int, depth: int) -> hitting.HittingState:
     n_edges = edges.shape[0]
     we, wv = n_words(n_edges), edges.shape[1]
     edges_of = np.zeros((m, we), dtype=np.uint64)
     for f in range(n_edges):
         for v in word_indices(edges[f]):
             edges_of[v, f >> 6] |= np.uint64(1) << np.uint64(f & 63)
-    st = _kernels.HittingState(
+    st = hitting.HittingState(
         edges_of=edges_of,
         edge_verts=np.ascontiguousarray(edges, dtype=np.uint64),
         cand=np.zeros((depth, wv), dtype=np.uint64),
@@ -346,11 +346,11 @@ def _hitting_state(edges: np.ndarray, m: int, depth: int) -> _kernels.HittingSta
     vbits = np.zeros(wv * 64, dtype=bool)
     vbits[:m] = True
     st.cand[0] = np.packbits(vbits, bitorder="little").view("<u8")
-    _kernels.mmcs_open_level(st, 0)
+    hitting.mmcs_open_level(st, 0)
     return st
 
 
-def _deeper(st: _kernels.HittingState, depth: int) -> _kernels.HittingState:
+def _deeper(st: hitting.HittingState, depth: int) -> hitting.HittingState:
     """The same search state with room for ``depth`` levels."""
     d0 = st.cand.shape[0]
 
@@ -401,23 +401,23 @@ def minimal_hitting_sets_words(
 
     while True:
         t0 = time.monotonic()
-        status = _kernels.mmcs_run(st, budget)
+        status = hitting.mmcs_run(st, budget)
         k = int(st.nout[0])
         if k:
             found.append(st.out[:k].copy())
             n_found += k
             st.nout[0] = 0
         nodes = int(st.nodes[0])
-        if status == _kernels.MMCS_DONE:
+        if status == hitting.MMCS_DONE:
             return HittingSets(sets(), True, None, nodes)
         if max_sets is not None and n_found > max_sets:
             return HittingSets(sets(), False, "max_sets", nodes)
         now = time.monotonic()
         if deadline is not None and now > deadline:
             return HittingSets(sets(), False, "time_limit", nodes)
-        if status == _kernels.MMCS_DEEPER:
+        if status == hitting.MMCS_DEEPER:
             st = _deeper(st, min(limit, 2 * st.cand.shape[0]))
-        elif status == _kernels.MMCS_BUDGET and now - t0 < 0.02:
+        elif status == hitting.MMCS_BUDGET and now - t0 < 0.02:
             budget = min(budget * 2, 1 << 24)  # keep slices around 10-50 ms
 
 
@@ -449,7 +449,8 @@ def absorbed_clauses(table: DecisionTable, method: str = DEFAULT_METHOD) -> list
     m = len(table.conditions)
     if m <= BITMAP_MAX_ATTRIBUTES:
         bitmap, _ = entry_bitsets(table, method)
-        return [int(v) for v in absorb_bitmap(bitmap, m)]  # type: ignore[arg-type]
+        assert bitmap is not None  # a bitmap up to BITMAP_MAX_ATTRIBUTES
+        return [int(v) for v in absorb_bitmap(bitmap, m)]
     return [word_int(r) for r in absorb_words(entry_words(table, method))]
 
 

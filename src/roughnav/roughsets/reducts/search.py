@@ -30,8 +30,9 @@ from typing import Any
 import numpy as np
 
 from roughnav.errors import ConfigError, SearchLimitError
-from roughnav.roughsets import _kernels
-from roughnav.roughsets.discernibility import (
+from roughnav.roughsets._compiled import hitting, partition
+from roughnav.roughsets.basic.table import DecisionTable
+from roughnav.roughsets.reducts.discernibility import (
     BITMAP_MAX_ATTRIBUTES,
     DEFAULT_METHOD,
     EntriesTimeout,
@@ -45,7 +46,6 @@ from roughnav.roughsets.discernibility import (
     unique_labelled_rows,
     word_indices,
 )
-from roughnav.roughsets.table import DecisionTable
 
 
 class _Scorer:
@@ -65,18 +65,18 @@ class _Scorer:
         # pos and gd labels are pure on every C-class by construction
         self.target = self.of(range(self.m)) if self.mode == 1 else (int(self.lab.shape[0]), 0)
 
-    def of(self, cols: Sequence[int]) -> tuple[int, int]:
+    def of(self, cols: Sequence[int] | np.ndarray) -> tuple[int, int]:
         return self.state(cols)[:2]
 
-    def state(self, cols: Sequence[int]) -> tuple:  # type: ignore[type-arg]
+    def state(self, cols: Sequence[int] | np.ndarray) -> tuple:
         """(retired, pairs, cls, obj, alab, k) of U/IND(cols), from scratch."""
         cols_ = np.asarray(list(cols), dtype=np.int64)
-        retired, pairs, *rest = _kernels.final_state(
+        retired, pairs, *rest = partition.final_state(
             self.codes_t, self.cards, cols_, self.lab, self.nlab, self.mode
         )
         return (int(retired), int(pairs), *rest)
 
-    def preserves(self, cols: Sequence[int]) -> bool:
+    def preserves(self, cols: Sequence[int] | np.ndarray) -> bool:
         return self.of(cols) == self.target
 
 
@@ -268,12 +268,13 @@ def _exact(
     m = len(table.conditions)
     if m <= BITMAP_MAX_ATTRIBUTES:
         bitmap, _ = entry_bitsets(table, method, deadline)
-        hits = minimal_hitting_sets_bitmap(bitmap, m)  # type: ignore[arg-type]
+        assert bitmap is not None  # a bitmap up to BITMAP_MAX_ATTRIBUTES
+        hits = minimal_hitting_sets_bitmap(bitmap, m)
         found = hits.astype(np.int64).view(np.uint64)[:, None]
-        core_cols = [a for a in range(m) if bitmap[1 << a]]  # type: ignore[index]
+        core_cols = [a for a in range(m) if bitmap[1 << a]]
         return found, core_cols, True, None
     words = entry_words(table, method, deadline)
-    singles = np.flatnonzero(_kernels.popcount_rows(words) == 1)
+    singles = np.flatnonzero(hitting.popcount_rows(words) == 1)
     core_cols = sorted({word_indices(words[i])[0] for i in singles})
     hs = minimal_hitting_sets_words(absorb_words(words), m, max_sets=max_reducts, deadline=deadline)
     cut = "max_reducts" if hs.cut == "max_sets" else hs.cut
@@ -319,7 +320,7 @@ def _core_by_entries(table: DecisionTable, method: str) -> list[str]:
     entries come from pairs of unique labelled rows that differ on one attribute alone.
     """
     xu, lu = unique_labelled_rows(table, method)
-    return _sorted_names(table, np.flatnonzero(_kernels.single_differences(xu, lu)).tolist())
+    return _sorted_names(table, np.flatnonzero(partition.single_differences(xu, lu)).tolist())
 
 
 def core(table: DecisionTable, method: str = DEFAULT_METHOD) -> list[str]:
@@ -343,7 +344,7 @@ QUALITIES: dict[str, str] = {
     "gini": "Gini impurity of the labels over the classes, weighted by class size",
     "entropy": "entropy (bits) of the labels over the classes, weighted by class size",
 }
-_MEASURE = {"gini": _kernels.MEASURE_GINI, "entropy": _kernels.MEASURE_ENTROPY}
+_MEASURE = {"gini": partition.MEASURE_GINI, "entropy": partition.MEASURE_ENTROPY}
 
 
 def greedy_reduct(
@@ -392,13 +393,13 @@ def greedy_reduct(
     n = int(sc.lab.shape[0])
     measure = _MEASURE.get(quality, 0)
 
-    def impurity(st: tuple) -> float:  # type: ignore[type-arg]
+    def impurity(st: tuple) -> float:
         retired, pairs, cls, obj, alab, k = st
         if measure == 0:
             return float(pairs if sc.mode == 1 else n - retired)
         if obj.shape[0] == 0:
             return 0.0
-        return float(_kernels.state_impurity(cls, k, alab, sc.nlab, measure))
+        return float(partition.state_impurity(cls, k, alab, sc.nlab, measure))
 
     # The steps below call only the kernels final_state, score_candidates and refine_all (and
     # positive_region calls final_state too): each kernel a command calls costs it a load from
@@ -408,7 +409,7 @@ def greedy_reduct(
     retired, pairs = states[0][:2]
     if epsilon == 0.0:
 
-        def enough(st: tuple) -> bool:  # type: ignore[type-arg]
+        def enough(st: tuple) -> bool:
             return (int(st[0]), int(st[1])) == sc.target
     else:
         full = sc.state(range(sc.m))
@@ -416,7 +417,7 @@ def greedy_reduct(
         q_full = h_empty - impurity(full)
         floor = (1.0 - epsilon) * q_full - 1e-9 * abs(q_full)
 
-        def enough(st: tuple) -> bool:  # type: ignore[type-arg]
+        def enough(st: tuple) -> bool:
             return h_empty - impurity(st) >= floor
 
     chosen: list[int] = []
@@ -424,20 +425,20 @@ def greedy_reduct(
     while not enough(states[-1]) and remaining.any():
         _, _, cls, obj, alab, k = states[-1]
         candidates = np.flatnonzero(remaining).astype(np.int64)
-        big = obj.shape[0] >= _kernels.PARALLEL_MIN_OBJECTS
+        big = obj.shape[0] >= partition.PARALLEL_MIN_OBJECTS
         if measure == 0:
-            scorer = _kernels.score_candidates_parallel if big else _kernels.score_candidates
+            scorer = partition.score_candidates_parallel if big else partition.score_candidates
             scores = scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, sc.mode, candidates)
             best = np.argmin(scores) if sc.mode == 1 else np.argmax(scores)
         else:
             scorer = (
-                _kernels.impurity_candidates_parallel if big else _kernels.impurity_candidates
+                partition.impurity_candidates_parallel if big else partition.impurity_candidates
             )
             best = np.argmin(
                 scorer(cls, k, obj, alab, sc.codes_t, sc.cards, sc.nlab, measure, candidates)
             )
         a = int(candidates[int(best)])
-        r, p, *rest = _kernels.refine_all(
+        r, p, *rest = partition.refine_all(
             cls, k, obj, alab, pairs, sc.codes_t, sc.cards, np.asarray([a], dtype=np.int64),
             sc.nlab, sc.mode,
         )
@@ -454,13 +455,13 @@ def greedy_reduct(
     def removable(i: int) -> bool:
         retired, pairs, cls, obj, alab, k = states[i]
         rest = np.asarray(chosen[i + 1 :], dtype=np.int64)
-        r, p, *st = _kernels.refine_all(
+        r, p, *st = partition.refine_all(
             cls, k, obj, alab, pairs, sc.codes_t, sc.cards, rest, sc.nlab, sc.mode
         )
         return enough((retired + int(r), int(p), *st))
 
     top = len(chosen) - 1
-    if len(sc.lab) >= _kernels.PARALLEL_MIN_OBJECTS and top > 0:
+    if len(sc.lab) >= partition.PARALLEL_MIN_OBJECTS and top > 0:
         with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
             while top >= 0:
                 order = list(range(top, -1, -1))
