@@ -39,7 +39,7 @@ from roughnav.agents.qlearning import (
 )
 from roughnav.errors import ConfigError, InputError, RoughnavError
 from roughnav.experiments.config import ExperimentConfig
-from roughnav.experiments.reproduce import (
+from roughnav.experiments.context import (
     LEARNED_FOLDER,
     RECORDED_CYCLES,
     context_record,
@@ -70,7 +70,7 @@ class Setup:
 def from_folder(folder: str | Path) -> Setup:
     """The configuration of a ``roughnav reproduce`` folder, rebuilt from its config.json (and
     its learned rules) and checked to be the very configuration recorded there."""
-    from roughnav.experiments.reproduce import shield_info
+    from roughnav.experiments.context import shield_info
     from roughnav.sim.shield import Shield
     from roughnav.sim.world import World
 
@@ -117,7 +117,7 @@ def from_folder(folder: str | Path) -> Setup:
 def resimulated(cfg: ExperimentConfig | None = None, progress: bool = False) -> Setup:
     """The configuration ``cfg`` (default: ``roughnav reproduce``'s) with nothing stored: its
     rules learned here, as reproduce learns them."""
-    from roughnav.experiments.reproduce import build_context
+    from roughnav.experiments.context import build_context
 
     cfg = cfg or ExperimentConfig()
     ctx, record, _ = build_context(cfg, progress)

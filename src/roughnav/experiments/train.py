@@ -18,7 +18,7 @@ import numpy as np
 from roughnav.agents.qlearning import CycleMetrics
 from roughnav.errors import InputError
 from roughnav.experiments.config import ExperimentConfig
-from roughnav.experiments.reproduce import LEARNED_FOLDER, RECORDED_CYCLES, shield_info
+from roughnav.experiments.context import LEARNED_FOLDER, RECORDED_CYCLES, shield_info
 from roughnav.experiments.runs import RunContext, RunSpec, execute_run, load_q_file
 from roughnav.experiments.store import check_folder, folder_lock, prepare_folder
 from roughnav.fileio import atomic_path, atomic_write_text, make_folders
