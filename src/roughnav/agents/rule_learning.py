@@ -650,5 +650,6 @@ def _describe_sonars(learned: LearnedRules, s: dict[str, Any]) -> str:
                      f"{len(SHIELD_ATTRIBUTES)}; dropped: {', '.join(dropped) or 'none'}), "
                      f"{a['rules']} rules")
     lines.append(f"rules: {s['rules']} over {{{', '.join(s['rules_attributes'])}}}; fallback "
-                 f"'{cfg.fallback}', online refinement {'on' if cfg.online else 'off'}")
+                 f"'{cfg.fallback}', online refinement {'on' if cfg.online else 'off'}"
+                 + (", loop breaker on" if cfg.loop_breaker else ""))
     return "\n".join(lines)

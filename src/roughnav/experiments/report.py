@@ -284,12 +284,14 @@ def _setup(w: Any, config: dict[str, Any]) -> None:
                     f"of {lr['worlds']} random training worlds ({lr['circles'][0]}–"
                     f"{lr['circles'][1]} circles, seed {lr['seed']}); ")
         if lr.get("conditions", "zones") == "sonars":
-            w(practice + f"conditions: the nine sonars at {lr['levels']} levels, Disgoal and "
+            w(practice + f"conditions: the nine sonars at {lr['levels']} "
+              f"{lr.get('spacing', 'uniform')} levels, Disgoal and "
               f"the last move; per action a state is blocked where more than "
               f"{lr['threshold']:.0%} of its tries collided; a greedy ε-reduct (ε = "
               f"{lr['epsilon']}) per action, minimal certain rules on it, learned again after "
               f"each of {lr.get('rounds', 0)} practice rounds under the shield; fallback "
-              f"`{lr['fallback']}`, online refinement {'on' if lr['online'] else 'off'} (the "
+              f"`{lr['fallback']}`, online refinement {'on' if lr['online'] else 'off'}"
+              f"{', loop breaker on' if lr.get('loop_breaker') else ''} (the "
               "tables, the reducts and the rules: `rules_learned/`).")
         else:
             w(practice + f"an action is forbidden where it was tried at least "
