@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+import roughnav.roughsets.io.read as tio  # the module, not the package (which imports this one)
 from roughnav.errors import ConfigError, InputError
-from roughnav.roughsets.io import read as tio
 from roughnav.roughsets.labels import DECIMAL_RE, label_key
 
 if TYPE_CHECKING:

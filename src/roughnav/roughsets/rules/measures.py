@@ -24,14 +24,11 @@ prediction uses when no rule fires.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 from roughnav.errors import InputError
 from roughnav.roughsets.labels import Label
-
-if TYPE_CHECKING:  # rules.model imports this module (through rulefile): types only
-    from roughnav.roughsets.rules.model import RuleSet
-    from roughnav.roughsets.rules.rule import Rule
+from roughnav.roughsets.rules.rule import Rule, RuleSetFields
 
 MEASURES = ("support", "confidence", "coverage", "laplace")
 
@@ -57,7 +54,7 @@ def measures(matches: int, support: int, class_size: int | None, n_classes: int)
     return confidence, coverage, laplace
 
 
-def rule_quality(rules: RuleSet, rule: Rule) -> list[RuleQuality]:
+def rule_quality(rules: RuleSetFields, rule: Rule) -> list[RuleQuality]:
     """The measures of ``rule`` (one of ``rules``) for each of its decisions, in label order.
 
     Rules without counts (rule files of version 1, rules written by hand): a certain rule's

@@ -36,10 +36,12 @@ from typing import Any
 
 import numpy as np
 
+# the modules themselves, not the package (whose __init__ imports this one)
+import roughnav.roughsets.rules.rulefile as rulefile
+import roughnav.roughsets.rules.voting as voting
 from roughnav.errors import ConfigError, InputError
 from roughnav.fileio import atomic_open
 from roughnav.roughsets.labels import Label, label_key
-from roughnav.roughsets.rules import rulefile, voting
 from roughnav.roughsets.rules.rule import KINDS, Rule
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 from roughnav.roughsets.labels import Label, label_key
 
@@ -47,3 +47,32 @@ class Rule:
         else:
             rhs = f"{decision}={ds}"
         return f"{lhs} ⇒ {rhs}"
+
+
+class RuleSetFields(Protocol):
+    """What the rule file, the voting and the quality measures read of a
+    :class:`roughnav.roughsets.rules.RuleSet`. They name these fields rather than the class,
+    because the class's module imports them (``RuleSet.predict``, ``to_json``, ...)."""
+
+    @property
+    def rules(self) -> list[Rule]: ...
+    @property
+    def attributes(self) -> tuple[str, ...]: ...
+    @property
+    def decision(self) -> str: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def domain(self) -> frozenset[tuple[Label, ...]] | None: ...
+    @property
+    def domain_attributes(self) -> tuple[str, ...]: ...
+    @property
+    def classes(self) -> tuple[tuple[Label, int], ...] | None: ...
+    @property
+    def default(self) -> Label | None: ...
+    @property
+    def ordered(self) -> bool: ...
+    @property
+    def class_labels(self) -> tuple[Label, ...]: ...
+    @property
+    def measured(self) -> bool: ...

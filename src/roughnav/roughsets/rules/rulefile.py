@@ -7,23 +7,21 @@ import json
 import os
 import sys
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from roughnav.errors import InputError
 from roughnav.fileio import read_text
 from roughnav.roughsets.labels import Label, label_key
 from roughnav.roughsets.rules.measures import measures, rule_quality
-from roughnav.roughsets.rules.rule import KINDS, Rule
+from roughnav.roughsets.rules.rule import KINDS, Rule, RuleSetFields
 
 #: Rule files larger than this are refused (read at most this + 1 bytes).
 MAX_RULE_FILE_BYTES = 256 * 2**20
-if TYPE_CHECKING:  # rules.model imports this module; the RuleSet class is needed for types only
-    from roughnav.roughsets.rules.model import RuleSet
 
 FORMAT = "roughnav-rules"
 
 
-def header(rs: RuleSet) -> dict[str, Any]:
+def header(rs: RuleSetFields) -> dict[str, Any]:
     head: dict[str, Any] = {
         "format": FORMAT,
         "version": 2 if rs.measured else 1,
@@ -40,12 +38,12 @@ def header(rs: RuleSet) -> dict[str, Any]:
         head["default"] = rs.default
     return head
 
-def domain_values(rs: RuleSet) -> list[tuple[Label, ...]] | None:
+def domain_values(rs: RuleSetFields) -> list[tuple[Label, ...]] | None:
     if rs.domain is None:
         return None
     return sorted(rs.domain, key=lambda t: [label_key(v) for v in t])
 
-def rule_dicts(rs: RuleSet) -> Iterable[dict[str, Any]]:
+def rule_dicts(rs: RuleSetFields) -> Iterable[dict[str, Any]]:
     """The rules as the JSON file lists them, one at a time (with their measures when the
     rule set is measured: scalars for a certain rule, else lists in the order of "then")."""
     measured = rs.measured
@@ -63,7 +61,7 @@ def rule_dicts(rs: RuleSet) -> Iterable[dict[str, Any]]:
                 out[key] = vals[0] if single else vals
         yield out
 
-def to_dict(rs: RuleSet) -> dict[str, Any]:
+def to_dict(rs: RuleSetFields) -> dict[str, Any]:
     values = domain_values(rs)
     return {
         **header(rs),
@@ -73,7 +71,7 @@ def to_dict(rs: RuleSet) -> dict[str, Any]:
         "rules": list(rule_dicts(rs)),
     }
 
-def write_json(rs: RuleSet, fh: Any) -> None:
+def write_json(rs: RuleSetFields, fh: Any) -> None:
     """Write the rule file to an open text file piece by piece (a large rule set is never
     held as one string)."""
     head = json.dumps(header(rs), indent=2)[:-2]  # without the closing "\n}"

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -48,9 +48,7 @@ from roughnav.roughsets.basic.table import DecisionTable
 from roughnav.roughsets.labels import Label, encode_labels, label_key, labels_array, normalize_label
 from roughnav.roughsets.preprocess.missing import MISSING_LABEL
 from roughnav.roughsets.rules.measures import rule_quality
-
-if TYPE_CHECKING:  # rules.model imports this module (RuleSet.predict): the type only
-    from roughnav.roughsets.rules.model import RuleSet
+from roughnav.roughsets.rules.rule import RuleSetFields
 
 VOTING: dict[str, str] = {
     "support": "the rule's support for the decision: training objects matching it with that "
@@ -156,7 +154,7 @@ def _lookup(codes: np.ndarray, labels: Sequence[Any], index: Mapping[Any, int]) 
 
 
 # ---------------------------------------------------------------------- voting
-def _weights(rules: RuleSet, voting: str, classes: Sequence[Label]) -> tuple[
+def _weights(rules: RuleSetFields, voting: str, classes: Sequence[Label]) -> tuple[
     np.ndarray, np.ndarray, np.ndarray
 ]:
     """Per rule its votes as CSR: (start, class numbers, weights)."""
@@ -191,7 +189,7 @@ def _weights(rules: RuleSet, voting: str, classes: Sequence[Label]) -> tuple[
             np.asarray(w, dtype=np.float64))
 
 
-def _compile(rules: RuleSet) -> tuple[list[str], list[dict[Any, int]], np.ndarray, np.ndarray,
+def _compile(rules: RuleSetFields) -> tuple[list[str], list[dict[Any, int]], np.ndarray, np.ndarray,
                                        np.ndarray]:
     """The attributes the conditions use, per attribute its condition values (normalised) ->
     number, and the conditions as CSR (start, attribute numbers, value numbers)."""
@@ -215,7 +213,7 @@ def _compile(rules: RuleSet) -> tuple[list[str], list[dict[Any, int]], np.ndarra
 
 
 def votes(
-    rules: RuleSet,
+    rules: RuleSetFields,
     rows: Any,
     *,
     voting: str = DEFAULT_VOTING,
@@ -277,7 +275,7 @@ def votes(
     return Votes(classes, scores, fired, partly)
 
 
-def _in_domain(rules: RuleSet, cols: list[tuple[np.ndarray, Sequence[Any]]], n: int) -> np.ndarray:
+def _in_domain(rules: RuleSetFields, cols: list[tuple[np.ndarray, Sequence[Any]]], n: int) -> np.ndarray:
     """Rows whose values on the domain attributes form a combination of the rules' domain."""
     assert rules.domain is not None
     index = [dict[Any, int]() for _ in cols]
@@ -305,7 +303,7 @@ def _in_domain(rules: RuleSet, cols: list[tuple[np.ndarray, Sequence[Any]]], n: 
     return ok & np.isin(keys, want)
 
 
-def default_class(rules: RuleSet, default: Label | None = None) -> Label:
+def default_class(rules: RuleSetFields, default: Label | None = None) -> Label:
     """The class given where no rule fires (see the module docstring)."""
     classes = rules.class_labels
     if default is not None:
@@ -328,7 +326,7 @@ def default_class(rules: RuleSet, default: Label | None = None) -> Label:
     return max(sorted(total, key=label_key), key=lambda v: total[v])
 
 
-def _fallback(rules: RuleSet, default: Label | None) -> np.ndarray:
+def _fallback(rules: RuleSetFields, default: Label | None) -> np.ndarray:
     """The probabilities of a row without votes: the training class frequencies when their
     arg-max is the default class, else all mass on the default class."""
     classes = rules.class_labels
@@ -342,7 +340,7 @@ def _fallback(rules: RuleSet, default: Label | None) -> np.ndarray:
     return p
 
 
-def predict_proba(rules: RuleSet, rows: Any, *, default: Label | None = None,
+def predict_proba(rules: RuleSetFields, rows: Any, *, default: Label | None = None,
                   **options: Any) -> np.ndarray:
     """(n, len(rules.class_labels)) probabilities: each row's votes over their sum; a row
     without votes gets :func:`default_class`'s (see the module docstring). ``options``: those of
@@ -351,7 +349,7 @@ def predict_proba(rules: RuleSet, rows: Any, *, default: Label | None = None,
     return _proba(rules, v, default)
 
 
-def _proba(rules: RuleSet, v: Votes, default: Label | None) -> np.ndarray:
+def _proba(rules: RuleSetFields, v: Votes, default: Label | None) -> np.ndarray:
     total = v.scores.sum(axis=1)
     out = np.empty_like(v.scores)
     some = total > 0
@@ -360,7 +358,7 @@ def _proba(rules: RuleSet, v: Votes, default: Label | None) -> np.ndarray:
     return out
 
 
-def predict(rules: RuleSet, rows: Any, *, default: Label | None = None,
+def predict(rules: RuleSetFields, rows: Any, *, default: Label | None = None,
             **options: Any) -> np.ndarray:
     """The predicted class of each row, the arg-max of :func:`predict_proba` (an array of
     labels; object dtype when they mix types)."""
@@ -368,7 +366,7 @@ def predict(rules: RuleSet, rows: Any, *, default: Label | None = None,
         predict_proba(rules, rows, default=default, **options), axis=1)]
 
 
-def decide(rules: RuleSet, v: Votes, default: Label | None = None) -> tuple[np.ndarray, np.ndarray]:
+def decide(rules: RuleSetFields, v: Votes, default: Label | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(class number of each row in ``rules.class_labels``, probabilities) from its votes."""
     proba = _proba(rules, v, default)
     return np.argmax(proba, axis=1), proba
