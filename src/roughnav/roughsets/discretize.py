@@ -1,26 +1,5 @@
 """Compatibility: the module path the docs named for discretisation;
 the module is now :mod:`roughnav.roughsets.preprocess.discretize`."""
 
-from roughnav.roughsets.preprocess.discretize import (
-    METHODS,
-    Discretizer,
-    boundary_cuts,
-    equal_width_cuts,
-    interval_labels,
-    md_global_cuts,
-    md_local_cuts,
-    md_scores,
-    quantile_cuts,
-)
-
-__all__ = [
-    "METHODS",
-    "Discretizer",
-    "boundary_cuts",
-    "equal_width_cuts",
-    "interval_labels",
-    "md_global_cuts",
-    "md_local_cuts",
-    "md_scores",
-    "quantile_cuts",
-]
+from roughnav.roughsets.preprocess.discretize import *  # noqa: F403  (exactly its __all__)
+from roughnav.roughsets.preprocess.discretize import __all__  # noqa: F401

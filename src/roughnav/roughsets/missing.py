@@ -1,28 +1,5 @@
 """Compatibility: the module path the docs named for missing values;
 the module is now :mod:`roughnav.roughsets.preprocess.missing`."""
 
-from roughnav.roughsets.preprocess.missing import (
-    MISSING_LABEL,
-    R_NAMES,
-    STRATEGIES,
-    Completion,
-    MissingCount,
-    MissingValues,
-    check_strategy,
-    complete,
-    count_missing,
-    missing_message,
-)
-
-__all__ = [
-    "MISSING_LABEL",
-    "R_NAMES",
-    "STRATEGIES",
-    "Completion",
-    "MissingCount",
-    "MissingValues",
-    "check_strategy",
-    "complete",
-    "count_missing",
-    "missing_message",
-]
+from roughnav.roughsets.preprocess.missing import *  # noqa: F403  (exactly its __all__)
+from roughnav.roughsets.preprocess.missing import __all__  # noqa: F401

@@ -1,30 +1,5 @@
 """Compatibility: the module path the docs named for prediction by rule voting;
 the module is now :mod:`roughnav.roughsets.rules.voting`."""
 
-from roughnav.roughsets.rules.voting import (
-    DEFAULT_VOTING,
-    VOTING,
-    Votes,
-    decide,
-    default_class,
-    encode_labels,
-    labels_array,
-    normalize_label,
-    predict,
-    predict_proba,
-    votes,
-)
-
-__all__ = [
-    "DEFAULT_VOTING",
-    "VOTING",
-    "Votes",
-    "decide",
-    "default_class",
-    "encode_labels",
-    "labels_array",
-    "normalize_label",
-    "predict",
-    "predict_proba",
-    "votes",
-]
+from roughnav.roughsets.rules.voting import *  # noqa: F403  (exactly its __all__)
+from roughnav.roughsets.rules.voting import __all__  # noqa: F401

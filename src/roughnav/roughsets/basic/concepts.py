@@ -197,3 +197,22 @@ def pattern_gd(
     present[inv, dcodes] = True
     rows, pat_g = np.unique(present, axis=0, return_inverse=True)
     return pat_g.reshape(-1).astype(np.int64), [frozenset(np.flatnonzero(r).tolist()) for r in rows]
+
+
+__all__ = [
+    "boundary",
+    "class_ids",
+    "decision_classes",
+    "dependency",
+    "generalized_decision",
+    "generalized_decision_ids",
+    "is_consistent",
+    "lower_approximation",
+    "partition",
+    "pattern_gd",
+    "positive_region",
+    "positive_region_mask",
+    "row_keys",
+    "row_patterns",
+    "upper_approximation",
+]
