@@ -30,7 +30,7 @@ from roughnav.agents.rule_learning import (
 )
 from roughnav.experiments.config import ExperimentConfig
 from roughnav.sim.config import N_ACTIONS
-from roughnav.sim.sonar_shield import level_cells, other_value_index
+from roughnav.sim.sonar_shield import level_cells, value_index
 from roughnav.sim.state import (
     SHIELD_ATTRIBUTES,
     SONAR_ATTRIBUTES,
@@ -63,10 +63,10 @@ def forbidden_by(rules: object, values: np.ndarray, moves: np.ndarray, edges: np
         for attr, label in rule.conditions:
             j = SHIELD_ATTRIBUTES.index(attr)
             if attr in SONAR_ATTRIBUTES:
-                cells = level_cells(attr, label, list(edges), d_r)
+                cells = level_cells(attr, label, edges, d_r)
                 hit &= (values[:, j] >= cells.start) & (values[:, j] < cells.stop)
             else:
-                hit &= values[:, j] == other_value_index(attr, label)
+                hit &= values[:, j] == value_index(attr, label)
         out |= hit
     return out
 

@@ -19,6 +19,7 @@ from roughnav.sim.shield import Shield
 from roughnav.sim.sonar_shield import (
     LAST_MOVE_LABELS,
     SonarRules,
+    level_cells,
     level_labels,
     state_labels,
     value_index,
@@ -44,11 +45,16 @@ def learned():  # type: ignore[no-untyped-def]
 def test_labels_say_what_they_mean() -> None:
     labels = level_labels(10, 2.0)
     assert labels[0] == "0-0.2" and labels[4] == "0.8-1" and labels[-1] == "1.8-2"
-    assert [value_index("F1", lab, 0.2) for lab in labels] == list(range(10))
-    assert value_index("last", "+45", 0.2) == 2 and value_index("last", "start", 0.2) == 6
+    edges = level_edges(10, 2.0)
+    assert [level_cells("F1", lab, edges, 2.0) for lab in labels] == [range(i, i + 1)
+                                                                       for i in range(10)]
+    assert value_index("last", "+45") == 2 and value_index("last", "start") == 6
     for attr, bad in (("F1", "near"), ("F1", "0.1-0.2"), ("Disgoal", 7), ("last", "+90")):
         with pytest.raises(ConfigError):
-            value_index(attr, bad, 0.2)
+            if attr == "F1":
+                level_cells(attr, bad, edges, 2.0)
+            else:
+                value_index(attr, bad)
 
 
 def test_geometric_levels_halve_toward_the_robot() -> None:
@@ -92,7 +98,7 @@ def test_rules_of_mixed_levels_match_by_interval() -> None:
 
 
 def _random_rules(rng: np.random.Generator, n: int, k: int, spacing: str = "uniform") -> RuleSet:
-    labels = level_labels(list(level_edges(k, D_R, spacing)), D_R)
+    labels = level_labels(level_edges(k, D_R, spacing), D_R)
     rules = []
     for _ in range(n):
         conds = []

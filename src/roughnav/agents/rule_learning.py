@@ -378,7 +378,7 @@ class LearnedRules:
         values, blocked, tries = self.action_tables[action]
         edges = level_edges(self.config.levels, self.d_r, self.config.spacing)
         return [[*row, BLOCKED if b else FREE, t] for row, b, t in zip(
-            values_to_labels(values, list(edges), self.d_r), blocked.tolist(),
+            values_to_labels(values, edges, self.d_r), blocked.tolist(),
             tries.tolist(), strict=True)]
 
     def shield(self) -> Any:
@@ -525,7 +525,7 @@ def reduce_sonar_experience(experience: Experience, cfg: RuleLearningConfig,
     tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     reducts: dict[int, list[str]] = {}
     radix = np.asarray(shield_radix(k), dtype=np.int64)
-    labels = level_labels(list(level_edges(k, d_r, cfg.spacing)), d_r)
+    labels = level_labels(level_edges(k, d_r, cfg.spacing), d_r)
     for a in range(N_ACTIONS):
         values, tries, hits = action_table(experience, a, k)
         blocked = hits > cfg.threshold * tries
@@ -633,7 +633,7 @@ def _describe_sonars(learned: LearnedRules, s: dict[str, Any]) -> str:
     from roughnav.sim.state import level_edges
 
     cfg = learned.config
-    levels = ", ".join(level_labels(list(level_edges(cfg.levels, learned.d_r, cfg.spacing)),
+    levels = ", ".join(level_labels(level_edges(cfg.levels, learned.d_r, cfg.spacing),
                                     learned.d_r))
     lines = [
         f"experience: {s['decisions']:,} decisions, {s['collisions']:,} collisions in "

@@ -107,21 +107,9 @@ def level_cells(attribute: str, label: Any, edges: Sequence[float] | np.ndarray,
     return range(first, last + 1)
 
 
-def value_index(attribute: str, label: Any, width: float) -> int:
-    """The compiled index of ``label`` of a shield attribute (sonar levels of ``width`` m)."""
-    if attribute in SONAR_ATTRIBUTES:
-        lo, hi = _parse_level(label, attribute)
-        i = round(lo / width)
-        tol = _TOLERANCE * width  # labels are written with six decimals
-        if abs(hi - lo - width) > tol or abs(i * width - lo) > tol:
-            raise ConfigError(f"sonar attribute {attribute}: level {label!r} is not one of the "
-                              f"rules' levels of {width:g} m", where="shield")
-        return i
-    return other_value_index(attribute, label)
-
-
-def other_value_index(attribute: str, label: Any) -> int:
-    """The compiled index of ``label`` of ``Disgoal`` or ``last``."""
+def value_index(attribute: str, label: Any) -> int:
+    """The compiled index of ``label`` of ``Disgoal`` or ``last`` (a sonar's label covers
+    levels: :func:`level_cells`)."""
     if attribute == "Disgoal":
         if isinstance(label, bool) or label not in GOAL_CODE:
             raise ConfigError(f"Disgoal: {label!r} is not a goal code 0..3", where="shield")
@@ -226,7 +214,7 @@ class SonarRules:
             for a, label in rule.conditions:
                 j = SHIELD_ATTRIBUTES.index(a)
                 cells = (level_cells(a, label, edges, d_r) if a in SONAR_ATTRIBUTES
-                         else [other_value_index(a, label)])
+                         else [value_index(a, label)])
                 allows[j, :, i] = False
                 allows[j, cells, i] = True
                 used[j] = True
@@ -276,14 +264,14 @@ def _holds(attribute: str, condition: Any, value: Any) -> bool:
 
 
 def state_labels(sonar: Sequence[float], goal_level: int, last_move: int,
-                 levels: int | Sequence[float], d_r: float) -> dict[str, Any]:
+                 levels: int | Sequence[float] | np.ndarray, d_r: float) -> dict[str, Any]:
     """The labels of a shield state from the nine readings, the goal level (0..3) and the last
     move (0..5, or 6 at the start), the sonars at ``levels`` (K equal widths, or the levels'
     upper ends): what :meth:`SonarRules.forbidden_at` takes."""
     from roughnav.sim.state import sonar_level
 
     edges = np.asarray(_edges(levels, d_r), dtype=np.float64)
-    names = level_labels(list(edges), d_r)
+    names = level_labels(edges, d_r)
     out: dict[str, Any] = {a: names[sonar_level(float(x), edges)]
                            for a, x in zip(SONAR_ATTRIBUTES, sonar, strict=True)}
     out["Disgoal"] = GOAL_CODE[int(goal_level)]
@@ -291,10 +279,11 @@ def state_labels(sonar: Sequence[float], goal_level: int, last_move: int,
     return out
 
 
-def values_to_labels(values: np.ndarray, levels: int | Sequence[float],
+def values_to_labels(values: np.ndarray, levels: int | Sequence[float] | np.ndarray,
                      d_r: float) -> list[list[Any]]:
     """Rows of compiled attribute values (n, 11) as label rows (the inverse of
-    :func:`value_index`); the sonars at ``levels`` (K equal widths, or the levels' upper ends)."""
+    :func:`level_cells` and :func:`value_index`); the sonars at ``levels`` (K equal widths, or
+    the levels' upper ends)."""
     v = np.asarray(values)
     names = np.asarray(level_labels(levels, d_r), dtype=object)
     cols = [names[v[:, j]] for j in range(len(SONAR_ATTRIBUTES))]
