@@ -598,8 +598,6 @@ class QLearner:
             if progress is not None:
                 progress(c1)
         self.q_table_ = Q
-        # the online memory at the end of the run: how many shield states it holds
-        self.memory_states_ = int(control.memory_count.sum())
         self.collision_table_ = out.collision_table
         self.visit_table_ = out.visit_table
         self.audit_ = out.audit
