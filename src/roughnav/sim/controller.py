@@ -481,15 +481,15 @@ def step(world, params, control, robot, action, noise, sensing, allowed):
     elif rb.since_retreat <= control.retreat_window:  # saturates just past the window
         rb.since_retreat += 1
     _decide(world, params, control, robot, sensing, allowed, collided, move)
-    # a dead end is remembered only where two actions stay allowed: the memory never makes a
-    # state a dead end itself (that would spread back along the path and stall the robot), nor
-    # leaves the robot one move, which may be one the rules miss
-    if control.dead_ends and move < N_ACTIONS and not collided and rb.forbid == _ALL_FORBIDDEN \
-            and _allowed_count(forbid | (1 << move)) >= 2:
-        remember(control, rb.row, key, move)
-    if control.loop_breaker and move < N_ACTIONS and not collided \
-            and rb.forbid == _ALL_FORBIDDEN:
-        _count_loop(control, rb, key, move)
+    if (control.dead_ends or control.loop_breaker) and move < N_ACTIONS and not collided \
+            and rb.forbid == _ALL_FORBIDDEN:  # the move led where everything is forbidden
+        # a dead end is remembered only where two actions stay allowed: the memory never makes
+        # a state a dead end itself (that would spread back along the path and stall the robot),
+        # nor leaves the robot one move, which may be one the rules miss
+        if control.dead_ends and _allowed_count(forbid | (1 << move)) >= 2:
+            remember(control, rb.row, key, move)
+        if control.loop_breaker:
+            _count_loop(control, rb, key, move)
     return move, r, collided, reached, moved, intervention
 
 
