@@ -8,20 +8,13 @@ from pathlib import Path
 import pytest
 
 from roughnav.roughsets.rules.voting import VOTING
+from tests.roughsets.docsections import DOC, rows, section
 
 ROOT = Path(__file__).resolve().parents[2]
-DOC = ROOT / "docs" / "roughsets.md"
 TITLE = "## Prediction, rule quality, LEM2 and scikit-learn"
 
 
-def section() -> str:
-    text = DOC.read_text(encoding="utf-8")
-    start = text.index(TITLE)
-    end = text.find("\n## ", start + len(TITLE))
-    return text[start:] if end < 0 else text[start:end]
-
-
-@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(), re.S))
+@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(TITLE), re.S))
 def test_examples_run(block, tmp_path, monkeypatch, capsys):
     if "sklearn" in block:
         pytest.importorskip("sklearn")
@@ -34,22 +27,8 @@ def test_examples_run(block, tmp_path, monkeypatch, capsys):
             assert piece.strip() in out, (piece, out)
 
 
-def rows(heading: str) -> dict[str, str]:
-    """First column (a `name`) -> second column of the table after ``heading``."""
-    text = section()
-    part = text[text.index(heading):]
-    out = {}
-    for line in part.splitlines()[1:]:
-        m = re.match(r"\| `(\w+)` \| ([^|]+) \|", line)
-        if m:
-            out[m.group(1)] = m.group(2).strip()
-        elif out and not line.startswith("|"):
-            break
-    return out
-
-
 def test_voting_table_is_the_code():
-    assert list(rows("| `voting` |")) == list(VOTING)
+    assert list(rows(section(TITLE), "| `voting` |")) == list(VOTING)
 
 
 def test_parameter_table_is_the_code():
@@ -57,7 +36,7 @@ def test_parameter_table_is_the_code():
     from roughnav.roughsets.classify.sklearn import RoughSetClassifier
 
     params = inspect.signature(RoughSetClassifier).parameters
-    table = rows("`RoughSetClassifier` parameters")
+    table = rows(section(TITLE), "`RoughSetClassifier` parameters")
     assert list(table) == list(params)
     for name, cell in table.items():
         assert cell == f"`{params[name].default!r}`".replace("'", '"'), name
@@ -66,7 +45,7 @@ def test_parameter_table_is_the_code():
 def test_classify_example_prints_what_is_documented(capsys, monkeypatch):
     from roughnav.cli import main
 
-    text = section()
+    text = section(TITLE)
     block = text[text.index("$ roughnav classify tests/"):]
     block = block[:block.index("```")]
     command, *shown = block.splitlines()

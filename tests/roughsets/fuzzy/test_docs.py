@@ -3,40 +3,20 @@ its comments say, and its parameter tables are the estimators' own."""
 
 import inspect
 import re
-from pathlib import Path
 
 import pytest
 
-DOC = Path(__file__).resolve().parents[3] / "docs" / "roughsets.md"
+from tests.roughsets.docsections import DOC, rows, section
+
 TITLE = "## Fuzzy-rough sets (`roughsets.fuzzy`)"
 
 
-def section() -> str:
-    text = DOC.read_text(encoding="utf-8")
-    start = text.index(TITLE)
-    end = text.find("\n## ", start + len(TITLE))
-    return text[start:] if end < 0 else text[start:end]
-
-
-@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(), re.S))
+@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(TITLE), re.S))
 def test_examples_run(block, capsys):
     exec(compile(block, str(DOC), "exec"), {})
     out = capsys.readouterr().out
     for comment in re.findall(r"print\(.*?\)\s+# (.+)", block):
         assert comment.strip() in out, (comment, out)
-
-
-def rows(heading: str) -> dict[str, str]:
-    text = section()
-    part = text[text.index(heading):]
-    out = {}
-    for line in part.splitlines()[1:]:
-        m = re.match(r"\| `(\w+)` \| ([^|]+) \|", line)
-        if m:
-            out[m.group(1)] = m.group(2).strip()
-        elif out and not line.startswith("|"):
-            break
-    return out
 
 
 @pytest.mark.parametrize("name", ["FRNNClassifier", "POSNNClassifier", "FRNNOClassifier",
@@ -46,7 +26,7 @@ def test_parameter_tables_are_the_code(name):
     from roughnav.roughsets import fuzzy
 
     params = inspect.signature(getattr(fuzzy, name)).parameters
-    table = rows(f"`{name}` parameters")
+    table = rows(section(TITLE), f"`{name}` parameters")
     assert list(table) == list(params)
     for p, cell in table.items():
         assert cell == f"`{params[p].default!r}`".replace("'", '"'), (name, p)
