@@ -8,13 +8,14 @@ from pathlib import Path
 import pytest
 
 from roughnav.roughsets.rules.voting import VOTING
-from tests.roughsets.docsections import DOC, rows, section
+from tests.docsections import DOCS, rows, section
 
 ROOT = Path(__file__).resolve().parents[2]
+DOC = DOCS / "roughsets.md"
 TITLE = "## Prediction, rule quality, LEM2 and scikit-learn"
 
 
-@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(TITLE), re.S))
+@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(DOC, TITLE), re.S))
 def test_examples_run(block, tmp_path, monkeypatch, capsys):
     if "sklearn" in block:
         pytest.importorskip("sklearn")
@@ -28,7 +29,7 @@ def test_examples_run(block, tmp_path, monkeypatch, capsys):
 
 
 def test_voting_table_is_the_code():
-    assert list(rows(section(TITLE), "| `voting` |")) == list(VOTING)
+    assert list(rows(section(DOC, TITLE), "| `voting` |")) == list(VOTING)
 
 
 def test_parameter_table_is_the_code():
@@ -36,7 +37,7 @@ def test_parameter_table_is_the_code():
     from roughnav.roughsets.classify.sklearn import RoughSetClassifier
 
     params = inspect.signature(RoughSetClassifier).parameters
-    table = rows(section(TITLE), "`RoughSetClassifier` parameters")
+    table = rows(section(DOC, TITLE), "`RoughSetClassifier` parameters")
     assert list(table) == list(params)
     for name, cell in table.items():
         assert cell == f"`{params[name].default!r}`".replace("'", '"'), name
@@ -45,7 +46,7 @@ def test_parameter_table_is_the_code():
 def test_classify_example_prints_what_is_documented(capsys, monkeypatch):
     from roughnav.cli import main
 
-    text = section(TITLE)
+    text = section(DOC, TITLE)
     block = text[text.index("$ roughnav classify tests/"):]
     block = block[:block.index("```")]
     command, *shown = block.splitlines()

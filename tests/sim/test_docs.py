@@ -6,22 +6,15 @@ from __future__ import annotations
 import inspect
 import math
 import re
-from pathlib import Path
 
 import pytest
 
 from roughnav.sim.config import SimConfig
 from roughnav.sim.env import NavEnv
 from roughnav.sim.vector import NavVectorEnv
+from tests.docsections import DOCS, section
 
-DOC = Path(__file__).resolve().parents[2] / "docs" / "sim.md"
-
-
-def _section(title: str) -> str:
-    text = DOC.read_text(encoding="utf-8")
-    start = text.index(title)
-    end = text.find("\n## ", start + len(title))
-    return text[start:] if end < 0 else text[start:end]
+DOC = DOCS / "sim.md"
 
 
 def _table(section: str) -> dict[str, str]:
@@ -49,7 +42,7 @@ def test_python_examples_run(block: str, tmp_path, monkeypatch) -> None:
 
 
 def test_simconfig_table_is_the_code() -> None:
-    rows = _table(_section("## Parameters: `SimConfig`"))
+    rows = _table(section(DOC, "## Parameters: `SimConfig`"))
     defaults = SimConfig()
     assert set(rows) == set(SimConfig.__dataclass_fields__)
     for name, cell in rows.items():
@@ -65,7 +58,7 @@ def test_simconfig_table_is_the_code() -> None:
 
 
 def test_env_arguments_table_is_the_code() -> None:
-    rows = _table(_section("## The Gymnasium environment"))
+    rows = _table(section(DOC, "## The Gymnasium environment"))
     params = inspect.signature(NavEnv).parameters
     for name in ("config", "shield", "on_collision", "back_move", "on_all_forbidden",
                  "retreat_window", "render_mode", "world"):
@@ -76,7 +69,7 @@ def test_env_arguments_table_is_the_code() -> None:
 
 
 def test_vector_env_arguments_table_is_the_code() -> None:
-    rows = _table(_section("## The vector env"))
+    rows = _table(section(DOC, "## The vector env"))
     params = inspect.signature(NavVectorEnv).parameters
     assert set(rows) == {"num_envs", "max_episode_steps", "autoreset_mode", "full_info", "copy"}
     for name, cell in rows.items():

@@ -6,12 +6,13 @@ import re
 
 import pytest
 
-from tests.roughsets.docsections import DOC, rows, section
+from tests.docsections import DOCS, rows, section
 
+DOC = DOCS / "roughsets.md"
 TITLE = "## Fuzzy-rough sets (`roughsets.fuzzy`)"
 
 
-@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(TITLE), re.S))
+@pytest.mark.parametrize("block", re.findall(r"```python\n(.*?)```", section(DOC, TITLE), re.S))
 def test_examples_run(block, capsys):
     exec(compile(block, str(DOC), "exec"), {})
     out = capsys.readouterr().out
@@ -26,7 +27,7 @@ def test_parameter_tables_are_the_code(name):
     from roughnav.roughsets import fuzzy
 
     params = inspect.signature(getattr(fuzzy, name)).parameters
-    table = rows(section(TITLE), f"`{name}` parameters")
+    table = rows(section(DOC, TITLE), f"`{name}` parameters")
     assert list(table) == list(params)
     for p, cell in table.items():
         assert cell == f"`{params[p].default!r}`".replace("'", '"'), (name, p)

@@ -1,15 +1,15 @@
-"""Reading docs/roughsets.md in the tests that check it: a section by its title, the rows of a
-table after a heading."""
+"""Reading the docs in the tests that check them: a section by its title, the rows of a table
+after a heading."""
 
 import re
 from pathlib import Path
 
-DOC = Path(__file__).resolve().parents[2] / "docs" / "roughsets.md"
+DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
-def section(title: str) -> str:
-    """The section of docs/roughsets.md that starts at ``title``, up to the next ``## ``."""
-    text = DOC.read_text(encoding="utf-8")
+def section(doc: Path, title: str) -> str:
+    """The section of ``doc`` that starts at ``title``, up to the next ``## ``."""
+    text = doc.read_text(encoding="utf-8")
     start = text.index(title)
     end = text.find("\n## ", start + len(title))
     return text[start:] if end < 0 else text[start:end]
